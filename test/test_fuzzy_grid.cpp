@@ -29,7 +29,7 @@ TEST(LocalFuzzyMap, UnionIsCellwiseMax) {
   EXPECT_FLOAT_EQ(m.occupiedAt(0, 0), 0.6f);
   EXPECT_FLOAT_EQ(m.spaceAt(0, 0), 0.7f);
   EXPECT_FLOAT_EQ(m.occupiedAt(500, -500), 0.f);  // never written
-  m.unite(-100, 70, 1.f, 0.f);  // tiles appear where written, in any direction
+  m.unite(-100, 70, 1.f, 0.f);                    // tiles appear where written, in any direction
   EXPECT_EQ(m.tileCount(), 2u);
   m.reset(0.05);
   EXPECT_EQ(m.tileCount(), 0u);
@@ -38,13 +38,13 @@ TEST(LocalFuzzyMap, UnionIsCellwiseMax) {
 
 TEST(FuzzyGrid, Eq7CombinedMap) {
   FuzzyGrid g(0.05, 0.3);
-  g.integrate(oneCell(0, 0, 0.9f, 0.f));  // obstacle only
-  g.integrate(oneCell(1, 0, 0.f, 0.8f));  // space only
-  g.integrate(oneCell(2, 0, 0.2f, 0.f));  // weak obstacle
-  EXPECT_FLOAT_EQ(g.combined(0, 0), 0.9f);         // min(max(.3,.9), 1-0)
-  EXPECT_NEAR(g.combined(1, 0), 0.2f, 1e-6);       // min(max(.3,0), 1-.8)
-  EXPECT_FLOAT_EQ(g.combined(2, 0), 0.3f);         // max(.3,.2)
-  EXPECT_FLOAT_EQ(g.combined(50, 50), 0.3f);       // unseen = u
+  g.integrate(oneCell(0, 0, 0.9f, 0.f));      // obstacle only
+  g.integrate(oneCell(1, 0, 0.f, 0.8f));      // space only
+  g.integrate(oneCell(2, 0, 0.2f, 0.f));      // weak obstacle
+  EXPECT_FLOAT_EQ(g.combined(0, 0), 0.9f);    // min(max(.3,.9), 1-0)
+  EXPECT_NEAR(g.combined(1, 0), 0.2f, 1e-6);  // min(max(.3,0), 1-.8)
+  EXPECT_FLOAT_EQ(g.combined(2, 0), 0.3f);    // max(.3,.2)
+  EXPECT_FLOAT_EQ(g.combined(50, 50), 0.3f);  // unseen = u
   EXPECT_FALSE(g.known(50, 50));
   g.setUnknownLevel(0.4);
   EXPECT_FLOAT_EQ(g.combined(50, 50), 0.4f);
@@ -145,6 +145,30 @@ TEST(FuzzyGrid, GrowsInAllFourDirectionsWithMemoryFollowingArea) {
   EXPECT_LT(g.memoryBytes(), 4u * 1024 * 1024);
 }
 
+TEST(FuzzyGrid, KeepsTheWeightedMeanHitOfEachCell) {
+  LocalFuzzyMap m;
+  m.reset(0.05);
+  m.hits = {{{0.01, 0.02}, 1.f}, {{0.04, 0.03}, 3.f}, {{0.2, 0.2}, 1.f}, {{-0.03, -0.07}, 0.5f}};
+  FuzzyGrid g(0.05);
+  g.integrate(m);
+  const GridWindow w(g, -5, -5, 10, 10);
+  Point2D mean;
+  ASSERT_TRUE(w.hitMean(0, 0, mean));
+  EXPECT_NEAR(mean.x, (0.01 + 3 * 0.04) / 4, 1e-6);
+  EXPECT_NEAR(mean.y, (0.02 + 3 * 0.03) / 4, 1e-6);
+  ASSERT_TRUE(w.hitMean(4, 4, mean));
+  EXPECT_NEAR(mean.x, 0.2, 1e-6);
+  ASSERT_TRUE(w.hitMean(-1, -2, mean));  // below zero: floor, not truncation
+  EXPECT_NEAR(mean.x, -0.03, 1e-6);
+  EXPECT_NEAR(mean.y, -0.07, 1e-6);
+  EXPECT_FALSE(w.hitMean(1, 1, mean));
+  // Integrated again, the same hits leave the means where they are.
+  g.integrate(m);
+  const GridWindow w2(g, -5, -5, 10, 10);
+  ASSERT_TRUE(w2.hitMean(0, 0, mean));
+  EXPECT_NEAR(mean.x, (0.01 + 3 * 0.04) / 4, 1e-6);
+}
+
 TEST(FuzzyGrid, CropAndInterpolationUseCellCentres) {
   FuzzyGrid g(0.1);
   g.integrate(oneCell(2, 3, 0.8f, 0.f, 0.1));
@@ -156,8 +180,12 @@ TEST(FuzzyGrid, CropAndInterpolationUseCellCentres) {
   EXPECT_NEAR(g.sample(Layer::Occupied, 0.30, 0.35, Interpolation::Bilinear), 0.6, 1e-6);
   EXPECT_NEAR(g.sample(Layer::Occupied, 0.299, 0.35, Interpolation::Nearest), 0.8, 1e-6);
   // Read through a transform: the point (0.1, 0) in a frame at (0.15, 0.35).
-  EXPECT_NEAR(g.sample(Layer::Occupied, Pose2D(0.15, 0.35, 0.0), {0.1, 0.0}, Interpolation::Bilinear), 0.8, 1e-6);
-  EXPECT_NEAR(g.sample(Layer::Occupied, Pose2D(0.25, 0.25, M_PI / 2), {0.1, 0.0}, Interpolation::Nearest), 0.8, 1e-6);
+  EXPECT_NEAR(
+      g.sample(Layer::Occupied, Pose2D(0.15, 0.35, 0.0), {0.1, 0.0}, Interpolation::Bilinear), 0.8,
+      1e-6);
+  EXPECT_NEAR(
+      g.sample(Layer::Occupied, Pose2D(0.25, 0.25, M_PI / 2), {0.1, 0.0}, Interpolation::Nearest),
+      0.8, 1e-6);
   const DenseLayer d = g.crop(Layer::Occupied, 1, 2, 4, 3);
   EXPECT_EQ(d.width, 4);
   EXPECT_FLOAT_EQ(d.at(1, 1), 0.8f);
@@ -179,12 +207,14 @@ TEST(FuzzyGrid, FastUnionReadMatchesTheGenericOneAcrossTileBorders) {
   LocalFuzzyMap m;
   m.reset(0.05);
   for (int iy = -70; iy < 70; ++iy)
-    for (int ix = -70; ix < 70; ++ix) m.unite(ix, iy, 0.5f + 0.4f * std::sin(0.3 * ix + 0.7 * iy), 0.f);
+    for (int ix = -70; ix < 70; ++ix)
+      m.unite(ix, iy, 0.5f + 0.4f * std::sin(0.3 * ix + 0.7 * iy), 0.f);
   g.integrate(m);
   const GridWindow w(g, -80, -80, 80, 80);
   for (double y = -3.3; y < 3.3; y += 0.0173)
     for (double x = -3.3; x < 3.3; x += 0.0191)
-      ASSERT_NEAR(w.occupiedUnionBilinear(x, y), g.sample(Layer::OccupiedUnion, x, y, Interpolation::Bilinear), 1e-6)
+      ASSERT_NEAR(w.occupiedUnionBilinear(x, y),
+                  g.sample(Layer::OccupiedUnion, x, y, Interpolation::Bilinear), 1e-6)
           << x << "," << y;
   // Outside the window: nothing.
   EXPECT_EQ(w.occupiedUnionBilinear(10.0, 0.0), 0.0);

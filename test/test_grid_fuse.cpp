@@ -71,3 +71,24 @@ TEST(GridFuse, RotatedCopyMatchesTheScanIntegratedThere) {
                         fused.cellIndex(move.compose(sensor).y)),
             0.5);
 }
+
+TEST(GridFuse, MeanHitsMoveWithThePose) {
+  LocalFuzzyMap m;
+  m.reset(0.05);
+  const std::vector<Point2D> pts = {{0.012, 0.031}, {1.27, -0.44}, {-2.03, 0.88}};
+  for (const Point2D& p : pts) m.hits.push_back({p, 0.7f});
+  FuzzyGrid src(0.05);
+  src.integrate(m);
+  const Pose2D move(1.0, 0.5, 0.6);
+  FuzzyGrid dst(0.05);
+  dst.fuse(src, move);
+  for (const Point2D& p : pts) {
+    const Point2D q = move.transform(p);
+    const int i = dst.cellIndex(q.x), j = dst.cellIndex(q.y);
+    const GridWindow w(dst, i - 1, j - 1, i + 1, j + 1);
+    Point2D mean;
+    ASSERT_TRUE(w.hitMean(i, j, mean));
+    EXPECT_NEAR(mean.x, q.x, 1e-5);
+    EXPECT_NEAR(mean.y, q.y, 1e-5);
+  }
+}

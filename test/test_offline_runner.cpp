@@ -208,3 +208,23 @@ TEST(OfflineRunner, BadScansAreCountedAndNamed) {
   EXPECT_NE(j.str().find("\"scans_used\": 10,"), std::string::npos) << j.str();
   EXPECT_EQ(io::readTum(out + "/trajectory.tum").size(), 10u);
 }
+
+// The README's parameter table is the one --list-params prints: every
+// parameter documented with its unit and default, none stale.
+TEST(OfflineRunner, ReadmeParameterTableMatchesTheCode) {
+  ScratchDir dir;
+  const std::string out = dir.file("params.md");
+  ASSERT_EQ(std::system((offlineBinary() + " --list-params > '" + out + "'").c_str()), 0);
+  std::ifstream printed(out), readme(std::string(FUZZY_SLAM_SOURCE_DIR) + "/README.md");
+  ASSERT_TRUE(readme.good());
+  std::vector<std::string> want, have;
+  for (std::string line; std::getline(printed, line);) want.push_back(line);
+  bool in_table = false;
+  for (std::string line; std::getline(readme, line);) {
+    if (line == "| parameter | unit | default | description |") in_table = true;
+    if (in_table && line.rfind("|", 0) != 0) break;
+    if (in_table) have.push_back(line);
+  }
+  ASSERT_GT(want.size(), 20u);
+  EXPECT_EQ(have, want) << "regenerate the README table with fuzzy_slam_offline --list-params";
+}

@@ -40,7 +40,8 @@ TEST(ScanRegistration, RecoversTheTruePoseFromAWrongPrediction) {
     const double e = std::hypot(r.pose.x - truth.x, r.pose.y - truth.y);
     const double et = std::abs(normalizeAngle(r.pose.theta - truth.theta));
     ok += e < 0.03 && et < 0.5 * M_PI / 180;
-    std::printf("seed %d: error %.3f m %.2f deg score %.3f\n", static_cast<int>(seed), e, et * 180 / M_PI, r.score);
+    std::printf("seed %d: error %.3f m %.2f deg score %.3f\n", static_cast<int>(seed), e,
+                et * 180 / M_PI, r.score);
     // Covariance: symmetric, positive diagonal.
     EXPECT_GT(r.cov[0], 0);
     EXPECT_GT(r.cov[4], 0);
@@ -48,6 +49,32 @@ TEST(ScanRegistration, RecoversTheTruePoseFromAWrongPrediction) {
     EXPECT_DOUBLE_EQ(r.cov[1], r.cov[3]);
   }
   EXPECT_GE(ok, 9) << "within 3 cm (0.6 cell) and 0.5 deg in at least 9 of 10 seeds";
+}
+
+// The max-union layer places a wall only to the cell; the refinement on the
+// map's mean hits brings the pose within the cell (the 2 cm / 0.4 cell bias
+// of walls lying on cell borders, left by the search alone).
+TEST(ScanRegistration, HitRefinementRemovesTheCellQuantization) {
+  Fixture f;
+  RegistrationOptions off_options;
+  off_options.hit_refine_iterations = 0;
+  const ScanRegistration on, off(off_options);
+  double err_on = 0, err_off = 0;
+  for (uint64_t seed = 1; seed <= 10; ++seed) {
+    const Pose2D truth(0.6 + 0.03 * seed, -0.3, 0.2 + 0.02 * seed);
+    const Scan s = makeScan(f.world, truth, LaserSpec(), 0.01, seed);
+    const Pose2D predicted(truth.x + 0.08, truth.y - 0.06, truth.theta + 2.5 * M_PI / 180);
+    const auto pts = f.builder.hitPoints(s);
+    const RegistrationResult a = on.registerScan(pts, f.grid, predicted, seed);
+    const RegistrationResult b = off.registerScan(pts, f.grid, predicted, seed);
+    ASSERT_TRUE(a.ok && b.ok);
+    err_on += std::hypot(a.pose.x - truth.x, a.pose.y - truth.y) / 10;
+    err_off += std::hypot(b.pose.x - truth.x, b.pose.y - truth.y) / 10;
+  }
+  std::printf("mean position error: %.4f m with the hit refinement, %.4f m without\n", err_on,
+              err_off);
+  EXPECT_LT(err_on, 0.7 * err_off);
+  EXPECT_LT(err_on, 0.3 * 0.05) << "within 0.3 cell on average";
 }
 
 TEST(ScanRegistration, CropKeepsOnlyThePredictedOverlap) {
@@ -58,7 +85,8 @@ TEST(ScanRegistration, CropKeepsOnlyThePredictedOverlap) {
   const RegistrationReference ref = reg.cropReference(pts, f.grid, Pose2D(0.2, 0, 0));
   // Eq. 8: at the right place nearly all points land on known cells ...
   const Pose2D here(0.2, 0, 0), far(30, 0, 0);
-  EXPECT_GT(reg.cropPoints(pts, reg.referenceWindow(pts, f.grid, here), here).size(), 0.9 * pts.size());
+  EXPECT_GT(reg.cropPoints(pts, reg.referenceWindow(pts, f.grid, here), here).size(),
+            0.9 * pts.size());
   // ... predicted 30 m away, none does.
   EXPECT_TRUE(reg.cropPoints(pts, reg.referenceWindow(pts, f.grid, far), far).empty());
   // Eq. 9: the reference window covers the footprint, not the whole map.
@@ -84,8 +112,8 @@ TEST(ScanRegistration, ReportsFailureInsteadOfAWrongPose) {
   other.addBox(-0.7, -0.7, 0.7, 0.7);
   RegistrationOptions o;
   o.min_overlap = 0.0;
-  const RegistrationResult bad =
-      ScanRegistration(o).registerScan(f.builder.hitPoints(makeScan(other, Pose2D())), f.grid, Pose2D(), 1);
+  const RegistrationResult bad = ScanRegistration(o).registerScan(
+      f.builder.hitPoints(makeScan(other, Pose2D())), f.grid, Pose2D(), 1);
   EXPECT_FALSE(bad.ok);
   EXPECT_NE(bad.failure.find("score"), std::string::npos) << bad.failure;
 }

@@ -46,6 +46,10 @@ class FuzzyGrid {
     float space_peak = 0.f;  // max over time of M_s (eq. 6 extended over time)
     float occ_evidence = 0.f;
     float space_evidence = 0.f;
+    // Sub-cell hit position: the sum of the hit weights falling in the cell
+    // and their weighted offsets from its lower-left corner (m), so the mean
+    // hit is corner + (hit_x, hit_y) / hit_w.
+    float hit_w = 0.f, hit_x = 0.f, hit_y = 0.f;
   };
 
   explicit FuzzyGrid(double resolution = 0.05, double unknown_level = 0.3);
@@ -68,6 +72,9 @@ class FuzzyGrid {
   // often is cleared. For a single scan this is the paper's M_o and M_s with
   // obstacle cells taking precedence over the free cone's sliver in them.
   void integrate(const LocalFuzzyMap& local);
+
+  // Record a hit point (map frame) with weight w in the cell holding it.
+  void addHit(const Point2D& q, float w);
 
   // Fuzzy union with another grid whose frame sits at `pose` in this one
   // (loop closure rebuilds the global map from its submaps this way): per
@@ -117,6 +124,7 @@ class FuzzyGrid {
     return lookupTile(key);
   }
   const Tile* lookupTile(int64_t key) const;
+  void fuseHits(const FuzzyGrid& other, const Pose2D& pose);
   float peakAt(int ix, int iy) const {
     const Tile* t = tileFor(ix, iy);
     return t ? t->cells[(iy & (kTileSize - 1)) * kTileSize + (ix & (kTileSize - 1))].occ_peak : 0.f;
@@ -159,6 +167,14 @@ class GridWindow {
     }
     return (1 - fy) * ((1 - fx) * c00 + fx * c10) + fy * ((1 - fx) * c01 + fx * c11);
   }
+  // The mean hit position of cell (i, j), if it holds any hit.
+  bool hitMean(int i, int j, Point2D& m) const {
+    const FuzzyGrid::Cell* c = cell(i, j);
+    if (!c || !(c->hit_w > 0.f)) return false;
+    m.x = i * res_ + c->hit_x / c->hit_w, m.y = j * res_ + c->hit_y / c->hit_w;
+    return true;
+  }
+  double resolution() const { return res_; }
   // Whether the cell holding (x, y) has any evidence.
   bool known(double x, double y) const {
     const int i = static_cast<int>(std::floor(x * inv_res_)),
@@ -183,7 +199,7 @@ class GridWindow {
     return c ? c->occ_peak : 0.f;
   }
 
-  double inv_res_;
+  double inv_res_, res_;
   int tx0_, ty0_, tw_, th_;
   std::vector<const FuzzyGrid::Tile*> tiles_;
 };

@@ -33,6 +33,13 @@ class LocalFuzzyMap {
 
   double resolution = 0.05;
   Pose2D sensor_pose;  // where the sensor was (grid frame)
+  // The readings' hit points (grid frame) with their confidence K(rho): the
+  // sub-cell positions the global map keeps per cell for registration.
+  struct Hit {
+    Point2D p;
+    float w;
+  };
+  std::vector<Hit> hits;
 
   // Empty the map (keeps the tiles' memory for the next scan). With a box of
   // cells the writes are expected in (the scan's reach), tiles inside it are
@@ -78,7 +85,9 @@ class LocalFuzzyMap {
     int tx = 0, ty = 0;
     LocalCell cells[kTileSize * kTileSize];
   };
-  static int64_t key(int tx, int ty) { return (static_cast<int64_t>(tx) << 32) ^ static_cast<uint32_t>(ty); }
+  static int64_t key(int tx, int ty) {
+    return (static_cast<int64_t>(tx) << 32) ^ static_cast<uint32_t>(ty);
+  }
 
   Tile* newTile(int tx, int ty);
   LocalCell& atSlow(int ix, int iy);

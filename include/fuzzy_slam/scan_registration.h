@@ -25,11 +25,15 @@ struct RegistrationOptions {
   // Local refinement after the search on the unsmoothed layer: coordinate
   // descent with shrinking steps, this many evaluations (0 = off).
   int refine_evaluations = 60;
-  int max_points = 200;       // registration points kept (uniform subsample; 200 of a
-                              // 682-beam URG scan: same accuracy, a third less time)
-  double min_overlap = 0.25;  // fraction of points landing on known reference cells
-  double min_score = 0.15;    // normalized fuzzy overlap in [0, 1]
-  double margin = 0.5;        // m added around the predicted footprint when cropping
+  // Final sub-cell refinement on the map's mean hit positions (point-to-point
+  // Gauss-Newton, this many iterations; 0 = off).
+  int hit_refine_iterations = 10;
+  double hit_match_distance = 0.075;  // m: a point pairs with a mean hit this close
+  int max_points = 200;               // registration points kept (uniform subsample; 200 of a
+                                      // 682-beam URG scan: same accuracy, a third less time)
+  double min_overlap = 0.25;          // fraction of points landing on known reference cells
+  double min_score = 0.15;            // normalized fuzzy overlap in [0, 1]
+  double margin = 0.5;                // m added around the predicted footprint when cropping
   // Weight of a quadratic prior toward the prediction, in score units at the
   // window's edge: cost = -score + w * ((dx^2 + dy^2) / window_xy^2 +
   // dtheta^2 / window_theta^2). Keeps a lookalike far from a good prediction
@@ -90,6 +94,10 @@ class ScanRegistration {
                                       const FuzzyGrid& reference, const Pose2D& predicted) const;
 
  private:
+  // Gauss-Newton on point-to-mean-hit distances from `pose`; the pose is left
+  // unchanged when too few points pair up.
+  Pose2D refineOnHits(const std::vector<WeightedPoint>& points, const GridWindow& window,
+                      const Pose2D& pose) const;
   // The predicted footprint of `points` grown by the search window (cells).
   void footprint(const std::vector<WeightedPoint>& points, const FuzzyGrid& reference,
                  const Pose2D& predicted, int& ix0, int& iy0, int& ix1, int& iy1) const;

@@ -84,10 +84,21 @@ void FuzzyGrid::integrate(const LocalFuzzyMap& local) {
       c.space_evidence += l.space;
     }
   });
+  for (const LocalFuzzyMap::Hit& h : local.hits) addHit(h.p, h.w);
+}
+
+void FuzzyGrid::addHit(const Point2D& q, float w) {
+  const int ix = cellIndex(q.x), iy = cellIndex(q.y);
+  Cell& c =
+      tileFor(ix, iy, true)->cells[floorMod(iy, kTileSize) * kTileSize + floorMod(ix, kTileSize)];
+  c.hit_w += w;
+  c.hit_x += w * static_cast<float>(q.x - ix * resolution_);
+  c.hit_y += w * static_cast<float>(q.y - iy * resolution_);
 }
 
 void FuzzyGrid::fuse(const FuzzyGrid& other, const Pose2D& pose) {
   if (other.tiles_.empty()) return;
+  fuseHits(other, pose);
   const int x0 = other.min_tx_ * kTileSize, y0 = other.min_ty_ * kTileSize;
   const int x1 = (other.max_tx_ + 1) * kTileSize - 1, y1 = (other.max_ty_ + 1) * kTileSize - 1;
   // A table of the other grid's tiles: O(1) reads in the inner loop.
@@ -200,6 +211,21 @@ void FuzzyGrid::fuse(const FuzzyGrid& other, const Pose2D& pose) {
         }
       }
     }
+}
+
+void FuzzyGrid::fuseHits(const FuzzyGrid& other, const Pose2D& pose) {
+  // Each cell's mean hit moves as a point with the cell's total weight.
+  for (const auto& [key, tile] : other.tiles_) {
+    const int tx = static_cast<int>(key >> 32), ty = static_cast<int32_t>(key & 0xffffffff);
+    for (int k = 0; k < kTileSize * kTileSize; ++k) {
+      const Cell& c = tile->cells[k];
+      if (!(c.hit_w > 0.f)) continue;
+      const int i = tx * kTileSize + (k & (kTileSize - 1)), j = ty * kTileSize + (k >> kTileBits);
+      const Point2D m{i * other.resolution_ + c.hit_x / c.hit_w,
+                      j * other.resolution_ + c.hit_y / c.hit_w};
+      addHit(pose.transform(m), c.hit_w);
+    }
+  }
 }
 
 static inline float occOf(const FuzzyGrid::Cell& c) {
@@ -351,7 +377,7 @@ size_t FuzzyGrid::memoryBytes() const {
 }
 
 GridWindow::GridWindow(const FuzzyGrid& grid, int min_ix, int min_iy, int max_ix, int max_iy)
-    : inv_res_(1.0 / grid.resolution()) {
+    : inv_res_(1.0 / grid.resolution()), res_(grid.resolution()) {
   constexpr int B = FuzzyGrid::kTileBits;
   tx0_ = min_ix >> B, ty0_ = min_iy >> B;
   tw_ = std::max(0, (max_ix >> B) - tx0_ + 1), th_ = std::max(0, (max_iy >> B) - ty0_ + 1);

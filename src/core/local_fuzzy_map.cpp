@@ -5,10 +5,13 @@
 
 namespace fuzzy_slam {
 
-void LocalFuzzyMap::reset(double res) { reset(res, 0, 0, -1, -1); }
+void LocalFuzzyMap::reset(double res) {
+  reset(res, 0, 0, -1, -1);
+}
 
 void LocalFuzzyMap::reset(double res, int min_ix, int min_iy, int max_ix, int max_iy) {
   resolution = res;
+  hits.clear();
   for (Tile* t : used_) std::fill(std::begin(t->cells), std::end(t->cells), LocalCell());
   used_.clear();
   index_.clear();
@@ -72,8 +75,10 @@ bool LocalFuzzyMap::bounds(int& min_ix, int& min_iy, int& max_ix, int& max_iy) c
   min_ix = min_iy = INT_MAX;
   max_ix = max_iy = INT_MIN;
   for (const Tile* t : used_) {
-    min_ix = std::min(min_ix, t->tx * kTileSize), max_ix = std::max(max_ix, t->tx * kTileSize + kTileSize - 1);
-    min_iy = std::min(min_iy, t->ty * kTileSize), max_iy = std::max(max_iy, t->ty * kTileSize + kTileSize - 1);
+    min_ix = std::min(min_ix, t->tx * kTileSize),
+    max_ix = std::max(max_ix, t->tx * kTileSize + kTileSize - 1);
+    min_iy = std::min(min_iy, t->ty * kTileSize),
+    max_iy = std::max(max_iy, t->ty * kTileSize + kTileSize - 1);
   }
   return true;
 }

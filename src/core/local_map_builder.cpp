@@ -9,7 +9,8 @@ namespace fuzzy_slam {
 
 LocalMapBuilder::LocalMapBuilder(const ConfidenceModel& model, LocalMapOptions options)
     : model_(model), options_(options) {
-  if (!(options_.resolution > 0)) throw std::invalid_argument("local map: resolution must be > 0 (m)");
+  if (!(options_.resolution > 0))
+    throw std::invalid_argument("local map: resolution must be > 0 (m)");
   if (!(options_.max_range_clear_distance >= 0))
     throw std::invalid_argument("local map: max_range_clear_distance must be >= 0 (m)");
   if (!(options_.space_max_range >= 0))
@@ -34,7 +35,8 @@ std::vector<WeightedPoint> LocalMapBuilder::hitPoints(const Scan& scan) const {
     const double rho = scan.ranges[k], phi = scan.angle(k);
     const float w = static_cast<float>(model_.kOfRange(rho));
     if (w <= model_.profile().k_floor || w <= 0.f) continue;
-    pts.push_back({{rho * std::cos(phi), rho * std::sin(phi)}, w, static_cast<float>(scan.beamTime(k))});
+    pts.push_back(
+        {{rho * std::cos(phi), rho * std::sin(phi)}, w, static_cast<float>(scan.beamTime(k))});
   }
   return pts;
 }
@@ -59,8 +61,10 @@ void LocalMapBuilder::build(const Scan& scan, const Pose2D& pose, LocalFuzzyMap&
     x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
   }
   const double m = res + (x1 - x0 + y1 - y0) * dt;  // lateral spread of the supports
-  out.reset(res, static_cast<int>(std::floor((x0 - m) / res)), static_cast<int>(std::floor((y0 - m) / res)),
-            static_cast<int>(std::floor((x1 + m) / res)), static_cast<int>(std::floor((y1 + m) / res)));
+  out.reset(res, static_cast<int>(std::floor((x0 - m) / res)),
+            static_cast<int>(std::floor((y0 - m) / res)),
+            static_cast<int>(std::floor((x1 + m) / res)),
+            static_cast<int>(std::floor((y1 + m) / res)));
   out.sensor_pose = pose;
   if (!(dt > 0)) return;  // no angular step and no delta_theta: nothing to draw
 
@@ -79,13 +83,16 @@ void LocalMapBuilder::build(const Scan& scan, const Pose2D& pose, LocalFuzzyMap&
   }
 }
 
-// Eq. (2) over the reading's support (and eq. (3) where it overlaps it) |r - rho| <= dr, |theta - phi| <= dtheta,
-// sampled on a polar lattice symmetric about the peak, so that the peak
-// (rho, phi) itself is a sample: its cell receives exactly K(rho).
+// Eq. (2) over the reading's support (and eq. (3) where it overlaps it) |r - rho| <= dr, |theta -
+// phi| <= dtheta, sampled on a polar lattice symmetric about the peak, so that the peak (rho, phi)
+// itself is a sample: its cell receives exactly K(rho).
 void LocalMapBuilder::addObstacle(double rho, double phi, double dt, const Pose2D& pose,
                                   LocalFuzzyMap& out) const {
   const double k_rho = model_.kOfRange(rho);
   if (k_rho <= model_.profile().k_floor || k_rho <= 0) return;
+  out.hits.push_back(
+      {{pose.x + rho * std::cos(pose.theta + phi), pose.y + rho * std::sin(pose.theta + phi)},
+       static_cast<float>(k_rho)});
   const double res = options_.resolution;
   const double dr = model_.deltaR(rho);
   const int nr = static_cast<int>(std::ceil(dr / std::min(dr / 4.0, res / 3.0)));
@@ -127,12 +134,15 @@ void LocalMapBuilder::addSpace(double rho, double phi, double beam_step, double 
   // (grid traversal, Amanatides & Woo): no cell the line clips is missed.
   auto traverse = [&](double a, double len, float value) {
     const double c = std::cos(a), s = std::sin(a);
-    int ix = static_cast<int>(std::floor(pose.x * inv)), iy = static_cast<int>(std::floor(pose.y * inv));
+    int ix = static_cast<int>(std::floor(pose.x * inv)),
+        iy = static_cast<int>(std::floor(pose.y * inv));
     const int sx = c > 0 ? 1 : -1, sy = s > 0 ? 1 : -1;
     const double big = std::numeric_limits<double>::infinity();
     const double tdx = c != 0 ? res / std::abs(c) : big, tdy = s != 0 ? res / std::abs(s) : big;
-    double tx = c != 0 ? ((sx > 0 ? (ix + 1) * res - pose.x : pose.x - ix * res) / std::abs(c)) : big;
-    double ty = s != 0 ? ((sy > 0 ? (iy + 1) * res - pose.y : pose.y - iy * res) / std::abs(s)) : big;
+    double tx =
+        c != 0 ? ((sx > 0 ? (ix + 1) * res - pose.x : pose.x - ix * res) / std::abs(c)) : big;
+    double ty =
+        s != 0 ? ((sy > 0 ? (iy + 1) * res - pose.y : pose.y - iy * res) / std::abs(s)) : big;
     while (true) {
       float& cell = out.at(ix, iy).space;
       cell = std::max(cell, value);

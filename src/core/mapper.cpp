@@ -24,6 +24,8 @@ void validate(const MapperOptions& o) {
   if (!(r.min_overlap >= 0 && r.min_overlap <= 1)) fail("min_overlap must be in [0, 1]");
   if (r.max_points < 0) fail("max_points must be >= 0");
   if (r.refine_evaluations < 0) fail("refine_evaluations must be >= 0");
+  if (r.hit_refine_iterations < 0) fail("hit_refine_iterations must be >= 0");
+  if (!(r.hit_match_distance > 0)) fail("hit_match_distance must be > 0 m");
   if (!(r.smoothing_sigma_cells >= 0)) fail("smoothing_sigma_cells must be >= 0");
   if (!(o.no_prediction_window_xy > 0)) fail("no_prediction_window_xy must be > 0 m");
   if (!(o.max_prediction_gap > 0)) fail("max_prediction_gap must be > 0 s");
@@ -303,6 +305,10 @@ MapperResult Mapper::addScan(const Scan& scan, const std::optional<Pose2D>& odom
   }();
   if (update) {
     builder_.build(scan, res.laser_pose, scratch_);
+    // The map's sub-cell hits are the registration points, deskewed.
+    scratch_.hits.clear();
+    for (const WeightedPoint& wp : points)
+      scratch_.hits.push_back({res.laser_pose.transform(wp.p), wp.w});
     grid_.integrate(scratch_);
     if (options_.loop_closure.enabled) {
       // The current submap's grid frame is the map frame (a submap starts

@@ -15,6 +15,13 @@ std::vector<WeightedPoint> uniformSubsample(const std::vector<WeightedPoint>& po
   return out;
 }
 
+namespace {
+constexpr double kMaxRefineTurn = 1.0 * M_PI / 180.0;  // rad
+// The refined pose may lose this fraction of the search's fuzzy overlap: the
+// sub-cell optimum of the hits sits within the plateau of the max-union layer.
+constexpr double kRefineScoreSlack = 0.05;
+}  // namespace
+
 ScanRegistration::ScanRegistration(RegistrationOptions options) : options_(options) {}
 
 namespace {
@@ -131,6 +138,54 @@ std::vector<WeightedPoint> ScanRegistration::cropPoints(const std::vector<Weight
   return kept;
 }
 
+Pose2D ScanRegistration::refineOnHits(const std::vector<WeightedPoint>& points,
+                                      const GridWindow& window, const Pose2D& start) const {
+  // The max-union layer knows a wall only to the cell (its plateau is a cell
+  // or more wide); the map's mean hit per cell knows where in the cell the
+  // wall was seen. Gauss-Newton on the distances from each point to the
+  // nearest mean hit among the 3 x 3 cells around it moves the pose within
+  // that plateau, to the sub-cell position the hits agree on.
+  const double inv = 1.0 / window.resolution();
+  const double max_d2 = options_.hit_match_distance * options_.hit_match_distance;
+  Pose2D pose = start;
+  for (int it = 0; it < options_.hit_refine_iterations; ++it) {
+    Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d g = Eigen::Vector3d::Zero();
+    size_t paired = 0;
+    const double c = std::cos(pose.theta), s = std::sin(pose.theta);
+    for (const auto& wp : points) {
+      const double qx = pose.x + c * wp.p.x - s * wp.p.y, qy = pose.y + s * wp.p.x + c * wp.p.y;
+      const int i = static_cast<int>(std::floor(qx * inv)),
+                j = static_cast<int>(std::floor(qy * inv));
+      double best = max_d2;
+      Point2D m, mm;
+      bool found = false;
+      for (int dj = -1; dj <= 1; ++dj)
+        for (int di = -1; di <= 1; ++di)
+          if (window.hitMean(i + di, j + dj, mm)) {
+            const double d2 = (mm.x - qx) * (mm.x - qx) + (mm.y - qy) * (mm.y - qy);
+            if (d2 < best) best = d2, m = mm, found = true;
+          }
+      if (!found) continue;
+      ++paired;
+      // Residual q - m, Jacobian [I | dq/dtheta] with dq/dtheta = (-(qy - y), qx - x).
+      const double rx = qx - m.x, ry = qy - m.y;
+      const double jx = -(qy - pose.y), jy = qx - pose.x;
+      const double w = wp.w;
+      H(0, 0) += w, H(1, 1) += w, H(0, 2) += w * jx, H(1, 2) += w * jy;
+      H(2, 2) += w * (jx * jx + jy * jy);
+      g(0) += w * rx, g(1) += w * ry, g(2) += w * (jx * rx + jy * ry);
+    }
+    if (paired < std::max<size_t>(10, points.size() / 3)) return start;
+    H(2, 0) = H(0, 2), H(2, 1) = H(1, 2);
+    const Eigen::Vector3d d = -H.ldlt().solve(g);
+    if (!d.allFinite()) return start;
+    pose.x += d(0), pose.y += d(1), pose.theta += d(2);
+    if (std::abs(d(0)) + std::abs(d(1)) < 1e-4 && std::abs(d(2)) < 1e-5) break;
+  }
+  return pose;
+}
+
 RegistrationResult ScanRegistration::registerScan(const std::vector<WeightedPoint>& points,
                                                   const FuzzyGrid& reference,
                                                   const Pose2D& predicted, uint64_t seed) const {
@@ -209,6 +264,20 @@ RegistrationResult ScanRegistration::registerScan(const std::vector<WeightedPoin
         }
       if (!improved)
         for (double& s : step) s *= 0.5;
+    }
+  }
+  if (options_.hit_refine_iterations > 0) {
+    // The sub-cell refinement may only polish the search's optimum: it must
+    // stay within a pairing distance of it and keep its fuzzy overlap.
+    const Pose2D from = poseOf(best);
+    const Pose2D r = refineOnHits(pts, window, from);
+    const std::vector<double> cand = {r.x - predicted.x, r.y - predicted.y,
+                                      normalizeAngleDiff(r.theta - predicted.theta)};
+    const bool near = std::hypot(r.x - from.x, r.y - from.y) <= options_.hit_match_distance &&
+                      std::abs(normalizeAngleDiff(r.theta - from.theta)) <= kMaxRefineTurn;
+    if (near) {
+      const double c = sharpCost(cand);
+      if (c <= best_cost + kRefineScoreSlack * std::abs(best_cost)) best = cand, best_cost = c;
     }
   }
   res.pose = poseOf(best);

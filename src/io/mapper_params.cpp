@@ -175,6 +175,13 @@ std::vector<MapperParam> buildTable() {
       "Local refinement budget on the unsmoothed layer (0: off)",
       [](MapperOptions& o) -> int& { return o.registration.refine_evaluations; }, 0, kIntMax));
   t.push_back(integer<int>(
+      "registration/hit_refine_iterations", "",
+      "Gauss-Newton iterations of the final sub-cell refinement on the map's mean hits (0: off)",
+      [](MapperOptions& o) -> int& { return o.registration.hit_refine_iterations; }, 0, kIntMax));
+  t.push_back(real("registration/hit_match_distance", "m",
+                   "A registration point pairs with a mean hit this close in the refinement",
+                   [](MapperOptions& o) -> double& { return o.registration.hit_match_distance; }));
+  t.push_back(integer<int>(
       "registration/max_points", "", "Registration points kept (uniform subsample)",
       [](MapperOptions& o) -> int& { return o.registration.max_points; }, 1, kIntMax));
   t.push_back(real("registration/min_overlap", "",
@@ -260,7 +267,8 @@ std::vector<MapperParam> buildTable() {
       [](MapperOptions& o) -> size_t& { return o.min_valid_readings; }, 0, kIntMax));
   t.push_back(integer<size_t>(
       "mapper/max_consecutive_failures", "",
-      "After this many failed registrations in a row the next scan is mapped at its predicted pose (0: never)",
+      "After this many failed registrations in a row the next scan is mapped at its predicted pose "
+      "(0: never)",
       [](MapperOptions& o) -> size_t& { return o.max_consecutive_failures; }, 0, kIntMax));
   t.push_back(real("mapper/max_prediction_gap", "s",
                    "Velocity-based predictions extrapolate over at most this long",
