@@ -75,6 +75,27 @@ MapperOptions loopOptions() {
   return o;
 }
 
+// A square hall 4 m wide around a 6 m block, with pillars at random places
+// beside the path so that places differ.
+World pillaredHall() {
+  World w;
+  w.addBox(-2, -2, 12, 12);
+  w.addBox(2, 2, 8, 8);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (int side = 0; side < 4; ++side)
+    for (double s = 0.5; s < 10; s += 1.0 + u(rng)) {
+      const double off = (u(rng) < 0.5 ? -1 : 1) * (1.0 + 0.6 * u(rng)), size = 0.15 + 0.2 * u(rng);
+      const Pose2D frame = side == 0   ? Pose2D(0, 0, 0)
+                           : side == 1 ? Pose2D(10, 0, M_PI / 2)
+                           : side == 2 ? Pose2D(10, 10, M_PI)
+                                       : Pose2D(0, 10, -M_PI / 2);
+      const Point2D c = frame.transform({s, off});
+      w.addBox(c.x - size, c.y - size, c.x + size, c.y + size);
+    }
+  return w;
+}
+
 }  // namespace
 
 TEST(PoseGraph, ConsistentGraphIsLeftUnchanged) {
@@ -133,24 +154,8 @@ TEST(PoseGraph, RobustKernelDiscountsAWrongLoop) {
 }
 
 TEST(LoopClosure, ClosesASquareLoopWithDriftingOdometry) {
-  // A square hall 4 m wide around a 6 m block, with pillars at random
-  // places beside the path so that places differ; the robot drives once
-  // round and 4 m further.
-  World w;
-  w.addBox(-2, -2, 12, 12);
-  w.addBox(2, 2, 8, 8);
-  std::mt19937 rng(11);
-  std::uniform_real_distribution<double> u(0, 1);
-  for (int side = 0; side < 4; ++side)
-    for (double s = 0.5; s < 10; s += 1.0 + u(rng)) {
-      const double off = (u(rng) < 0.5 ? -1 : 1) * (1.0 + 0.6 * u(rng)), size = 0.15 + 0.2 * u(rng);
-      const Pose2D frame = side == 0   ? Pose2D(0, 0, 0)
-                           : side == 1 ? Pose2D(10, 0, M_PI / 2)
-                           : side == 2 ? Pose2D(10, 10, M_PI)
-                                       : Pose2D(0, 10, -M_PI / 2);
-      const Point2D c = frame.transform({s, off});
-      w.addBox(c.x - size, c.y - size, c.x + size, c.y + size);
-    }
+  // The robot drives once round and 4 m further.
+  const World w = pillaredHall();
   const auto truth = squareRoute(Pose2D(0, 0, 0), 10.0, 4, 4.0);
   const Mapper on = drive(w, truth, loopOptions());
   ASSERT_GT(on.poseGraph().loopEdgeCount(), 0u);
@@ -163,6 +168,31 @@ TEST(LoopClosure, ClosesASquareLoopWithDriftingOdometry) {
   // The global map is the union of the submaps: the rebuilt map still has
   // the walls where they are (registration against it keeps working).
   EXPECT_EQ(on.registrationFailures(), 0u);
+}
+
+TEST(LoopClosure, FinishClosesTheLastSubmap) {
+  // Once round the hall, stopping just past the start: the last submap is
+  // still open when the input ends, so only finish() looks for its loops.
+  const World w = pillaredHall();
+  const auto truth = squareRoute(Pose2D(0, 0, 0), 10.0, 4, 2.4);
+  Mapper m = drive(w, truth, loopOptions());
+  const size_t last = m.submaps().back().node;
+  auto loopsIntoLast = [&]() {
+    size_t n = 0;
+    for (const PoseGraphEdge& e : m.poseGraph().edges())
+      n += e.kind == EdgeKind::Loop && e.to == last;
+    return n;
+  };
+  ASSERT_EQ(loopsIntoLast(), 0u);
+  const size_t before = m.optimizations();
+  EXPECT_TRUE(m.finish());
+  EXPECT_GT(loopsIntoLast(), 0u);
+  EXPECT_EQ(m.optimizations(), before + 1);
+  EXPECT_LT(worstLoopError(m, truth), 0.25);
+  const Pose2D end = m.trajectory().back().base_pose;
+  const Pose2D ref = truth.front().between(truth.back());
+  EXPECT_LT(std::hypot(end.x - ref.x, end.y - ref.y), 0.1);
+  EXPECT_FALSE(m.finish()) << "a second finish has nothing left to close";
 }
 
 TEST(LoopClosure, AcceptsNoWrongLoopInAFeaturelessCorridor) {

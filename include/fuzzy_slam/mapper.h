@@ -109,6 +109,10 @@ class Mapper {
 
   void setCommandedVelocity(double v, double w) { predictor_.setCommand(v, w); }
   void reset();
+  // End of the input (a log's last scan): with loop closure, the current
+  // submap is closed like every other one (loop detection, optimization), so
+  // the last scans get their loops too. Returns whether the graph changed.
+  bool finish();
 
   const FuzzyGrid& map() const { return grid_; }
   const std::vector<TrajectoryEntry>& trajectory() const { return trajectory_; }

@@ -93,6 +93,18 @@ Pose2D Mapper::startSubmap(const Pose2D& base, double stamp) {
   return corrected;
 }
 
+bool Mapper::finish() {
+  if (!options_.loop_closure.enabled || submaps_.empty() || trajectory_.empty()) return false;
+  Submap& last = submaps_.back();
+  if (last.path_end >= path_length_ && last.path_end > last.path_start) return false;  // closed
+  last.path_end = path_length_;
+  if (!detectLoops(submaps_.size() - 1, trajectory_.back().stamp)) return false;
+  graph_.optimize(options_.loop_closure.graph);
+  ++optimizations_;
+  applyGraph();
+  return true;
+}
+
 bool Mapper::detectLoops(size_t query, double stamp) {
   const LoopClosureOptions& lc = options_.loop_closure;
   const Submap& q = submaps_[query];

@@ -266,6 +266,7 @@ int main(int argc, char** argv) {
     return kExitInput;
   }
   if (progress) std::fprintf(stderr, "\n");
+  mapper.finish();  // the last submap's loops (loop closure)
   if (rejected_shown > 10)
     std::cerr << "fuzzy_slam_offline: " << summary.scans_rejected << " scans rejected in all\n";
 
