@@ -62,8 +62,11 @@ struct LoopClosureOptions {
   PoseGraphOptions graph;
   // The global map is rebuilt from the submaps when a submap moved farther
   // than this since the last rebuild (m; angles count as the motion of a point
-  // rebuild_radius away).
-  double rebuild_shift = 0.05;
+  // rebuild_radius away). Each rebuild is a pass over every submap (0.2 s on
+  // intel); at 0.1 m the ATE on intel and simul stayed the same over 5 seeds
+  // (0.062 / 0.065 m, against 0.062 / 0.065 at 0.05 m) at 0.6 ms less per
+  // scan. Mapper::finish() rebuilds for any move left at the end.
+  double rebuild_shift = 0.1;
   double rebuild_radius = 5.0;
 };
 // Throws std::invalid_argument naming the bad field.

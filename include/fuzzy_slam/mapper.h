@@ -111,7 +111,8 @@ class Mapper {
   void reset();
   // End of the input (a log's last scan): with loop closure, the current
   // submap is closed like every other one (loop detection, optimization), so
-  // the last scans get their loops too. Returns whether the graph changed.
+  // the last scans get their loops too, and the map is rebuilt from the
+  // submaps where the graph has moved them. Returns whether the graph changed.
   bool finish();
 
   const FuzzyGrid& map() const { return grid_; }
@@ -158,6 +159,7 @@ class Mapper {
   bool detectLoops(size_t query, double stamp);
   void applyGraph();
   void rebuildMap();
+  double staleness() const;
   std::vector<Submap> submaps_;
   PoseGraph graph_;
   std::vector<LoopCandidate> loop_log_;

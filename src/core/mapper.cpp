@@ -93,16 +93,25 @@ Pose2D Mapper::startSubmap(const Pose2D& base, double stamp) {
   return corrected;
 }
 
+namespace {
+constexpr double kFinalRebuildShift = 0.005;  // m
+}  // namespace
+
 bool Mapper::finish() {
   if (!options_.loop_closure.enabled || submaps_.empty() || trajectory_.empty()) return false;
   Submap& last = submaps_.back();
   if (last.path_end >= path_length_ && last.path_end > last.path_start) return false;  // closed
   last.path_end = path_length_;
-  if (!detectLoops(submaps_.size() - 1, trajectory_.back().stamp)) return false;
-  graph_.optimize(options_.loop_closure.graph);
-  ++optimizations_;
-  applyGraph();
-  return true;
+  const bool changed = detectLoops(submaps_.size() - 1, trajectory_.back().stamp);
+  if (changed) {
+    graph_.optimize(options_.loop_closure.graph);
+    ++optimizations_;
+    applyGraph();
+  }
+  // The final map has every submap where the graph puts it, however small
+  // the moves since the last rebuild (rebuild_shift spares the live map).
+  if (staleness() > kFinalRebuildShift) rebuildMap();
+  return changed;
 }
 
 bool Mapper::detectLoops(size_t query, double stamp) {
@@ -169,6 +178,13 @@ void Mapper::applyGraph() {
     t.laser_pose = t.base_pose.compose(sensor);
   }
   // Rebuild the global map when a submap moved enough to matter.
+  if (staleness() > lc.rebuild_shift) rebuildMap();
+}
+
+double Mapper::staleness() const {
+  // How far the submaps now sit from where the global map has them: the
+  // largest shift plus rotation times the lever arm rebuild_radius.
+  const LoopClosureOptions& lc = options_.loop_closure;
   double worst = 0.0;
   for (const Submap& s : submaps_) {
     const Pose2D a = s.correction.compose(s.origin), b = s.fused_correction.compose(s.origin);
@@ -176,7 +192,7 @@ void Mapper::applyGraph() {
         std::max(worst, std::hypot(a.x - b.x, a.y - b.y) +
                             lc.rebuild_radius * std::abs(normalizeAngleDiff(a.theta - b.theta)));
   }
-  if (worst > lc.rebuild_shift) rebuildMap();
+  return worst;
 }
 
 void Mapper::rebuildMap() {
