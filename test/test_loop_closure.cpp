@@ -195,6 +195,22 @@ TEST(LoopClosure, FinishClosesTheLastSubmap) {
   EXPECT_FALSE(m.finish()) << "a second finish has nothing left to close";
 }
 
+TEST(LoopClosure, RefreshMapBringsALaggingMapUpToDate) {
+  // With live rebuilds off, the optimizations move the submaps but not the
+  // map; refreshMap() rebuilds it once, and then there is nothing left.
+  MapperOptions o = loopOptions();
+  o.loop_closure.rebuild_shift = 1e9;
+  Mapper m = drive(pillaredHall(), squareRoute(Pose2D(0, 0, 0), 10.0, 4, 4.0), o);
+  ASSERT_GT(m.optimizations(), 0u);
+  EXPECT_EQ(m.mapRebuilds(), 0u);
+  const uint64_t version = m.mapVersion();
+  EXPECT_TRUE(m.refreshMap());
+  EXPECT_EQ(m.mapRebuilds(), 1u);
+  EXPECT_GT(m.mapVersion(), version);
+  EXPECT_FALSE(m.refreshMap());
+  EXPECT_EQ(m.mapRebuilds(), 1u);
+}
+
 TEST(LoopClosure, AcceptsNoWrongLoopInAFeaturelessCorridor) {
   // 30 m of straight corridor, 2 m wide; the robot goes down it and back.
   World w;

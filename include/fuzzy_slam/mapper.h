@@ -114,6 +114,10 @@ class Mapper {
   // the last scans get their loops too, and the map is rebuilt from the
   // submaps where the graph has moved them. Returns whether the graph changed.
   bool finish();
+  // With loop closure the live map is rebuilt only when a submap moved more
+  // than loop_closure.rebuild_shift; this rebuilds it for any move left
+  // (before the map is saved). Returns whether it rebuilt.
+  bool refreshMap();
 
   const FuzzyGrid& map() const { return grid_; }
   const std::vector<TrajectoryEntry>& trajectory() const { return trajectory_; }

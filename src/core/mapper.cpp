@@ -94,7 +94,9 @@ Pose2D Mapper::startSubmap(const Pose2D& base, double stamp) {
 }
 
 namespace {
-constexpr double kFinalRebuildShift = 0.005;  // m
+// A final map (finish, refreshMap) has every submap where the graph puts it,
+// up to this much (m); rebuild_shift spares the live map the rebuilds.
+constexpr double kFinalRebuildShift = 0.005;
 }  // namespace
 
 bool Mapper::finish() {
@@ -108,10 +110,14 @@ bool Mapper::finish() {
     ++optimizations_;
     applyGraph();
   }
-  // The final map has every submap where the graph puts it, however small
-  // the moves since the last rebuild (rebuild_shift spares the live map).
-  if (staleness() > kFinalRebuildShift) rebuildMap();
+  refreshMap();
   return changed;
+}
+
+bool Mapper::refreshMap() {
+  if (!options_.loop_closure.enabled || staleness() <= kFinalRebuildShift) return false;
+  rebuildMap();
+  return true;
 }
 
 bool Mapper::detectLoops(size_t query, double stamp) {

@@ -6,8 +6,8 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "fuzzy_slam/ros/map_saver.h"
 #include "fuzzy_slam/ros/graph_markers.h"
+#include "fuzzy_slam/ros/map_saver.h"
 #include "fuzzy_slam/ros/msg_conversion.h"
 #include "fuzzy_slam/ros/sensor_bridge.h"
 
@@ -335,9 +335,9 @@ void FuzzySlamNodelet::publishMaps(bool force) {
   }
   if (graph_pub_) {
     const PoseGraph& g = mapper_->poseGraph();
-    const size_t signature =
-        g.nodes().size() + 7919 * g.edges().size() + 104729 * mapper_->optimizations() +
-        15485863 * mapper_->loopCandidates().size();
+    const size_t signature = g.nodes().size() + 7919 * g.edges().size() +
+                             104729 * mapper_->optimizations() +
+                             15485863 * mapper_->loopCandidates().size();
     if (force || signature != graph_sent_) {
       graph_pub_.publish(toGraphMarkers(*mapper_, options_.map_frame, stamp));
       graph_sent_ = signature;
@@ -363,6 +363,7 @@ bool FuzzySlamNodelet::saveMap(fuzzy_slam::SaveMap::Request& req,
   std::lock_guard<std::mutex> lock(mapper_mutex_);
   try {
     const io::OccupancyThresholds& th = options_.thresholds;
+    if (mapper_->refreshMap()) publishMaps(true);  // saved and published: the latest corrections
     res.files = saveMapFiles(mapper_->map(), th, prefix);
     res.success = true;
     res.message = "wrote " + std::to_string(res.files.size()) + " files with prefix " + prefix;
