@@ -1,0 +1,73 @@
+#!/usr/bin/env bash
+# Registration against a map built at the reference poses, one command:
+#   bash bench/run_registration_check.sh
+# builds (scripts/build.sh), runs fuzzy_registration_check on intel, MRPT's
+# simul.rawlog and (when bench/run_accuracy.sh has made it) the simulated
+# corridor loop, with the sub-cell refinement on and off, and writes the
+# section "## Registration against a reference-built map" of bench/RESULTS.md.
+# Unlike the SLAM runs this has no feedback: the error of one registration
+# does not change the map, so small changes to registration show up here
+# without the seed-to-seed chaos of a whole run.
+# Env: FUZZY_SLAM_WS (workspace, default .build/ws), FUZZY_SLAM_DATASETS.
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+WS="${FUZZY_SLAM_WS:-$ROOT/.build/ws}"
+export FUZZY_SLAM_WS="$WS"
+DATA="${FUZZY_SLAM_DATASETS:-$ROOT/../shared/datasets}"
+MRPT=/usr/share/mrpt/datasets/graphslam-engine-demos/action_observations_map
+DERIVED="$ROOT/bench/out/accuracy/derived"
+export PATH="/usr/bin:$PATH"
+bash "$ROOT/scripts/build.sh" >/dev/null
+BIN="$WS/devel/lib/fuzzy_slam/fuzzy_registration_check"
+
+rows=()
+run() {  # label, then fuzzy_registration_check arguments
+  local label="$1"
+  shift
+  for refine in on off; do
+    local extra=()
+    [ "$refine" = off ] && extra=(--param registration/hit_refine_iterations=0)
+    local out
+    out="$("$BIN" "$@" "${extra[@]}")"
+    local rms bias n
+    n="$(sed -n 's/^scans mapped \([0-9]*\), registered \([0-9]*\), failed \([0-9]*\)/\2 (\3 failed)/p' <<<"$out")"
+    rms="$(sed -n 's/^rms error \(.*\) m, \(.*\) deg/\1 m, \2 deg/p' <<<"$out")"
+    bias="$(sed -n 's/^mean error in the sensor frame (bias) x \(.*\) m, y \(.*\) m, theta \(.*\) deg/\1 m, \2 m, \3 deg/p' <<<"$out")"
+    rows+=("| $label | $refine | $n | $rms | $bias |")
+    echo "$label, refinement $refine: $rms; bias $bias"
+  done
+}
+
+[ -f "$DATA/intel.gt.tum" ] && run "intel" --input "$DATA/intel.raw.log.gz" --reference "$DATA/intel.gt.tum"
+[ -f "$MRPT/simul.rawlog" ] && run "MRPT simul.rawlog" --input "$MRPT/simul.rawlog" \
+  --reference "$MRPT/simul.rawlog.GT.txt" --reference-frame base
+[ -f "$DERIVED/sim_loop.log.gz" ] && run "simulated corridor loop" --input "$DERIVED/sim_loop.log.gz" \
+  --reference "$DERIVED/sim_loop.gt.tum" --sensor urg04lx
+
+SECTION="## Registration against a reference-built map (bench/run_registration_check.sh)"
+{
+  echo "$SECTION"
+  echo
+  echo "Machine: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), $(nproc) cores. Date: $(date -u '+%Y-%m-%d %H:%M UTC'). Code: $(git -C "$ROOT" rev-parse --short HEAD)."
+  echo "Command: \`bash bench/run_registration_check.sh\`. The map holds every scan at its reference pose;"
+  echo "every 5th scan is registered from its reference pose moved by up to +-0.08 m and +-1.7 deg (uniform,"
+  echo "seed 1). Error = reference -> registered pose, in the sensor frame; bias = its mean."
+  echo
+  echo "| log | sub-cell refinement | scans registered | rms error | bias x, y, theta |"
+  echo "|---|---|---|---|---|"
+  printf '%s\n' "${rows[@]}"
+} >"$ROOT/bench/out/registration_check.md"
+/usr/bin/python3 - "$ROOT/bench/RESULTS.md" "$ROOT/bench/out/registration_check.md" "$SECTION" <<'EOF'
+import sys
+results, section_file, title = sys.argv[1:4]
+new = open(section_file).read().rstrip('\n') + '\n'
+text = open(results).read()
+start = text.find(title)
+if start < 0:
+    text = text.rstrip('\n') + '\n\n' + new
+else:
+    end = text.find('\n## ', start + len(title))
+    text = text[:start] + new + ('\n' + text[end + 1:] if end >= 0 else '')
+open(results, 'w').write(text)
+EOF
+echo "wrote the section to bench/RESULTS.md"

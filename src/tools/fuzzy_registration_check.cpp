@@ -1,0 +1,184 @@
+// fuzzy_registration_check: how well one scan registers against a map built
+// at the reference poses, without the feedback of a SLAM run (where an error
+// goes into the map and chaotically changes every later scan). Builds the
+// global fuzzy map from every scan of a log placed at its reference pose,
+// then registers every N-th scan from its reference pose moved by a random
+// offset, and prints the error statistics (rms, and the mean error in the
+// sensor frame: a bias).
+//
+//   fuzzy_registration_check --input LOG --reference FILE [--reference-frame laser|base]
+//       [--every N] [--perturb XY,THETA_DEG] [--seed N] [--sensor PROFILE] [--param name=value ...]
+//
+// FILE: TUM ("t x y z qx qy qz qw") or MRPT ground truth ("t x y theta") lines.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "fuzzy_slam/fuzzy_grid.h"
+#include "fuzzy_slam/io/log_defaults.h"
+#include "fuzzy_slam/io/log_reader.h"
+#include "fuzzy_slam/io/mapper_params.h"
+#include "fuzzy_slam/local_map_builder.h"
+#include "fuzzy_slam/mapper.h"
+#include "fuzzy_slam/scan_registration.h"
+
+using namespace fuzzy_slam;
+
+namespace {
+
+[[noreturn]] void usage(const std::string& why) {
+  std::cerr << "fuzzy_registration_check: " << why
+            << "\nusage: fuzzy_registration_check --input LOG --reference FILE "
+               "[--reference-frame laser|base] [--every N] [--perturb XY,THETA_DEG] [--seed N] "
+               "[--sensor PROFILE] [--param name=value ...]\n";
+  std::exit(2);
+}
+
+struct StampedPose {
+  double t;
+  Pose2D p;
+};
+
+// TUM or MRPT ground-truth lines; '#' and '%' start comments.
+std::vector<StampedPose> readReference(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open");
+  std::vector<StampedPose> out;
+  std::string line;
+  for (size_t n = 1; std::getline(in, line); ++n) {
+    if (line.empty() || line[0] == '#' || line[0] == '%') continue;
+    std::istringstream s(line);
+    std::vector<double> v;
+    for (double x; s >> x;) v.push_back(x);
+    if (v.size() == 4)
+      out.push_back({v[0], Pose2D(v[1], v[2], v[3])});
+    else if (v.size() == 8)
+      out.push_back({v[0], Pose2D(v[1], v[2], 2 * std::atan2(v[6], v[7]))});
+    else
+      throw std::runtime_error(path + ":" + std::to_string(n) + ": expected 4 or 8 numbers");
+  }
+  if (out.empty()) throw std::runtime_error(path + ": no poses");
+  return out;
+}
+
+// The reference pose nearest in time, if within max_dt.
+const StampedPose* nearest(const std::vector<StampedPose>& ref, double t, double max_dt) {
+  auto it = std::lower_bound(ref.begin(), ref.end(), t,
+                             [](const StampedPose& a, double b) { return a.t < b; });
+  const StampedPose* best = nullptr;
+  if (it != ref.end()) best = &*it;
+  if (it != ref.begin() && (!best || t - (it - 1)->t < best->t - t)) best = &*(it - 1);
+  return best && std::abs(best->t - t) <= max_dt ? best : nullptr;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string input, reference, frame = "laser", sensor;
+  int every = 5;
+  double perturb_xy = 0.08, perturb_theta = 1.7 * M_PI / 180;
+  uint64_t seed = 1;
+  std::vector<std::pair<std::string, std::string>> params;
+  for (int i = 1; i < argc; ++i) {
+    const std::string o = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) usage(o + " needs a value");
+      return argv[++i];
+    };
+    try {
+      if (o == "--input")
+        input = value();
+      else if (o == "--reference")
+        reference = value();
+      else if (o == "--reference-frame")
+        frame = value();
+      else if (o == "--every")
+        every = std::stoi(value());
+      else if (o == "--seed")
+        seed = std::stoull(value());
+      else if (o == "--sensor")
+        sensor = value();
+      else if (o == "--param")
+        params.push_back(io::splitAssignment(value()));
+      else if (o == "--perturb") {
+        const std::string v = value();
+        const size_t comma = v.find(',');
+        if (comma == std::string::npos) usage("--perturb wants XY,THETA_DEG");
+        perturb_xy = std::stod(v.substr(0, comma));
+        perturb_theta = std::stod(v.substr(comma + 1)) * M_PI / 180;
+      } else
+        usage("unknown option " + o);
+    } catch (const std::logic_error& e) {
+      usage(o + ": " + e.what());
+    }
+  }
+  if (input.empty() || reference.empty()) usage("--input and --reference are required");
+  if (frame != "laser" && frame != "base") usage("--reference-frame is laser or base");
+  if (every < 1) usage("--every must be >= 1");
+  try {
+    const std::vector<StampedPose> ref = readReference(reference);
+    auto reader = io::openLog(input, io::LogReaderOptions());
+    std::vector<io::LogRecord> records;
+    for (io::LogRecord r; reader->next(r);) records.push_back(r);
+    if (records.empty()) throw std::runtime_error(input + ": no scans");
+    std::vector<std::pair<std::string, std::string>> all = {
+        {"sensor/profile",
+         sensor.empty() ? io::defaultSensorProfile(reader->format(), records[0].scan) : sensor}};
+    all.insert(all.end(), params.begin(), params.end());
+    MapperOptions options;
+    io::applyParams(options, all);
+
+    // The map, every scan at its reference laser pose.
+    const LocalMapBuilder builder(ConfidenceModel(options.sensor), options.local_map);
+    FuzzyGrid grid(options.local_map.resolution, options.unknown_level);
+    std::vector<std::pair<size_t, Pose2D>> placed;
+    LocalFuzzyMap local;
+    for (size_t k = 0; k < records.size(); ++k) {
+      const StampedPose* r = nearest(ref, records[k].scan.stamp, 0.02);
+      if (!r) continue;
+      const Pose2D laser = frame == "base" ? r->p.compose(records[k].scan.sensor_pose) : r->p;
+      builder.build(records[k].scan, laser, local);
+      grid.integrate(local);
+      placed.emplace_back(k, laser);
+    }
+    if (placed.empty()) throw std::runtime_error("no scan has a reference pose within 0.02 s");
+
+    const ScanRegistration registration(options.registration);
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    double se = 0, st = 0, mx = 0, my = 0, mt = 0;
+    size_t n = 0, failed = 0;
+    for (size_t i = 0; i < placed.size(); i += every) {
+      const auto& [k, truth] = placed[i];
+      const Pose2D start(truth.x + perturb_xy * u(rng), truth.y + perturb_xy * u(rng),
+                         truth.theta + perturb_theta * u(rng));
+      const RegistrationResult r =
+          registration.registerScan(builder.hitPoints(records[k].scan), grid, start, seed + k);
+      if (!r.ok) {
+        ++failed;
+        continue;
+      }
+      const Pose2D e = truth.between(r.pose);
+      se += e.x * e.x + e.y * e.y, st += e.theta * e.theta;
+      mx += e.x, my += e.y, mt += e.theta;
+      ++n;
+    }
+    if (n == 0) throw std::runtime_error("every registration failed");
+    std::printf(
+        "scans mapped %zu, registered %zu, failed %zu\n"
+        "rms error %.4f m, %.4f deg\n"
+        "mean error in the sensor frame (bias) x %.4f m, y %.4f m, theta %.4f deg\n",
+        placed.size(), n, failed, std::sqrt(se / n), std::sqrt(st / n) * 180 / M_PI, mx / n, my / n,
+        mt / n * 180 / M_PI);
+  } catch (const std::exception& e) {
+    std::cerr << "fuzzy_registration_check: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
