@@ -25,7 +25,7 @@ run() {  # label, then fuzzy_registration_check arguments
   local label="$1"
   shift
   for refine in on off; do
-    local extra=()
+    local extra=(--param registration/hit_refine_iterations=10)
     [ "$refine" = off ] && extra=(--param registration/hit_refine_iterations=0)
     local out
     out="$("$BIN" "$@" "${extra[@]}")"

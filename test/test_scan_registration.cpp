@@ -56,9 +56,10 @@ TEST(ScanRegistration, RecoversTheTruePoseFromAWrongPrediction) {
 // of walls lying on cell borders, left by the search alone).
 TEST(ScanRegistration, HitRefinementRemovesTheCellQuantization) {
   Fixture f;
-  RegistrationOptions off_options;
+  RegistrationOptions on_options, off_options;
+  on_options.hit_refine_iterations = 10;
   off_options.hit_refine_iterations = 0;
-  const ScanRegistration on, off(off_options);
+  const ScanRegistration on(on_options), off(off_options);
   double err_on = 0, err_off = 0;
   for (uint64_t seed = 1; seed <= 10; ++seed) {
     const Pose2D truth(0.6 + 0.03 * seed, -0.3, 0.2 + 0.02 * seed);

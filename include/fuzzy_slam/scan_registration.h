@@ -26,8 +26,12 @@ struct RegistrationOptions {
   // descent with shrinking steps, this many evaluations (0 = off).
   int refine_evaluations = 60;
   // Final sub-cell refinement on the map's mean hit positions (point-to-point
-  // Gauss-Newton, this many iterations; 0 = off).
-  int hit_refine_iterations = 10;
+  // Gauss-Newton, this many iterations; 0 = off). Off by default: with 10 it
+  // took intel from 0.072 (0.079) to 0.064 (0.068) m and the URG runs from
+  // 0.88 to 0.66 m apart (5 seeds), but the simulated URG world got worse
+  // (corridor loop with loop closure 0.005 -> 0.025 m; the driver test's path
+  // 0.047 -> 0.07-0.09 m rms).
+  int hit_refine_iterations = 0;
   double hit_match_distance = 0.075;  // m: a point pairs with a mean hit this close
   int max_points = 200;               // registration points kept (uniform subsample; 200 of a
                                       // 682-beam URG scan: same accuracy, a third less time)
