@@ -172,6 +172,7 @@ class Mapper {
   std::vector<size_t> entry_submap_;  // per trajectory entry: its submap
   double path_length_ = 0.0;
   size_t optimizations_ = 0, rebuilds_ = 0;
+  bool finished_ = false;  // finish() ran and no scan came since
 };
 
 }  // namespace fuzzy_slam

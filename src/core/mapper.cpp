@@ -60,6 +60,7 @@ void Mapper::reset() {
   entry_submap_.clear();
   path_length_ = 0.0;
   optimizations_ = rebuilds_ = 0;
+  finished_ = false;
   ++map_version_;
 }
 
@@ -101,8 +102,9 @@ constexpr double kFinalRebuildShift = 0.005;
 
 bool Mapper::finish() {
   if (!options_.loop_closure.enabled || submaps_.empty() || trajectory_.empty()) return false;
+  if (finished_) return false;  // nothing mapped since the last finish()
+  finished_ = true;
   Submap& last = submaps_.back();
-  if (last.path_end >= path_length_ && last.path_end > last.path_start) return false;  // closed
   last.path_end = path_length_;
   const bool changed = detectLoops(submaps_.size() - 1, trajectory_.back().stamp);
   if (changed) {
@@ -240,6 +242,7 @@ void Mapper::deskew(const Scan& scan, const Pose2D& predicted,
 
 MapperResult Mapper::addScan(const Scan& scan, const std::optional<Pose2D>& odom) {
   const auto t0 = std::chrono::steady_clock::now();
+  finished_ = false;  // a scan after finish() reopens the last submap
   MapperResult res;
   auto finish = [&]() {
     res.processing_ms =
