@@ -8,7 +8,6 @@ absent."""
 import math
 import os
 import shutil
-import subprocess
 import sys
 import tempfile
 import threading
@@ -20,7 +19,7 @@ import tf2_ros
 from geometry_msgs.msg import PoseWithCovarianceStamped
 
 sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
-from fuzzy_slam_rostest import (datasets_dir, find_executable, relative,  # noqa: E402
+from fuzzy_slam_rostest import (datasets_dir, log_to_bag, play_bag, relative,  # noqa: E402
                                 wait_for_poses_to_settle, yaw_of)
 
 LOG = os.path.join(datasets_dir(), "intel.raw.log.gz")
@@ -61,16 +60,11 @@ class IntelBag(unittest.TestCase):
 
     def test_final_pose_close_to_reference(self):
         bag = os.path.join(self.tmp, "intel.bag")
-        conv = subprocess.run([find_executable("log_to_rosbag"), LOG, bag], stdout=subprocess.PIPE,
-                              stderr=subprocess.STDOUT, universal_newlines=True, timeout=120)
+        conv = log_to_bag(LOG, bag)
         self.assertEqual(conv.returncode, 0, conv.stdout)
         self.assertIn("wrote 910 scans", conv.stdout)
         rospy.wait_for_service("/fuzzy_slam/pause", timeout=60)
-        # -d 2: wait after advertising, or the first messages (the /tf_static laser
-        # mount, sent once) can go out before the nodelet's subscription is up.
-        play = subprocess.run(["rosbag", "play", "--clock", "-q", "-d", "2", "-r", str(RATE), bag],
-                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                              universal_newlines=True, timeout=3600)
+        play = play_bag(bag, RATE)
         self.assertEqual(play.returncode, 0, play.stdout)
 
         gt, odom = read_tum(GT), read_tum(ODOM)

@@ -20,7 +20,7 @@ from nav_msgs.msg import OccupancyGrid
 
 sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
 from fuzzy_slam_rostest import (PACKAGE_DIR, SimScanSource, find_executable,  # noqa: E402
-                                known_cells, wait_for)
+                                known_cells, log_to_bag, wait_for)
 
 MRPT_RAWLOG = "/usr/share/mrpt/datasets/2006-01ENE-21-SENA_Telecom Faculty_one_loop_only.rawlog"
 
@@ -106,9 +106,7 @@ class LaunchFiles(unittest.TestCase):
         if not os.path.exists(MRPT_RAWLOG):
             self.skipTest("MRPT data set absent: %s (Debian package mrpt-common)" % MRPT_RAWLOG)
         bag = os.path.join(self.tmp, "sena.bag")
-        r = subprocess.run([find_executable("log_to_rosbag"), MRPT_RAWLOG, bag, "--max-scans", "150"],
-                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                           universal_newlines=True, timeout=120)
+        r = log_to_bag(MRPT_RAWLOG, bag, "--max-scans", "150")
         self.assertEqual(r.returncode, 0, r.stdout)
         self.short_run("bag.launch", ["bag:=" + bag, "sensor_profile:=sick_lms", "rate:=2"])
 

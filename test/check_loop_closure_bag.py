@@ -7,7 +7,6 @@ scan is placed and the final pose is close to the reference. Skips without the d
 import math
 import os
 import shutil
-import subprocess
 import sys
 import tempfile
 import threading
@@ -19,7 +18,7 @@ from geometry_msgs.msg import PoseWithCovarianceStamped
 from visualization_msgs.msg import Marker, MarkerArray
 
 sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
-from fuzzy_slam_rostest import (datasets_dir, find_executable, relative,  # noqa: E402
+from fuzzy_slam_rostest import (datasets_dir, log_to_bag, play_bag, relative,  # noqa: E402
                                 wait_for, wait_for_poses_to_settle, yaw_of)
 from check_intel_bag import read_tum  # noqa: E402
 
@@ -52,15 +51,10 @@ class LoopClosureBag(unittest.TestCase):
 
     def test_pose_graph_with_loops(self):
         bag = os.path.join(self.tmp, "intel.bag")
-        conv = subprocess.run([find_executable("log_to_rosbag"), LOG, bag], stdout=subprocess.PIPE,
-                              stderr=subprocess.STDOUT, universal_newlines=True, timeout=120)
+        conv = log_to_bag(LOG, bag)
         self.assertEqual(conv.returncode, 0, conv.stdout)
         rospy.wait_for_service("/fuzzy_slam/pause", timeout=60)
-        # -d 2: wait after advertising, or the first messages (the /tf_static laser
-        # mount, sent once) can go out before the nodelet's subscription is up.
-        play = subprocess.run(["rosbag", "play", "--clock", "-q", "-d", "2", "-r", str(RATE), bag],
-                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                              universal_newlines=True, timeout=3600)
+        play = play_bag(bag, RATE)
         self.assertEqual(play.returncode, 0, play.stdout)
         gt = read_tum(GT)
         wait_for_poses_to_settle(self.lock, self.poses, gt[-10][0], 400)

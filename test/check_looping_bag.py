@@ -17,7 +17,7 @@ import rostest
 from nav_msgs.msg import OccupancyGrid
 
 sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
-from fuzzy_slam_rostest import Diagnostics, find_executable, known_cells, wait_for  # noqa: E402
+from fuzzy_slam_rostest import PLAY, Diagnostics, known_cells, log_to_bag, wait_for  # noqa: E402
 
 MRPT_RAWLOG = "/usr/share/mrpt/datasets/2006-01ENE-21-SENA_Telecom Faculty_one_loop_only.rawlog"
 
@@ -37,14 +37,10 @@ class LoopingBag(unittest.TestCase):
 
     def test_time_going_backwards_resets_and_mapping_goes_on(self):
         bag = os.path.join(self.tmp, "sena.bag")
-        r = subprocess.run([find_executable("log_to_rosbag"), MRPT_RAWLOG, bag, "--max-scans", "40"],
-                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                           universal_newlines=True, timeout=120)
+        r = log_to_bag(MRPT_RAWLOG, bag, "--max-scans", "40")
         self.assertEqual(r.returncode, 0, r.stdout)
         rospy.wait_for_service("/fuzzy_slam/pause", timeout=60)
-        # -d 2: wait after advertising, or the first messages (the /tf_static laser
-        # mount, sent once) can go out before the nodelet's subscription is up.
-        play = subprocess.Popen(["rosbag", "play", "--clock", "--loop", "-q", "-d", "2", "-r", "4", bag],
+        play = subprocess.Popen(PLAY + ["--loop", "-r", "4", bag],
                                 stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
         try:
             self.diag.wait_number("scan input", "time resets", lambda v: v >= 2, timeout=120)

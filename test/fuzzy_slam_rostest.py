@@ -9,6 +9,7 @@ while tf goes on, and inject scans of their own.
 
 import math
 import os
+import subprocess
 import sys
 import threading
 import time
@@ -42,6 +43,25 @@ def find_executable(name):
     if not paths:
         raise RuntimeError("cannot find the fuzzy_slam executable %s (built?)" % name)
     return paths[0]
+
+
+def log_to_bag(log, bag, *args):
+    """Converts a recorded log into a rosbag with log_to_rosbag; the finished
+    process (stdout and stderr together) for the caller to check."""
+    return subprocess.run([find_executable("log_to_rosbag"), log, bag] + list(args),
+                          stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                          universal_newlines=True, timeout=120)
+
+
+# -d 2: wait after advertising, or the first messages (the /tf_static laser
+# mount, sent once) can go out before the nodelet's subscription is up.
+PLAY = ["rosbag", "play", "--clock", "-q", "-d", "2"]
+
+
+def play_bag(bag, rate):
+    """Plays `bag` with /clock at `rate` to the end; the finished process."""
+    return subprocess.run(PLAY + ["-r", str(rate), bag], stdout=subprocess.PIPE,
+                          stderr=subprocess.STDOUT, universal_newlines=True, timeout=3600)
 
 
 def _transform(stamp, parent, child, pose):

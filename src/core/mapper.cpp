@@ -266,7 +266,8 @@ MapperResult Mapper::addScan(const Scan& scan, const std::optional<Pose2D>& odom
   res.predicted_base_pose = predicted;
   Pose2D base = predicted;
   std::vector<WeightedPoint> points = builder_.hitPoints(scan);
-  if (options_.deskew && scan.time_increment != 0.0) deskew(scan, predicted, points);
+  const bool deskewing = options_.deskew && scan.time_increment != 0.0;
+  if (deskewing) deskew(scan, predicted, points);
 
   if (grid_.empty()) {
     res.status = MapperResult::Status::Initialized;
@@ -342,10 +343,13 @@ MapperResult Mapper::addScan(const Scan& scan, const std::optional<Pose2D>& odom
   }();
   if (update) {
     builder_.build(scan, res.laser_pose, scratch_);
-    // The map's sub-cell hits are the registration points, deskewed.
-    scratch_.hits.clear();
-    for (const WeightedPoint& wp : points)
-      scratch_.hits.push_back({res.laser_pose.transform(wp.p), wp.w});
+    if (deskewing) {
+      // The map's sub-cell hits are the registration points, deskewed (the
+      // builder's own hits are the raw readings).
+      scratch_.hits.clear();
+      for (const WeightedPoint& wp : points)
+        scratch_.hits.push_back({res.laser_pose.transform(wp.p), wp.w});
+    }
     grid_.integrate(scratch_);
     if (options_.loop_closure.enabled) {
       // The current submap's grid frame is the map frame (a submap starts
