@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <unordered_map>
 #include <vector>
 
@@ -90,7 +91,7 @@ class FuzzyGrid {
   float combined(int ix, int iy) const;
   float value(Layer layer, int ix, int iy) const;
   bool known(int ix, int iy) const;
-  const Cell* cell(int ix, int iy) const;
+  std::optional<Cell> cell(int ix, int iy) const;  // nullopt where never written
 
   // Read a layer at a metric point (map frame).
   double sample(Layer layer, double x, double y, Interpolation interp) const;
@@ -111,9 +112,22 @@ class FuzzyGrid {
   static constexpr int kTileSize = 1 << kTileBits;
 
  private:
+  // The fields of a tile's cells in separate arrays: integration writes only
+  // the space fields of most cells (a long-range scan's free cone) and
+  // registration reads only occ_peak, so each touches the memory it needs.
   struct Tile {
-    Cell cells[kTileSize * kTileSize];
+    static constexpr int kCells = kTileSize * kTileSize;
+    float occ_peak[kCells], space_peak[kCells], occ_evidence[kCells], space_evidence[kCells];
+    float hit_w[kCells], hit_x[kCells], hit_y[kCells];
+    Cell get(int k) const {
+      return {occ_peak[k], space_peak[k], occ_evidence[k], space_evidence[k],
+              hit_w[k],    hit_x[k],      hit_y[k]};
+    }
+    bool known(int k) const { return occ_evidence[k] + space_evidence[k] > 0.f; }
   };
+  static int cellOf(int ix, int iy) {
+    return (iy & (kTileSize - 1)) * kTileSize + (ix & (kTileSize - 1));
+  }
   static int64_t tileKey(int tx, int ty) {
     return (static_cast<int64_t>(tx) << 32) ^ static_cast<uint32_t>(ty);
   }
@@ -127,7 +141,7 @@ class FuzzyGrid {
   void fuseHits(const FuzzyGrid& other, const Pose2D& pose);
   float peakAt(int ix, int iy) const {
     const Tile* t = tileFor(ix, iy);
-    return t ? t->cells[(iy & (kTileSize - 1)) * kTileSize + (ix & (kTileSize - 1))].occ_peak : 0.f;
+    return t ? t->occ_peak[cellOf(ix, iy)] : 0.f;
   }
 
   double resolution_;
@@ -151,27 +165,38 @@ class GridWindow {
   // Bilinear read of the max-union occupied layer (Layer::OccupiedUnion), with
   // the grid's cell-centre convention.
   double occupiedUnionBilinear(double x, double y) const {
-    const double u = x * inv_res_ - 0.5, v = y * inv_res_ - 0.5;
-    const int i = static_cast<int>(std::floor(u)), j = static_cast<int>(std::floor(v));
-    const double fx = u - i, fy = v - j;
+    return occupiedUnionLocal(x * inv_res_ - origin_u_, y * inv_res_ - origin_v_);
+  }
+  // The same read in the window's cell units, (u, v) = (x, y) / resolution -
+  // (originU(), originV()): registration reads hundreds of thousands of
+  // points per scan and moves them in these units. Inside the window u, v >= 0,
+  // where truncation is the floor (std::floor costs more than the read).
+  double originU() const { return origin_u_; }
+  double originV() const { return origin_v_; }
+  double occupiedUnionLocal(double u, double v) const {
     constexpr int S = FuzzyGrid::kTileSize;
-    const int ci = i & (S - 1), cj = j & (S - 1);
-    float c00, c10, c01, c11;
-    if (ci < S - 1 && cj < S - 1) {  // the four cells share a tile (63 of 64 reads)
-      const FuzzyGrid::Tile* t = tile(i >> FuzzyGrid::kTileBits, j >> FuzzyGrid::kTileBits);
-      if (!t) return 0.0;
-      const FuzzyGrid::Cell* c = &t->cells[cj * S + ci];
-      c00 = c[0].occ_peak, c10 = c[1].occ_peak, c01 = c[S].occ_peak, c11 = c[S + 1].occ_peak;
-    } else {
-      c00 = peak(i, j), c10 = peak(i + 1, j), c01 = peak(i, j + 1), c11 = peak(i + 1, j + 1);
+    if (u >= 0.0 && v >= 0.0) {
+      const int i = static_cast<int>(u), j = static_cast<int>(v);
+      const int ci = i & (S - 1), cj = j & (S - 1);
+      if (ci < S - 1 && cj < S - 1) {  // the four cells share a tile (63 of 64 reads)
+        const int a = i >> FuzzyGrid::kTileBits, b = j >> FuzzyGrid::kTileBits;
+        if (a >= tw_ || b >= th_) return 0.0;
+        const FuzzyGrid::Tile* t = tiles_[static_cast<size_t>(b) * tw_ + a];
+        if (!t) return 0.0;
+        const double fx = u - i, fy = v - j;
+        const float* c = &t->occ_peak[cj * S + ci];
+        return (1 - fy) * ((1 - fx) * c[0] + fx * c[1]) + fy * ((1 - fx) * c[S] + fx * c[S + 1]);
+      }
     }
-    return (1 - fy) * ((1 - fx) * c00 + fx * c10) + fy * ((1 - fx) * c01 + fx * c11);
+    return occupiedUnionAcrossTiles(u, v);
   }
   // The mean hit position of cell (i, j), if it holds any hit.
   bool hitMean(int i, int j, Point2D& m) const {
-    const FuzzyGrid::Cell* c = cell(i, j);
-    if (!c || !(c->hit_w > 0.f)) return false;
-    m.x = i * res_ + c->hit_x / c->hit_w, m.y = j * res_ + c->hit_y / c->hit_w;
+    const FuzzyGrid::Tile* t = tile(i >> FuzzyGrid::kTileBits, j >> FuzzyGrid::kTileBits);
+    if (!t) return false;
+    const int k = FuzzyGrid::cellOf(i, j);
+    if (!(t->hit_w[k] > 0.f)) return false;
+    m.x = i * res_ + t->hit_x[k] / t->hit_w[k], m.y = j * res_ + t->hit_y[k] / t->hit_w[k];
     return true;
   }
   double resolution() const { return res_; }
@@ -179,8 +204,8 @@ class GridWindow {
   bool known(double x, double y) const {
     const int i = static_cast<int>(std::floor(x * inv_res_)),
               j = static_cast<int>(std::floor(y * inv_res_));
-    const FuzzyGrid::Cell* c = cell(i, j);
-    return c && (c->occ_evidence + c->space_evidence) > 0.f;
+    const FuzzyGrid::Tile* t = tile(i >> FuzzyGrid::kTileBits, j >> FuzzyGrid::kTileBits);
+    return t && t->known(FuzzyGrid::cellOf(i, j));
   }
 
  private:
@@ -189,17 +214,15 @@ class GridWindow {
     if (a < 0 || b < 0 || a >= tw_ || b >= th_) return nullptr;
     return tiles_[static_cast<size_t>(b) * tw_ + a];
   }
-  const FuzzyGrid::Cell* cell(int i, int j) const {
-    const FuzzyGrid::Tile* t = tile(i >> FuzzyGrid::kTileBits, j >> FuzzyGrid::kTileBits);
-    constexpr int S = FuzzyGrid::kTileSize;
-    return t ? &t->cells[(j & (S - 1)) * S + (i & (S - 1))] : nullptr;
-  }
   float peak(int i, int j) const {
-    const FuzzyGrid::Cell* c = cell(i, j);
-    return c ? c->occ_peak : 0.f;
+    const FuzzyGrid::Tile* t = tile(i >> FuzzyGrid::kTileBits, j >> FuzzyGrid::kTileBits);
+    return t ? t->occ_peak[FuzzyGrid::cellOf(i, j)] : 0.f;
   }
+  // The read whose four cells may lie in different tiles or outside.
+  double occupiedUnionAcrossTiles(double u, double v) const;
 
   double inv_res_, res_;
+  double origin_u_ = 0.0, origin_v_ = 0.0;
   int tx0_, ty0_, tw_, th_;
   std::vector<const FuzzyGrid::Tile*> tiles_;
 };

@@ -76,6 +76,12 @@ class LocalFuzzyMap {
         for (int cx = 0; cx < kTileSize; ++cx)
           fn(t->tx * kTileSize + cx, t->ty * kTileSize + cy, t->cells[cy * kTileSize + cx]);
   }
+  // Visit every used tile: fn(tx, ty, cells) with the tile's cells, row-major,
+  // cell (cx, cy) = (tx * kTileSize + cx, ty * kTileSize + cy).
+  template <typename Fn>
+  void forEachTile(Fn&& fn) const {
+    for (const Tile* t : used_) fn(t->tx, t->ty, static_cast<const LocalCell*>(t->cells));
+  }
   size_t tileCount() const { return used_.size(); }
   // Bounds of the used tiles (inclusive cell indices); false when empty.
   bool bounds(int& min_ix, int& min_iy, int& max_ix, int& max_iy) const;

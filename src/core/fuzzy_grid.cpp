@@ -9,9 +9,6 @@ namespace {
 inline int floorDiv(int a, int bits) {
   return a >> bits;
 }  // arithmetic shift = floor
-inline int floorMod(int a, int size) {
-  return a & (size - 1);
-}
 }  // namespace
 
 double DenseLayer::sampleBilinear(double x, double y, double outside) const {
@@ -64,36 +61,44 @@ const FuzzyGrid::Tile* FuzzyGrid::lookupTile(int64_t key) const {
   return last_tile_;
 }
 
-const FuzzyGrid::Cell* FuzzyGrid::cell(int ix, int iy) const {
+std::optional<FuzzyGrid::Cell> FuzzyGrid::cell(int ix, int iy) const {
   const Tile* t = tileFor(ix, iy);
-  if (!t) return nullptr;
-  return &t->cells[floorMod(iy, kTileSize) * kTileSize + floorMod(ix, kTileSize)];
+  if (!t) return std::nullopt;
+  return t->get(cellOf(ix, iy));
 }
 
 void FuzzyGrid::integrate(const LocalFuzzyMap& local) {
-  local.forEachCell([&](int ix, int iy, const LocalCell& l) {
-    if (l.occupied <= 0.f && l.space <= 0.f) return;
-    Tile* t = tileFor(ix, iy, true);
-    Cell& c = t->cells[floorMod(iy, kTileSize) * kTileSize + floorMod(ix, kTileSize)];
-    if (l.occupied > 0.f) {
-      // Obstacle evidence overrides the free cone's sliver in the same cell.
-      c.occ_peak = std::max(c.occ_peak, l.occupied);
-      c.occ_evidence += l.occupied_shape;
-    } else {
-      c.space_peak = std::max(c.space_peak, l.space);
-      c.space_evidence += l.space;
-    }
+  static_assert(kTileSize % LocalFuzzyMap::kTileSize == 0, "a local tile lies in one tile");
+  constexpr int L = LocalFuzzyMap::kTileSize;
+  local.forEachTile([&](int tx, int ty, const LocalCell* cells) {
+    Tile* t = nullptr;  // created at the first cell with evidence
+    for (int cy = 0; cy < L; ++cy)
+      for (int cx = 0; cx < L; ++cx) {
+        const LocalCell& l = cells[cy * L + cx];
+        if (l.occupied <= 0.f && l.space <= 0.f) continue;
+        const int ix = tx * L + cx, iy = ty * L + cy;
+        if (!t) t = tileFor(ix, iy, true);
+        const int k = cellOf(ix, iy);
+        if (l.occupied > 0.f) {
+          // Obstacle evidence overrides the free cone's sliver in the same cell.
+          t->occ_peak[k] = std::max(t->occ_peak[k], l.occupied);
+          t->occ_evidence[k] += l.occupied_shape;
+        } else {
+          t->space_peak[k] = std::max(t->space_peak[k], l.space);
+          t->space_evidence[k] += l.space;
+        }
+      }
   });
   for (const LocalFuzzyMap::Hit& h : local.hits) addHit(h.p, h.w);
 }
 
 void FuzzyGrid::addHit(const Point2D& q, float w) {
   const int ix = cellIndex(q.x), iy = cellIndex(q.y);
-  Cell& c =
-      tileFor(ix, iy, true)->cells[floorMod(iy, kTileSize) * kTileSize + floorMod(ix, kTileSize)];
-  c.hit_w += w;
-  c.hit_x += w * static_cast<float>(q.x - ix * resolution_);
-  c.hit_y += w * static_cast<float>(q.y - iy * resolution_);
+  Tile* t = tileFor(ix, iy, true);
+  const int k = cellOf(ix, iy);
+  t->hit_w[k] += w;
+  t->hit_x[k] += w * static_cast<float>(q.x - ix * resolution_);
+  t->hit_y[k] += w * static_cast<float>(q.y - iy * resolution_);
 }
 
 void FuzzyGrid::fuse(const FuzzyGrid& other, const Pose2D& pose) {
@@ -110,11 +115,15 @@ void FuzzyGrid::fuse(const FuzzyGrid& other, const Pose2D& pose) {
       auto it = other.tiles_.find(tileKey(tx0 + a, ty0 + b));
       if (it != other.tiles_.end()) table[static_cast<size_t>(b) * tw + a] = it->second.get();
     }
-  auto src = [&](int i, int j) -> const Cell* {
+  // A source cell: its tile (nullptr: none) and index there.
+  struct Src {
+    const Tile* t = nullptr;
+    int k = 0;
+  };
+  auto src = [&](int i, int j) -> Src {
     const int a = (i >> kTileBits) - tx0, b = (j >> kTileBits) - ty0;
-    if (a < 0 || b < 0 || a >= tw || b >= th) return nullptr;
-    const Tile* t = table[static_cast<size_t>(b) * tw + a];
-    return t ? &t->cells[floorMod(j, kTileSize) * kTileSize + floorMod(i, kTileSize)] : nullptr;
+    if (a < 0 || b < 0 || a >= tw || b >= th) return {};
+    return {table[static_cast<size_t>(b) * tw + a], cellOf(i, j)};
   };
   // Each cell of this grid reads the other grid's cells (i, j), (i+1, j),
   // (i, j+1), (i+1, j+1) with (i, j) = floor of its centre's position there;
@@ -181,33 +190,36 @@ void FuzzyGrid::fuse(const FuzzyGrid& other, const Pose2D& pose) {
           i -= us < i, j -= vs < j;
           if (i < i0 || j < j0 || i >= i0 + kTileSize || j >= j0 + kTileSize) continue;  // not ours
           const double fx = us - i, fy = vs - j;
-          const Cell* n[4];
+          Src n[4];
           if (i < i0 + kTileSize - 1 && j < j0 + kTileSize - 1) {  // one tile (most reads)
             if (!own) continue;
-            const Cell* c00 = &own->cells[(j - j0) * kTileSize + (i - i0)];
-            n[0] = c00, n[1] = fx > 0 ? c00 + 1 : nullptr,
-            n[2] = fy > 0 ? c00 + kTileSize : nullptr;
-            n[3] = fx > 0 && fy > 0 ? c00 + kTileSize + 1 : nullptr;
+            const int k00 = (j - j0) * kTileSize + (i - i0);
+            n[0] = {own, k00};
+            if (fx > 0) n[1] = {own, k00 + 1};
+            if (fy > 0) n[2] = {own, k00 + kTileSize};
+            if (fx > 0 && fy > 0) n[3] = {own, k00 + kTileSize + 1};
           } else {
-            n[0] = src(i, j), n[1] = fx > 0 ? src(i + 1, j) : nullptr;
-            n[2] = fy > 0 ? src(i, j + 1) : nullptr,
-            n[3] = fx > 0 && fy > 0 ? src(i + 1, j + 1) : nullptr;
+            n[0] = src(i, j);
+            if (fx > 0) n[1] = src(i + 1, j);
+            if (fy > 0) n[2] = src(i, j + 1);
+            if (fx > 0 && fy > 0) n[3] = src(i + 1, j + 1);
           }
-          if (!n[0] && !n[1] && !n[2] && !n[3]) continue;
+          if (!n[0].t && !n[1].t && !n[2].t && !n[3].t) continue;
           const double w[4] = {(1 - fx) * (1 - fy), fx * (1 - fy), (1 - fx) * fy, fx * fy};
           double op = 0, sp = 0, oe = 0, se = 0;
           for (int k = 0; k < 4; ++k)
-            if (n[k]) {
-              op += w[k] * n[k]->occ_peak, sp += w[k] * n[k]->space_peak;
-              oe += w[k] * n[k]->occ_evidence, se += w[k] * n[k]->space_evidence;
+            if (const Tile* t = n[k].t) {
+              const int q = n[k].k;
+              op += w[k] * t->occ_peak[q], sp += w[k] * t->space_peak[q];
+              oe += w[k] * t->occ_evidence[q], se += w[k] * t->space_evidence[q];
             }
           if (oe + se <= 0) continue;
-          Cell& d = tileFor(ix, iy, true)
-                        ->cells[floorMod(iy, kTileSize) * kTileSize + floorMod(ix, kTileSize)];
-          d.occ_peak = std::max(d.occ_peak, static_cast<float>(op));
-          d.space_peak = std::max(d.space_peak, static_cast<float>(sp));
-          d.occ_evidence += static_cast<float>(oe);
-          d.space_evidence += static_cast<float>(se);
+          Tile* d = tileFor(ix, iy, true);
+          const int q = cellOf(ix, iy);
+          d->occ_peak[q] = std::max(d->occ_peak[q], static_cast<float>(op));
+          d->space_peak[q] = std::max(d->space_peak[q], static_cast<float>(sp));
+          d->occ_evidence[q] += static_cast<float>(oe);
+          d->space_evidence[q] += static_cast<float>(se);
         }
       }
     }
@@ -217,13 +229,13 @@ void FuzzyGrid::fuseHits(const FuzzyGrid& other, const Pose2D& pose) {
   // Each cell's mean hit moves as a point with the cell's total weight.
   for (const auto& [key, tile] : other.tiles_) {
     const int tx = static_cast<int>(key >> 32), ty = static_cast<int32_t>(key & 0xffffffff);
-    for (int k = 0; k < kTileSize * kTileSize; ++k) {
-      const Cell& c = tile->cells[k];
-      if (!(c.hit_w > 0.f)) continue;
+    for (int k = 0; k < Tile::kCells; ++k) {
+      const float w = tile->hit_w[k];
+      if (!(w > 0.f)) continue;
       const int i = tx * kTileSize + (k & (kTileSize - 1)), j = ty * kTileSize + (k >> kTileBits);
-      const Point2D m{i * other.resolution_ + c.hit_x / c.hit_w,
-                      j * other.resolution_ + c.hit_y / c.hit_w};
-      addHit(pose.transform(m), c.hit_w);
+      const Point2D m{i * other.resolution_ + tile->hit_x[k] / w,
+                      j * other.resolution_ + tile->hit_y[k] / w};
+      addHit(pose.transform(m), w);
     }
   }
 }
@@ -238,17 +250,17 @@ static inline float spaceOf(const FuzzyGrid::Cell& c) {
 }
 
 float FuzzyGrid::occupied(int ix, int iy) const {
-  const Cell* c = cell(ix, iy);
+  const std::optional<Cell> c = cell(ix, iy);
   return c ? occOf(*c) : 0.f;
 }
 
 float FuzzyGrid::space(int ix, int iy) const {
-  const Cell* c = cell(ix, iy);
+  const std::optional<Cell> c = cell(ix, iy);
   return c ? spaceOf(*c) : 0.f;
 }
 
 float FuzzyGrid::combined(int ix, int iy) const {
-  const Cell* c = cell(ix, iy);
+  const std::optional<Cell> c = cell(ix, iy);
   const float o = c ? occOf(*c) : 0.f, s = c ? spaceOf(*c) : 0.f;
   // Eq. (7)
   return std::min(std::max(static_cast<float>(unknown_), o), 1.f - s);
@@ -264,17 +276,15 @@ float FuzzyGrid::value(Layer layer, int ix, int iy) const {
       return combined(ix, iy);
     case Layer::Known:
       return known(ix, iy) ? 1.f : 0.f;
-    case Layer::OccupiedUnion: {
-      const Cell* c = cell(ix, iy);
-      return c ? c->occ_peak : 0.f;
-    }
+    case Layer::OccupiedUnion:
+      return peakAt(ix, iy);
   }
   return 0.f;
 }
 
 bool FuzzyGrid::known(int ix, int iy) const {
-  const Cell* c = cell(ix, iy);
-  return c && (c->occ_evidence + c->space_evidence) > 0.f;
+  const Tile* t = tileFor(ix, iy);
+  return t && t->known(cellOf(ix, iy));
 }
 
 double FuzzyGrid::sample(Layer layer, double x, double y, Interpolation interp) const {
@@ -303,8 +313,7 @@ bool FuzzyGrid::bounds(int& min_ix, int& min_iy, int& max_ix, int& max_iy) const
     const Tile& t = *kv.second;
     for (int cy = 0; cy < kTileSize; ++cy)
       for (int cx = 0; cx < kTileSize; ++cx) {
-        const Cell& c = t.cells[cy * kTileSize + cx];
-        if (c.occ_evidence + c.space_evidence <= 0.f) continue;
+        if (!t.known(cy * kTileSize + cx)) continue;
         const int ix = tx * kTileSize + cx, iy = ty * kTileSize + cy;
         min_ix = std::min(min_ix, ix), max_ix = std::max(max_ix, ix);
         min_iy = std::min(min_iy, iy), max_iy = std::max(max_iy, iy);
@@ -331,7 +340,7 @@ DenseLayer FuzzyGrid::crop(Layer layer, int ix0, int iy0, int width, int height)
                 x_hi = std::min(ix0 + d.width, (tx + 1) * kTileSize);
       for (int iy = y_lo; iy < y_hi; ++iy)
         for (int ix = x_lo; ix < x_hi; ++ix) {
-          const Cell& c = t.cells[floorMod(iy, kTileSize) * kTileSize + floorMod(ix, kTileSize)];
+          const Cell c = t.get(cellOf(ix, iy));
           float v;
           switch (layer) {
             case Layer::Occupied:
@@ -387,6 +396,17 @@ GridWindow::GridWindow(const FuzzyGrid& grid, int min_ix, int min_iy, int max_ix
       auto it = grid.tiles_.find(FuzzyGrid::tileKey(tx0_ + a, ty0_ + b));
       if (it != grid.tiles_.end()) tiles_[static_cast<size_t>(b) * tw_ + a] = it->second.get();
     }
+  // u = 0 is the centre of the first column of the first tile.
+  origin_u_ = 0.5 + tx0_ * FuzzyGrid::kTileSize;
+  origin_v_ = 0.5 + ty0_ * FuzzyGrid::kTileSize;
+}
+
+double GridWindow::occupiedUnionAcrossTiles(double u, double v) const {
+  const int i = static_cast<int>(std::floor(u)), j = static_cast<int>(std::floor(v));
+  const double fx = u - i, fy = v - j;
+  const int gi = i + tx0_ * FuzzyGrid::kTileSize, gj = j + ty0_ * FuzzyGrid::kTileSize;
+  return (1 - fy) * ((1 - fx) * peak(gi, gj) + fx * peak(gi + 1, gj)) +
+         fy * ((1 - fx) * peak(gi, gj + 1) + fx * peak(gi + 1, gj + 1));
 }
 
 }  // namespace fuzzy_slam

@@ -46,8 +46,18 @@ double ScanRegistration::overlapScore(const std::vector<WeightedPoint>& points,
 
 double ScanRegistration::overlapScore(const std::vector<WeightedPoint>& points,
                                       const GridWindow& window, const Pose2D& pose) {
-  return overlapWith(points, pose,
-                     [&](double x, double y) { return window.occupiedUnionBilinear(x, y); });
+  // overlapWith in the window's cell units: the hot loop of registration
+  // (hundreds of evaluations of hundreds of points per scan).
+  const double inv = 1.0 / window.resolution();
+  const double c = std::cos(pose.theta) * inv, s = std::sin(pose.theta) * inv;
+  const double tu = pose.x * inv - window.originU(), tv = pose.y * inv - window.originV();
+  double num = 0.0, den = 0.0;
+  for (const auto& wp : points) {
+    num += wp.w *
+           window.occupiedUnionLocal(tu + c * wp.p.x - s * wp.p.y, tv + s * wp.p.x + c * wp.p.y);
+    den += wp.w;
+  }
+  return den > 0 ? num / den : 0.0;
 }
 
 GridWindow ScanRegistration::referenceWindow(const std::vector<WeightedPoint>& points,
