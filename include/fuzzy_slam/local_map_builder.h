@@ -56,8 +56,7 @@ class LocalMapBuilder {
 
  private:
   void addObstacle(double rho, double phi, double dt, const Pose2D& pose, LocalFuzzyMap& out) const;
-  void addSpace(double rho, double phi, double beam_step, double dt, bool max_range,
-                const Pose2D& pose, LocalFuzzyMap& out) const;
+  void traverse(const Pose2D& pose, double a, double len, float value, LocalFuzzyMap& out) const;
 
   ConfidenceModel model_;
   LocalMapOptions options_;

@@ -68,19 +68,53 @@ void LocalMapBuilder::build(const Scan& scan, const Pose2D& pose, LocalFuzzyMap&
   out.sensor_pose = pose;
   if (!(dt > 0)) return;  // no angular step and no delta_theta: nothing to draw
 
-  for (size_t k = 0; k < scan.ranges.size(); ++k) {
+  // Eq. (3): the free cone of each beam from the sensor to rho - dr, value =
+  // the angular factor. It is drawn as lines (grid traversals): one on the
+  // beam's centre line (P = 1) and one every half beam step across the cone.
+  // With the neighbouring beams' lines this keeps every cell of the union
+  // (eq. 6) within 0.25 of its supremum whatever the cone's width. The lines
+  // half a step off the centre are where two neighbouring beams' lattices
+  // meet, with the same value: each is drawn once, to the longer of the two
+  // beams' lengths (the same union, a third fewer traversals when delta_theta
+  // is the beam step). The parabolic rise to 0 at rho is drawn by addObstacle.
+  const size_t n = scan.ranges.size();
+  std::vector<double> len(n, 0.0);
+  for (size_t k = 0; k < n; ++k) {
     const Reading kind = classify(scan, k);
-    if (kind == Reading::Invalid) continue;
-    const double phi = scan.angle(k);
-    if (kind == Reading::Hit) {
-      const double rho = scan.ranges[k];
-      addSpace(rho, phi, scan.angle_increment, dt, false, pose, out);
-      addObstacle(rho, phi, dt, pose, out);
-    } else if (clear > 0) {
-      addSpace(std::min(clear, scan.range_max > 0 ? scan.range_max : clear), phi,
-               scan.angle_increment, dt, true, pose, out);
-    }
+    double r_end = 0.0;
+    if (kind == Reading::Hit)
+      r_end = scan.ranges[k] - model_.deltaR(scan.ranges[k]);
+    else if (kind == Reading::MaxRange && clear > 0)
+      r_end = std::min(clear, scan.range_max > 0 ? scan.range_max : clear);
+    if (options_.space_max_range > 0) r_end = std::min(r_end, options_.space_max_range);
+    len[k] = std::max(r_end, 0.0);
   }
+  const double half_step =
+      std::abs(scan.angle_increment) > 0 ? 0.5 * std::abs(scan.angle_increment) : 0.5 * dt;
+  const bool shared_lines = std::abs(scan.angle_increment) > 0 && half_step < dt;
+  const float shared_value = static_cast<float>(ConfidenceModel::angularFactor(half_step, dt));
+  for (size_t k = 0; k < n; ++k) {
+    const double phi = scan.angle(k);
+    if (len[k] > 0) {
+      traverse(pose, pose.theta + phi, len[k], 1.f, out);
+      for (int j = shared_lines ? 2 : 1; j * half_step < dt; ++j) {
+        const float value = static_cast<float>(ConfidenceModel::angularFactor(j * half_step, dt));
+        traverse(pose, pose.theta + phi + j * half_step, len[k], value, out);
+        traverse(pose, pose.theta + phi - j * half_step, len[k], value, out);
+      }
+    }
+    if (!shared_lines) continue;
+    // The line between beams k - 1 and k (and after the last beam).
+    const double before = k > 0 ? len[k - 1] : 0.0;
+    const double mid = k > 0 ? 0.5 * (scan.angle(k - 1) + phi) : phi - 0.5 * scan.angle_increment;
+    if (std::max(before, len[k]) > 0)
+      traverse(pose, pose.theta + mid, std::max(before, len[k]), shared_value, out);
+    if (k + 1 == n && len[k] > 0)
+      traverse(pose, pose.theta + phi + 0.5 * scan.angle_increment, len[k], shared_value, out);
+  }
+  for (size_t k = 0; k < n; ++k)
+    if (classify(scan, k) == Reading::Hit)
+      addObstacle(scan.ranges[k], scan.angle(k), dt, pose, out);
 }
 
 // Eq. (2) over the reading's support (and eq. (3) where it overlaps it) |r - rho| <= dr, |theta -
@@ -120,52 +154,30 @@ void LocalMapBuilder::addObstacle(double rho, double phi, double dt, const Pose2
   }
 }
 
-// Eq. (3): the free cone from the sensor to rho - dr (value = the angular
-// factor). The parabolic rise to 0 at rho is drawn by addObstacle's lattice.
-void LocalMapBuilder::addSpace(double rho, double phi, double beam_step, double dt, bool max_range,
-                               const Pose2D& pose, LocalFuzzyMap& out) const {
+// Every cell crossed by the ray from the sensor at angle a up to len gets
+// at least `value` (grid traversal, Amanatides & Woo): no cell the line clips
+// is missed.
+void LocalMapBuilder::traverse(const Pose2D& pose, double a, double len, float value,
+                               LocalFuzzyMap& out) const {
   const double res = options_.resolution;
-  const double dr = max_range ? 0.0 : model_.deltaR(rho);
-  double r_end = max_range ? rho : rho - dr;  // end of the full-confidence cone
-  if (options_.space_max_range > 0) r_end = std::min(r_end, options_.space_max_range);
   const double inv = 1.0 / res;
-  const double a0 = pose.theta + phi;
-  // Every cell crossed by the line at angle a up to r_end gets `value`
-  // (grid traversal, Amanatides & Woo): no cell the line clips is missed.
-  auto traverse = [&](double a, double len, float value) {
-    const double c = std::cos(a), s = std::sin(a);
-    int ix = static_cast<int>(std::floor(pose.x * inv)),
-        iy = static_cast<int>(std::floor(pose.y * inv));
-    const int sx = c > 0 ? 1 : -1, sy = s > 0 ? 1 : -1;
-    const double big = std::numeric_limits<double>::infinity();
-    const double tdx = c != 0 ? res / std::abs(c) : big, tdy = s != 0 ? res / std::abs(s) : big;
-    double tx =
-        c != 0 ? ((sx > 0 ? (ix + 1) * res - pose.x : pose.x - ix * res) / std::abs(c)) : big;
-    double ty =
-        s != 0 ? ((sy > 0 ? (iy + 1) * res - pose.y : pose.y - iy * res) / std::abs(s)) : big;
-    while (true) {
-      float& cell = out.at(ix, iy).space;
-      cell = std::max(cell, value);
-      if (tx < ty) {
-        if (tx > len) break;
-        tx += tdx, ix += sx;
-      } else {
-        if (ty > len) break;
-        ty += tdy, iy += sy;
-      }
-    }
-  };
-  if (r_end > 0) {
-    // P = 1 on the centre line, and lines every half beam step across the
-    // cone (value = the angular factor there). With the neighbouring beams'
-    // lines this keeps every cell of the union (eq. 6) within 0.25 of its
-    // supremum whatever the cone's width, at one grid traversal per line.
-    traverse(a0, r_end, 1.f);
-    const double half_step = std::abs(beam_step) > 0 ? 0.5 * std::abs(beam_step) : 0.5 * dt;
-    for (int j = 1; j * half_step < dt; ++j) {
-      const float value = static_cast<float>(ConfidenceModel::angularFactor(j * half_step, dt));
-      traverse(a0 + j * half_step, r_end, value);
-      traverse(a0 - j * half_step, r_end, value);
+  const double c = std::cos(a), s = std::sin(a);
+  int ix = static_cast<int>(std::floor(pose.x * inv)),
+      iy = static_cast<int>(std::floor(pose.y * inv));
+  const int sx = c > 0 ? 1 : -1, sy = s > 0 ? 1 : -1;
+  const double big = std::numeric_limits<double>::infinity();
+  const double tdx = c != 0 ? res / std::abs(c) : big, tdy = s != 0 ? res / std::abs(s) : big;
+  double tx = c != 0 ? ((sx > 0 ? (ix + 1) * res - pose.x : pose.x - ix * res) / std::abs(c)) : big;
+  double ty = s != 0 ? ((sy > 0 ? (iy + 1) * res - pose.y : pose.y - iy * res) / std::abs(s)) : big;
+  while (true) {
+    float& cell = out.at(ix, iy).space;
+    cell = std::max(cell, value);
+    if (tx < ty) {
+      if (tx > len) break;
+      tx += tdx, ix += sx;
+    } else {
+      if (ty > len) break;
+      ty += tdy, iy += sy;
     }
   }
 }
