@@ -16,7 +16,8 @@ namespace {
 std::vector<Pose2D> route(int n, double v_per_scan, double w_per_scan) {
   std::vector<Pose2D> p{Pose2D(-1.5, 0, 0)};
   for (int i = 1; i < n; ++i) {
-    const bool turning = i > n / 3 && i < n / 3 + static_cast<int>(M_PI / std::max(w_per_scan, 1e-9));
+    const bool turning =
+        i > n / 3 && i < n / 3 + static_cast<int>(M_PI / std::max(w_per_scan, 1e-9));
     p.push_back(p.back().compose(turning ? Pose2D(0.0, 0, w_per_scan) : Pose2D(v_per_scan, 0, 0)));
   }
   return p;
@@ -45,7 +46,8 @@ TEST(Mapper, TracksWithDriftingOdometry) {
   for (size_t i = 0; i < truth.size(); ++i) {
     if (i > 0) {  // odometry: 3 % long, turns 5 % short, plus noise
       const Pose2D d = truth[i - 1].between(truth[i]);
-      odom = odom.compose(Pose2D(d.x * 1.03 + 0.003 * n(rng), 0.002 * n(rng), d.theta * 0.95 + 0.003 * n(rng)));
+      odom = odom.compose(
+          Pose2D(d.x * 1.03 + 0.003 * n(rng), 0.002 * n(rng), d.theta * 0.95 + 0.003 * n(rng)));
     }
     const Scan s = makeScan(w, truth[i], LaserSpec(), 0.01, static_cast<uint32_t>(i), 0.1 * i);
     const MapperResult r = m.addScan(s, odom);
@@ -68,7 +70,8 @@ TEST(Mapper, TracksATurningRobotAt10HzWithoutOdometry) {
     for (size_t i = 0; i < truth.size(); ++i)
       m.addScan(makeScan(w, truth[i], LaserSpec(), 0.01, static_cast<uint32_t>(i), 0.1 * i));
     EXPECT_LT(worstError(m, truth), 0.08) << toString(model);
-    const double dth = normalizeAngle(m.trajectory().back().base_pose.theta - truth[0].between(truth.back()).theta);
+    const double dth = normalizeAngle(m.trajectory().back().base_pose.theta -
+                                      truth[0].between(truth.back()).theta);
     EXPECT_LT(std::abs(dth), 2.0 * M_PI / 180) << toString(model);
   }
 }
@@ -76,7 +79,8 @@ TEST(Mapper, TracksATurningRobotAt10HzWithoutOdometry) {
 TEST(Mapper, RejectsBadScansWithoutTouchingTheMap) {
   const World w = officeWorld();
   Mapper m;
-  ASSERT_EQ(m.addScan(makeScan(w, Pose2D(), LaserSpec(), 0, 1, 1.0)).status, MapperResult::Status::Initialized);
+  ASSERT_EQ(m.addScan(makeScan(w, Pose2D(), LaserSpec(), 0, 1, 1.0)).status,
+            MapperResult::Status::Initialized);
   const uint64_t version = m.mapVersion();
   Scan empty = makeScan(w, Pose2D(), LaserSpec(), 0, 1, 2.0);
   for (auto& r : empty.ranges) r = std::nanf("");
@@ -90,6 +94,37 @@ TEST(Mapper, RejectsBadScansWithoutTouchingTheMap) {
   m.reset();
   EXPECT_TRUE(m.map().empty());
   EXPECT_TRUE(m.trajectory().empty());
+}
+
+TEST(Mapper, ReadingsBeyondTheProfilesRatedRangeAreNoReturns) {
+  // A URG-04LX reports up to 5.6 m, but eq. (4) is fitted on 20-4095 mm and
+  // beyond 4.5 m rises again (K(5 m) = 0.54): such readings must not be
+  // written as obstacles. Right half: a wall at 2 m; left half: 5 m.
+  Mapper m;  // default profile: urg04lx, range_max 4.095 m
+  ASSERT_NEAR(ConfidenceModel(m.options().sensor).kRaw(5.0), 0.54, 0.01);
+  Scan s;
+  s.stamp = 1.0;
+  s.angle_min = -M_PI / 2;
+  s.angle_increment = M_PI / 180;
+  s.range_max = 5.6;
+  for (int k = 0; k <= 180; ++k) s.ranges.push_back(k < 90 ? 2.0f : 5.0f);
+  ASSERT_EQ(m.addScan(s).status, MapperResult::Status::Initialized);
+  const FuzzyGrid& g = m.map();
+  auto occupiedAt = [&](double r, double a) {
+    return g.occupied(g.cellIndex(r * std::cos(a)), g.cellIndex(r * std::sin(a)));
+  };
+  EXPECT_GT(occupiedAt(2.0, -M_PI / 4), 0.3f);
+  EXPECT_EQ(occupiedAt(5.0, M_PI / 4), 0.f);
+  // With the profile's range_max raised the 5 m wall is a hit again (with
+  // eq. (4)'s K), so the limit is what kept it out.
+  MapperOptions o;
+  o.sensor.range_max = 10.0;
+  Mapper wide(o);
+  ASSERT_EQ(wide.addScan(s).status, MapperResult::Status::Initialized);
+  const FuzzyGrid& gw = wide.map();
+  EXPECT_GT(
+      gw.occupied(gw.cellIndex(5.0 * std::cos(M_PI / 4)), gw.cellIndex(5.0 * std::sin(M_PI / 4))),
+      0.2f);
 }
 
 TEST(Mapper, RejectsInvalidOptions) {
@@ -119,7 +154,8 @@ TEST(Mapper, MapsOnAfterLosingTheMapInsteadOfStayingLost) {
   m.addScan(makeScan(w, Pose2D(), LaserSpec(), 0.01, 1, 0.0), odom);
   int failed = 0, reanchored_at = -1;
   for (int i = 1; i <= 12; ++i) {
-    const MapperResult r = m.addScan(makeScan(far, Pose2D(0, 0, 0), LaserSpec(), 0.01, i, 0.1 * i), odom);
+    const MapperResult r =
+        m.addScan(makeScan(far, Pose2D(0, 0, 0), LaserSpec(), 0.01, i, 0.1 * i), odom);
     if (r.status == MapperResult::Status::RegistrationFailed) ++failed;
     if (r.reanchored && reanchored_at < 0) reanchored_at = i;
   }
@@ -134,8 +170,9 @@ TEST(Mapper, MapsOnAfterLosingTheMapInsteadOfStayingLost) {
   lost.addScan(makeScan(w, Pose2D(), LaserSpec(), 0.01, 1, 0.0), odom);
   size_t lost_failures = 0;
   for (int i = 1; i <= 12; ++i)
-    lost_failures += lost.addScan(makeScan(far, Pose2D(0, 0, 0), LaserSpec(), 0.01, i, 0.1 * i), odom).status ==
-                     MapperResult::Status::RegistrationFailed;
+    lost_failures +=
+        lost.addScan(makeScan(far, Pose2D(0, 0, 0), LaserSpec(), 0.01, i, 0.1 * i), odom).status ==
+        MapperResult::Status::RegistrationFailed;
   EXPECT_EQ(lost_failures, 12u);
 }
 

@@ -206,14 +206,17 @@ void FuzzyGrid::fuse(const FuzzyGrid& other, const Pose2D& pose) {
           }
           if (!n[0].t && !n[1].t && !n[2].t && !n[3].t) continue;
           const double w[4] = {(1 - fx) * (1 - fy), fx * (1 - fy), (1 - fx) * fy, fx * fy};
-          double op = 0, sp = 0, oe = 0, se = 0;
+          // The evidences first: most reads of a submap's tiles fall on cells
+          // it never saw, which need nothing else.
+          double oe = 0, se = 0;
           for (int k = 0; k < 4; ++k)
-            if (const Tile* t = n[k].t) {
-              const int q = n[k].k;
-              op += w[k] * t->occ_peak[q], sp += w[k] * t->space_peak[q];
-              oe += w[k] * t->occ_evidence[q], se += w[k] * t->space_evidence[q];
-            }
+            if (const Tile* t = n[k].t)
+              oe += w[k] * t->occ_evidence[n[k].k], se += w[k] * t->space_evidence[n[k].k];
           if (oe + se <= 0) continue;
+          double op = 0, sp = 0;
+          for (int k = 0; k < 4; ++k)
+            if (const Tile* t = n[k].t)
+              op += w[k] * t->occ_peak[n[k].k], sp += w[k] * t->space_peak[n[k].k];
           Tile* d = tileFor(ix, iy, true);
           const int q = cellOf(ix, iy);
           d->occ_peak[q] = std::max(d->occ_peak[q], static_cast<float>(op));
