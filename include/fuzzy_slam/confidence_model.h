@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "fuzzy_slam/pose2d.h"
+#include "fuzzy_slam/scan.h"
 
 namespace fuzzy_slam {
 
@@ -20,14 +21,14 @@ struct SensorProfile {
   // (the URG-04LX datasheet form: +-10 mm below 1 m, +-1 % beyond). Where the
   // two parts are meant to add instead, set delta_r_switch = 0 and the result
   // is max(delta_r_abs, delta_r_rel * rho).
-  double delta_r_abs = 0.010;    // m
-  double delta_r_rel = 0.01;     // fraction of rho
-  double delta_r_switch = 1.0;   // m
+  double delta_r_abs = 0.010;   // m
+  double delta_r_rel = 0.01;    // fraction of rho
+  double delta_r_switch = 1.0;  // m
   // rad, half-width of the angular support (eq. 2); 0 = the scan's own
   // angular step (for sensors run at several resolutions, like the SICK LMS).
   double delta_theta = 0.006136;
-  double range_min = 0.020;      // m
-  double range_max = 4.095;      // m
+  double range_min = 0.020;  // m
+  double range_max = 4.095;  // m
   // K(rho): a polynomial in rho expressed in `k_poly_unit` metres (1e-3 =
   // millimetres as in eq. 4), coefficients from the constant term up; or, when
   // k_table_range is not empty, a piecewise-linear table (metres -> K). The
@@ -46,6 +47,13 @@ SensorProfile sensorProfile(const std::string& name);
 std::vector<std::string> sensorProfileNames();
 // Throws std::invalid_argument with a message naming the bad field.
 void validate(const SensorProfile& p);
+
+// The profile's rated range limits the scan's own: below range_min a reading
+// is ignored, at or beyond range_max it is a no-return. K(rho) is only known
+// inside the rated range (eq. 4 is fitted on 20-4095 mm and rises again
+// beyond 4.5 m: a URG-04LX reporting 5.4 m must not count as a confident
+// obstacle).
+void applyRatedRange(Scan& scan, const SensorProfile& p);
 
 class ConfidenceModel {
  public:

@@ -41,7 +41,7 @@ SensorProfile sensorProfile(const std::string& name) {
     p.delta_r_abs = 0.04;
     p.delta_r_rel = 0.005;
     p.delta_r_switch = 0.0;  // max(4 cm, 0.5 % of rho)
-    p.delta_theta = 0.0;  // auto: the scan's step (1 deg in the CARMEN logs here)
+    p.delta_theta = 0.0;     // auto: the scan's step (1 deg in the CARMEN logs here)
     p.range_min = 0.1;
     p.range_max = 80.0;
     p.k_poly.clear();
@@ -53,7 +53,9 @@ SensorProfile sensorProfile(const std::string& name) {
                               "' (known: urg04lx, utm30lx, sick_lms, custom)");
 }
 
-std::vector<std::string> sensorProfileNames() { return {"urg04lx", "utm30lx", "sick_lms", "custom"}; }
+std::vector<std::string> sensorProfileNames() {
+  return {"urg04lx", "utm30lx", "sick_lms", "custom"};
+}
 
 void validate(const SensorProfile& p) {
   auto fail = [&](const std::string& what) {
@@ -65,11 +67,17 @@ void validate(const SensorProfile& p) {
   if (!(p.delta_theta >= 0 && p.delta_theta < M_PI / 4))
     fail("delta_theta must be in [0, pi/4) rad (0: the scan's angular step)");
   if (!(p.range_min >= 0 && p.range_max > p.range_min)) fail("need 0 <= range_min < range_max");
-  if (p.k_table_range.size() != p.k_table_value.size()) fail("k_table_range and k_table_value differ in length");
+  if (p.k_table_range.size() != p.k_table_value.size())
+    fail("k_table_range and k_table_value differ in length");
   if (p.k_table_range.empty() && p.k_poly.empty()) fail("K(rho) needs k_poly or k_table");
   for (size_t i = 1; i < p.k_table_range.size(); ++i)
     if (!(p.k_table_range[i] > p.k_table_range[i - 1])) fail("k_table_range must increase");
   if (!(p.k_poly_unit > 0)) fail("k_poly_unit must be > 0");
+}
+
+void applyRatedRange(Scan& scan, const SensorProfile& p) {
+  scan.range_min = std::max(scan.range_min, p.range_min);
+  scan.range_max = scan.range_max > 0 ? std::min(scan.range_max, p.range_max) : p.range_max;
 }
 
 ConfidenceModel::ConfidenceModel(SensorProfile profile) : profile_(std::move(profile)) {

@@ -242,15 +242,8 @@ void Mapper::deskew(const Scan& scan, const Pose2D& predicted,
 
 MapperResult Mapper::addScan(const Scan& input, const std::optional<Pose2D>& odom) {
   const auto t0 = std::chrono::steady_clock::now();
-  // The sensor profile's rated range limits the source's: below range_min a
-  // reading is ignored, at or beyond range_max it is a no-return. K(rho) is
-  // only known inside the rated range (eq. 4 is fitted on 20-4095 mm and
-  // rises again beyond 4.5 m: a URG-04LX reporting 5.4 m must not count as a
-  // confident obstacle).
   Scan scan = input;
-  scan.range_min = std::max(scan.range_min, options_.sensor.range_min);
-  scan.range_max = scan.range_max > 0 ? std::min(scan.range_max, options_.sensor.range_max)
-                                      : options_.sensor.range_max;
+  applyRatedRange(scan, options_.sensor);
   finished_ = false;  // a scan after finish() reopens the last submap
   MapperResult res;
   auto finish = [&]() {

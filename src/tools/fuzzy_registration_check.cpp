@@ -133,6 +133,7 @@ int main(int argc, char** argv) {
     all.insert(all.end(), params.begin(), params.end());
     MapperOptions options;
     io::applyParams(options, all);
+    for (io::LogRecord& r : records) applyRatedRange(r.scan, options.sensor);  // as the mapper
 
     // The map, every scan at its reference laser pose.
     const LocalMapBuilder builder(ConfidenceModel(options.sensor), options.local_map);
