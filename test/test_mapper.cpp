@@ -98,7 +98,7 @@ TEST(Mapper, RejectsBadScansWithoutTouchingTheMap) {
 
 TEST(Mapper, ReadingsBeyondTheProfilesRatedRangeAreNoReturns) {
   // A URG-04LX reports up to 5.6 m, but eq. (4) is fitted on 20-4095 mm and
-  // beyond 4.5 m rises again (K(5 m) = 0.54): such readings must not be
+  // beyond 4.7 m rises again (K(5 m) = 0.54): such readings must not be
   // written as obstacles. Right half: a wall at 2 m; left half: 5 m.
   Mapper m;  // default profile: urg04lx, range_max 4.095 m
   ASSERT_NEAR(ConfidenceModel(m.options().sensor).kRaw(5.0), 0.54, 0.01);

@@ -51,7 +51,7 @@ void validate(const SensorProfile& p);
 // The profile's rated range limits the scan's own: below range_min a reading
 // is ignored, at or beyond range_max it is a no-return. K(rho) is only known
 // inside the rated range (eq. 4 is fitted on 20-4095 mm and rises again
-// beyond 4.5 m: a URG-04LX reporting 5.4 m must not count as a confident
+// beyond 4.7 m: a URG-04LX reporting 5.4 m must not count as a confident
 // obstacle).
 void applyRatedRange(Scan& scan, const SensorProfile& p);
 
