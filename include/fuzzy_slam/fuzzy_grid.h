@@ -128,6 +128,11 @@ class FuzzyGrid {
   static int cellOf(int ix, int iy) {
     return (iy & (kTileSize - 1)) * kTileSize + (ix & (kTileSize - 1));
   }
+  // A cell as its tile (nullptr: none) and its index there.
+  struct CellRef {
+    const Tile* t = nullptr;
+    int k = 0;
+  };
   static int64_t tileKey(int tx, int ty) {
     return (static_cast<int64_t>(tx) << 32) ^ static_cast<uint32_t>(ty);
   }
@@ -192,10 +197,8 @@ class GridWindow {
   }
   // The mean hit position of cell (i, j), if it holds any hit.
   bool hitMean(int i, int j, Point2D& m) const {
-    const FuzzyGrid::Tile* t = tile(i >> FuzzyGrid::kTileBits, j >> FuzzyGrid::kTileBits);
-    if (!t) return false;
-    const int k = FuzzyGrid::cellOf(i, j);
-    if (!(t->hit_w[k] > 0.f)) return false;
+    const auto [t, k] = ref(i, j);
+    if (!t || !(t->hit_w[k] > 0.f)) return false;
     m.x = i * res_ + t->hit_x[k] / t->hit_w[k], m.y = j * res_ + t->hit_y[k] / t->hit_w[k];
     return true;
   }
@@ -204,8 +207,8 @@ class GridWindow {
   bool known(double x, double y) const {
     const int i = static_cast<int>(std::floor(x * inv_res_)),
               j = static_cast<int>(std::floor(y * inv_res_));
-    const FuzzyGrid::Tile* t = tile(i >> FuzzyGrid::kTileBits, j >> FuzzyGrid::kTileBits);
-    return t && t->known(FuzzyGrid::cellOf(i, j));
+    const auto [t, k] = ref(i, j);
+    return t && t->known(k);
   }
 
  private:
@@ -214,9 +217,12 @@ class GridWindow {
     if (a < 0 || b < 0 || a >= tw_ || b >= th_) return nullptr;
     return tiles_[static_cast<size_t>(b) * tw_ + a];
   }
+  FuzzyGrid::CellRef ref(int i, int j) const {
+    return {tile(i >> FuzzyGrid::kTileBits, j >> FuzzyGrid::kTileBits), FuzzyGrid::cellOf(i, j)};
+  }
   float peak(int i, int j) const {
-    const FuzzyGrid::Tile* t = tile(i >> FuzzyGrid::kTileBits, j >> FuzzyGrid::kTileBits);
-    return t ? t->occ_peak[FuzzyGrid::cellOf(i, j)] : 0.f;
+    const auto [t, k] = ref(i, j);
+    return t ? t->occ_peak[k] : 0.f;
   }
   // The read whose four cells may lie in different tiles or outside.
   double occupiedUnionAcrossTiles(double u, double v) const;

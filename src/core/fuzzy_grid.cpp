@@ -115,12 +115,7 @@ void FuzzyGrid::fuse(const FuzzyGrid& other, const Pose2D& pose) {
       auto it = other.tiles_.find(tileKey(tx0 + a, ty0 + b));
       if (it != other.tiles_.end()) table[static_cast<size_t>(b) * tw + a] = it->second.get();
     }
-  // A source cell: its tile (nullptr: none) and index there.
-  struct Src {
-    const Tile* t = nullptr;
-    int k = 0;
-  };
-  auto src = [&](int i, int j) -> Src {
+  auto src = [&](int i, int j) -> CellRef {
     const int a = (i >> kTileBits) - tx0, b = (j >> kTileBits) - ty0;
     if (a < 0 || b < 0 || a >= tw || b >= th) return {};
     return {table[static_cast<size_t>(b) * tw + a], cellOf(i, j)};
@@ -190,7 +185,7 @@ void FuzzyGrid::fuse(const FuzzyGrid& other, const Pose2D& pose) {
           i -= us < i, j -= vs < j;
           if (i < i0 || j < j0 || i >= i0 + kTileSize || j >= j0 + kTileSize) continue;  // not ours
           const double fx = us - i, fy = vs - j;
-          Src n[4];
+          CellRef n[4];
           if (i < i0 + kTileSize - 1 && j < j0 + kTileSize - 1) {  // one tile (most reads)
             if (!own) continue;
             const int k00 = (j - j0) * kTileSize + (i - i0);

@@ -45,6 +45,9 @@ void LocalMapBuilder::build(const Scan& scan, const Pose2D& pose, LocalFuzzyMap&
   const double clear = options_.max_range_clear_distance;
   const double res = options_.resolution;
   const double dt = model_.deltaTheta(scan.angle_increment);
+  // How far a no-return clears free space (0: not at all).
+  const double clear_len =
+      clear > 0 ? std::min(clear, scan.range_max > 0 ? scan.range_max : clear) : 0.0;
   // The box the readings reach, so the map finds its tiles by a table.
   double x0 = pose.x, x1 = pose.x, y0 = pose.y, y1 = pose.y;
   for (size_t k = 0; k < scan.ranges.size(); ++k) {
@@ -52,8 +55,8 @@ void LocalMapBuilder::build(const Scan& scan, const Pose2D& pose, LocalFuzzyMap&
     double reach;
     if (kind == Reading::Hit)
       reach = scan.ranges[k] + model_.deltaR(scan.ranges[k]);
-    else if (kind == Reading::MaxRange && clear > 0)
-      reach = std::min(clear, scan.range_max > 0 ? scan.range_max : clear);
+    else if (kind == Reading::MaxRange && clear_len > 0)
+      reach = clear_len;
     else
       continue;
     const double a = pose.theta + scan.angle(k);
@@ -84,8 +87,8 @@ void LocalMapBuilder::build(const Scan& scan, const Pose2D& pose, LocalFuzzyMap&
     double r_end = 0.0;
     if (kind == Reading::Hit)
       r_end = scan.ranges[k] - model_.deltaR(scan.ranges[k]);
-    else if (kind == Reading::MaxRange && clear > 0)
-      r_end = std::min(clear, scan.range_max > 0 ? scan.range_max : clear);
+    else if (kind == Reading::MaxRange)
+      r_end = clear_len;
     if (options_.space_max_range > 0) r_end = std::min(r_end, options_.space_max_range);
     len[k] = std::max(r_end, 0.0);
   }
