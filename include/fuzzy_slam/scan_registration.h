@@ -42,7 +42,10 @@ struct RegistrationOptions {
   // window's edge: cost = -score + w * ((dx^2 + dy^2) / window_xy^2 +
   // dtheta^2 / window_theta^2). Keeps a lookalike far from a good prediction
   // (a corridor, a repeated doorway) from winning by a hair. 0 = off.
-  // Off by default: 0.05 made intel worse over 5 seeds (0.13 m against 0.07).
+  // Off by default: 0.05 made intel worse over 5 seeds (0.13 m against 0.07);
+  // 0.02 too (intel 0.094 m, simul 0.137 against 0.101). It did make the URG
+  // runs with odometry agree better among themselves (0.25 m pairwise against
+  // 0.58), not with the runs without odometry.
   double prior_weight = 0.0;
 };
 
