@@ -33,7 +33,6 @@ struct LocalMapOptions {
 struct WeightedPoint {
   Point2D p;
   float w;
-  float t = 0.f;  // when the beam was measured, relative to the scan's stamp (s)
 };
 
 class LocalMapBuilder {

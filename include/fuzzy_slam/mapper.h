@@ -31,8 +31,8 @@ struct MapperOptions {
   LocalMapOptions local_map;
   RegistrationOptions registration;
   MotionModel motion_model = MotionModel::Odometry;
-  // Move each registration point to where the sensor was at the scan's stamp
-  // (scans with a time_increment, e.g. the URG-04LX's 67 ms sweep).
+  // Fold the turn during the sweep into the scan's beam angles (scans with a
+  // time_increment, e.g. the URG-04LX's 67 ms sweep; see scan_deskew.h).
   bool deskew = true;
   RegistrationReferenceKind reference = RegistrationReferenceKind::GlobalMap;
   double unknown_level = 0.3;  // u of eq. (7)
@@ -139,7 +139,9 @@ class Mapper {
   size_t mapRebuilds() const { return rebuilds_; }
 
  private:
-  void deskew(const Scan& scan, const Pose2D& predicted, std::vector<WeightedPoint>& points) const;
+  // The base's turn rate (rad/s) during the scan's sweep (0 for a scan with
+  // no time_increment or no motion to go by).
+  double sweepTurnRate(const Scan& scan, const Pose2D& predicted) const;
   MapperOptions options_;
   LocalMapBuilder builder_;
   ScanRegistration registration_;

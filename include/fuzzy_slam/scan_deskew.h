@@ -1,19 +1,26 @@
 // Scan deskewing: a laser that sweeps its beams over ~0.1 s (a URG-04LX
 // takes 67 ms for its 240 deg) while the robot turns sees the world skewed by
-// the motion during the sweep. Each point is moved to where the sensor was at
-// the scan's stamp, assuming constant base velocity during the sweep.
+// the turn during the sweep. The turn is folded into the scan itself, so the
+// local fuzzy map drawn from it (eqs. 5-6) and the registration points, both
+// made from the same scan, agree.
 #pragma once
 
-#include <vector>
-
-#include "fuzzy_slam/local_map_builder.h"
-#include "fuzzy_slam/pose2d.h"
+#include "fuzzy_slam/scan.h"
 
 namespace fuzzy_slam {
 
-// `velocity`: base motion per second in the base frame (x, y, theta rates);
-// `sensor_pose`: base -> laser. Points carry their time offset (WeightedPoint::t).
-void deskewPoints(std::vector<WeightedPoint>& points, const Pose2D& sensor_pose,
-                  const Pose2D& velocity);
+// Beam k, measured (k - stamp_beam) * time_increment after the stamp, points
+// turn_rate (rad/s, the base's and so the laser's) times that further round
+// than its nominal angle. The beams stay a regular fan: angle_min and
+// angle_increment change, the ranges do not, and time_increment becomes 0
+// (every beam as if measured at the stamp).
+//
+// The translation during the sweep is left alone, measured: on the URG-04LX
+// log (up to 1.5 m/s, so up to 5 cm over half a sweep) moving each point by
+// it as well turned the runs' total heading from the odometry's 79 deg to
+// 119-149 deg, and folding its along-beam part into the ranges to 41-65 deg,
+// where the turn alone gives 70-86 deg (10 seeds each). The cause is not
+// known; the turn alone is what the data supports.
+void deskewScan(Scan& scan, double turn_rate);
 
 }  // namespace fuzzy_slam

@@ -35,8 +35,7 @@ std::vector<WeightedPoint> LocalMapBuilder::hitPoints(const Scan& scan) const {
     const double rho = scan.ranges[k], phi = scan.angle(k);
     const float w = static_cast<float>(model_.kOfRange(rho));
     if (w <= model_.profile().k_floor || w <= 0.f) continue;
-    pts.push_back(
-        {{rho * std::cos(phi), rho * std::sin(phi)}, w, static_cast<float>(scan.beamTime(k))});
+    pts.push_back({{rho * std::cos(phi), rho * std::sin(phi)}, w});
   }
   return pts;
 }

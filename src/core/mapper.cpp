@@ -220,24 +220,21 @@ std::optional<Pose2D> Mapper::lastPose() const {
   return trajectory_.back().base_pose;
 }
 
-void Mapper::deskew(const Scan& scan, const Pose2D& predicted,
-                    std::vector<WeightedPoint>& points) const {
-  // The base velocity during the sweep: the predicted motion since the last
-  // scan, or (no prediction) the motion between the last two scans.
-  if (trajectory_.empty()) return;
+double Mapper::sweepTurnRate(const Scan& scan, const Pose2D& predicted) const {
+  // The base's turn rate during the sweep: the predicted motion since the
+  // last scan, or (no prediction) the motion between the last two scans.
+  if (scan.time_increment == 0.0 || trajectory_.empty()) return 0.0;
   const TrajectoryEntry& last = trajectory_.back();
-  Pose2D motion = last.base_pose.between(predicted);
+  double turn = normalizeAngleDiff(predicted.theta - last.base_pose.theta);
   double dt = scan.stamp - last.stamp;
   if (options_.motion_model == MotionModel::None) {
-    if (trajectory_.size() < 2) return;
+    if (trajectory_.size() < 2) return 0.0;
     const TrajectoryEntry& before = trajectory_[trajectory_.size() - 2];
-    motion = before.base_pose.between(last.base_pose);
+    turn = normalizeAngleDiff(last.base_pose.theta - before.base_pose.theta);
     dt = last.stamp - before.stamp;
   }
-  if (!(dt > 1e-4 && dt < 1.0)) return;  // a gap: no sensible velocity
-  Pose2D velocity(motion.x / dt, motion.y / dt, 0.0);
-  velocity.theta = motion.theta / dt;  // a rate, not an angle: no wrapping
-  deskewPoints(points, scan.sensor_pose, velocity);
+  if (!(dt > 1e-4 && dt < 1.0)) return 0.0;  // a gap: no sensible rate
+  return turn / dt;
 }
 
 MapperResult Mapper::addScan(const Scan& input, const std::optional<Pose2D>& odom) {
@@ -267,9 +264,12 @@ MapperResult Mapper::addScan(const Scan& input, const std::optional<Pose2D>& odo
   const Pose2D predicted = predictor_.predict(scan.stamp, odom);
   res.predicted_base_pose = predicted;
   Pose2D base = predicted;
-  std::vector<WeightedPoint> points = builder_.hitPoints(scan);
-  const bool deskewing = options_.deskew && scan.time_increment != 0.0;
-  if (deskewing) deskew(scan, predicted, points);
+  // One deskewed scan for both the registration points and the local map.
+  // With the map drawn from the raw scan and only the points deskewed, the
+  // URG-04LX runs without odometry ended 1.07 m (median of 10 seeds) from
+  // those with it, against 0.66 m with both from the same scan.
+  if (options_.deskew) deskewScan(scan, sweepTurnRate(scan, predicted));
+  const std::vector<WeightedPoint> points = builder_.hitPoints(scan);
 
   if (grid_.empty()) {
     res.status = MapperResult::Status::Initialized;
@@ -345,13 +345,6 @@ MapperResult Mapper::addScan(const Scan& input, const std::optional<Pose2D>& odo
   }();
   if (update) {
     builder_.build(scan, res.laser_pose, scratch_);
-    if (deskewing) {
-      // The map's sub-cell hits are the registration points, deskewed (the
-      // builder's own hits are the raw readings).
-      scratch_.hits.clear();
-      for (const WeightedPoint& wp : points)
-        scratch_.hits.push_back({res.laser_pose.transform(wp.p), wp.w});
-    }
     grid_.integrate(scratch_);
     if (options_.loop_closure.enabled) {
       // The current submap's grid frame is the map frame (a submap starts

@@ -2,17 +2,14 @@
 
 namespace fuzzy_slam {
 
-void deskewPoints(std::vector<WeightedPoint>& points, const Pose2D& sensor_pose,
-                  const Pose2D& velocity) {
-  const Pose2D sensor_inv = sensor_pose.inverse();
-  for (auto& wp : points) {
-    if (wp.t == 0.f) continue;
-    const double t = wp.t;
-    // The base moved by M(t) between the stamp and the beam; in the laser
-    // frame at the stamp the beam's point is S^-1 M(t) S p.
-    const Pose2D motion(velocity.x * t, velocity.y * t, velocity.theta * t);
-    wp.p = sensor_inv.compose(motion).compose(sensor_pose).transform(wp.p);
-  }
+void deskewScan(Scan& scan, double turn_rate) {
+  if (scan.time_increment == 0.0) return;
+  // angle(k) + turn_rate * beamTime(k), written as a fan.
+  const double w = turn_rate * scan.time_increment;
+  scan.angle_min -= w * scan.stamp_beam;
+  scan.angle_increment += w;
+  scan.time_increment = 0.0;
+  scan.stamp_beam = 0.0;
 }
 
 }  // namespace fuzzy_slam

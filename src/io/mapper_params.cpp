@@ -273,10 +273,11 @@ std::vector<MapperParam> buildTable() {
   t.push_back(real("mapper/max_prediction_gap", "s",
                    "Velocity-based predictions extrapolate over at most this long",
                    [](MapperOptions& o) -> double& { return o.max_prediction_gap; }));
-  t.push_back(boolean("mapper/deskew",
-                      "Move registration points to the sensor pose at the scan's stamp (scans with "
-                      "a time increment)",
-                      [](MapperOptions& o) -> bool& { return o.deskew; }));
+  t.push_back(
+      boolean("mapper/deskew",
+              "Fold the robot's turn during a sweep into the scan's beam angles (scans with "
+              "a time increment)",
+              [](MapperOptions& o) -> bool& { return o.deskew; }));
   // --- loop closure: submaps, loop detection, pose graph
   t.push_back(boolean("loop_closure/enabled",
                       "Submaps, loop detection and pose-graph optimization (false: the incremental "
