@@ -26,11 +26,13 @@ struct RegistrationOptions {
   // descent with shrinking steps, this many evaluations (0 = off).
   int refine_evaluations = 60;
   // Final sub-cell refinement on the map's mean hit positions (point-to-point
-  // Gauss-Newton, this many iterations; 0 = off). Off by default: with 10 it
-  // took intel from 0.072 (0.079) to 0.064 (0.068) m and the URG runs from
-  // 0.88 to 0.66 m apart (5 seeds), but the simulated URG world got worse
-  // (corridor loop with loop closure 0.005 -> 0.025 m; the driver test's path
-  // 0.047 -> 0.07-0.09 m rms).
+  // Gauss-Newton, this many iterations; 0 = off). Off by default: with 10,
+  // intel 0.082 (0.127) -> 0.067 (0.102) m and simul 0.099 (0.180) -> 0.093
+  // (0.150) m over 20 seeds, but intel with every second scan had a seed at
+  // 0.39 m, the simulated corridor loop with loop closure went 0.005 -> 0.022
+  // m, the driver test's path 0.047 -> 0.07-0.09 m rms, and since scans are
+  // deskewed as one (scan_deskew.h) the URG runs agree worse with it (0.86
+  // against 0.66 m apart, 10 seeds). 2, 3 and 5 iterations: no better.
   int hit_refine_iterations = 0;
   double hit_match_distance = 0.075;  // m: a point pairs with a mean hit this close
   int max_points = 200;               // registration points kept (uniform subsample; 200 of a
