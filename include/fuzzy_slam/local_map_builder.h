@@ -24,7 +24,11 @@ struct LocalMapOptions {
   // free space up to this distance along its beam (m). 0 = it clears nothing.
   double max_range_clear_distance = 0.0;
   // Free space is drawn up to this range (m); 0 = no limit. Bounds the cost
-  // of long-range sensors.
+  // of long-range sensors. It also decides which cells count as seen, and so
+  // which points registration keeps (eq. 8). No limit by default: 12 m took
+  // MRPT simul from 0.099 (0.180) to 0.076 (0.087) m and 2.5 to 1.9 ms per
+  // scan, but intel from 0.082 (0.127) to 0.094 (0.134) m (20 seeds), and
+  // intel with doubled odometry error had seeds at 0.39 and 0.47 m (10).
   double space_max_range = 0.0;
 };
 
