@@ -129,3 +129,29 @@ TEST(ScanRegistration, SameSeedSameResult) {
   EXPECT_EQ(a.pose.y, b.pose.y);
   EXPECT_EQ(a.pose.theta, b.pose.theta);
 }
+
+// Eq. (8) with a tolerance: the room's top wall (y = 2.5) was seen only from
+// inside, so the cells just behind it are unknown. A point a little behind
+// the wall must stay, as a point a little in front of it (on seen free space)
+// does; else the crop keeps only the points that pull the scan one way.
+TEST(ScanRegistration, CropKeepsPointsJustBehindASeenWall) {
+  Fixture f;
+  const double behind = 2.58, far_behind = 2.8;
+  ASSERT_TRUE(f.grid.known(f.grid.cellIndex(0.2), f.grid.cellIndex(2.5)));
+  ASSERT_FALSE(f.grid.known(f.grid.cellIndex(0.2), f.grid.cellIndex(behind)));
+  ASSERT_FALSE(f.grid.known(f.grid.cellIndex(0.2), f.grid.cellIndex(far_behind)));
+  const std::vector<WeightedPoint> pts = {
+      {{0.2, 2.3}, 1.f}, {{0.2, 2.5}, 1.f}, {{0.2, behind}, 1.f}, {{0.2, far_behind}, 1.f}};
+  RegistrationOptions strict_options;
+  strict_options.crop_tolerance = 0.0;
+  const ScanRegistration strict(strict_options), tolerant;  // default: one 0.05 m cell
+  const Pose2D at;
+  auto kept = [&](const ScanRegistration& r) {
+    std::vector<double> ys;
+    for (const auto& wp : r.cropPoints(pts, r.referenceWindow(pts, f.grid, at), at))
+      ys.push_back(wp.p.y);
+    return ys;
+  };
+  EXPECT_EQ(kept(strict), (std::vector<double>{2.3, 2.5}));
+  EXPECT_EQ(kept(tolerant), (std::vector<double>{2.3, 2.5, behind}));
+}

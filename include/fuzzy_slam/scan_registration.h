@@ -38,8 +38,19 @@ struct RegistrationOptions {
   int max_points = 200;               // registration points kept (uniform subsample; 200 of a
                                       // 682-beam URG scan: same accuracy, a third less time)
   double min_overlap = 0.25;          // fraction of points landing on known reference cells
-  double min_score = 0.15;            // normalized fuzzy overlap in [0, 1]
-  double margin = 0.5;                // m added around the predicted footprint when cropping
+  // Eq. (8) keeps a point when a cell the reference has seen lies within this
+  // distance (m) of where the prediction puts it (0: its own cell only). With
+  // 0 the crop is lopsided at every wall: a point just in front of it (seen
+  // free space) is kept, scoring 0 until the scan moves it onto the wall, and
+  // one just behind it (never seen) is dropped, so the points that stay pull
+  // the scan one way. One cell, 0.05 m: intel 0.082 (0.127) -> 0.068 (0.105)
+  // m over 20 seeds; intel with loop closure 0.074 -> 0.063, with doubled
+  // odometry error 0.125 -> 0.089, the simulated corridor loop 0.024 -> 0.004
+  // m (10 seeds); simul unchanged (0.097). 0.1 m did as well on intel and
+  // better on simul (0.092) but put the URG runs 0.85 m apart (0.71 at 0.05).
+  double crop_tolerance = 0.05;
+  double min_score = 0.15;  // normalized fuzzy overlap in [0, 1]
+  double margin = 0.5;      // m added around the predicted footprint when cropping
   // Weight of a quadratic prior toward the prediction, in score units at the
   // window's edge: cost = -score + w * ((dx^2 + dy^2) / window_xy^2 +
   // dtheta^2 / window_theta^2). Keeps a lookalike far from a good prediction

@@ -22,6 +22,7 @@ void validate(const MapperOptions& o) {
   if (!(r.window_theta > 0 && r.window_theta < M_PI)) fail("window_theta must be in (0, pi) rad");
   if (!(r.min_score >= 0 && r.min_score <= 1)) fail("min_score must be in [0, 1]");
   if (!(r.min_overlap >= 0 && r.min_overlap <= 1)) fail("min_overlap must be in [0, 1]");
+  if (!(r.crop_tolerance >= 0 && r.crop_tolerance <= 1)) fail("crop_tolerance must be in [0, 1] m");
   if (r.max_points < 0) fail("max_points must be >= 0");
   if (r.refine_evaluations < 0) fail("refine_evaluations must be >= 0");
   if (r.hit_refine_iterations < 0) fail("hit_refine_iterations must be >= 0");

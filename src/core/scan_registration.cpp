@@ -141,9 +141,19 @@ std::vector<WeightedPoint> ScanRegistration::cropPoints(const std::vector<Weight
   // falls where the reference has seen something.
   std::vector<WeightedPoint> kept;
   kept.reserve(points.size());
+  // A point counts as landing on seen cells when one lies within
+  // crop_tolerance of it (why: RegistrationOptions::crop_tolerance).
+  const double res = reference.resolution();
+  const int r = static_cast<int>(std::ceil(options_.crop_tolerance / res - 1e-9));
   for (const auto& wp : points) {
     const Point2D q = predicted.transform(wp.p);
-    if (reference.known(q.x, q.y)) kept.push_back(wp);
+    bool seen = reference.known(q.x, q.y);
+    for (int dj = -r; dj <= r && !seen; ++dj)
+      for (int di = -r; di <= r && !seen; ++di)
+        seen = (di * di + dj * dj) * res * res <=
+                   options_.crop_tolerance * options_.crop_tolerance + 1e-12 &&
+               reference.known(q.x + di * res, q.y + dj * res);
+    if (seen) kept.push_back(wp);
   }
   return kept;
 }
@@ -324,8 +334,9 @@ RegistrationResult ScanRegistration::registerScan(const std::vector<WeightedPoin
   const double floor_curv[3] = {1e-2, 1e-2, 1e-2};
   for (int i = 0; i < 3; ++i) ev[i] = std::max(ev[i], floor_curv[i]);
   const double sigma2 = std::max(j0, 0.05) / static_cast<double>(pts.size());
-  const Eigen::Matrix3d cov =
+  Eigen::Matrix3d cov =
       sigma2 * es.eigenvectors() * ev.cwiseInverse().asDiagonal() * es.eigenvectors().transpose();
+  cov = 0.5 * (cov + cov.transpose()).eval();  // V D V^T is symmetric only to rounding
   for (int i = 0; i < 3; ++i)
     for (int k = 0; k < 3; ++k) res.cov[i * 3 + k] = cov(i, k);
 

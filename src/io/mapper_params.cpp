@@ -187,6 +187,10 @@ std::vector<MapperParam> buildTable() {
   t.push_back(real("registration/min_overlap", "",
                    "Fraction of points on known reference cells needed to register",
                    [](MapperOptions& o) -> double& { return o.registration.min_overlap; }));
+  t.push_back(real("registration/crop_tolerance", "m",
+                   "A point takes part when a seen reference cell lies this close to where the "
+                   "prediction puts it (eq. 8; 0: its own cell)",
+                   [](MapperOptions& o) -> double& { return o.registration.crop_tolerance; }));
   t.push_back(real("registration/min_score", "",
                    "Normalized fuzzy overlap below which registration fails",
                    [](MapperOptions& o) -> double& { return o.registration.min_score; }));
