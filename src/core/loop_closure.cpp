@@ -45,8 +45,11 @@ LoopDetector::LoopDetector(LoopClosureOptions options, RegistrationOptions fine)
   // The detector judges the scores itself, so the registration never refuses.
   fine_.min_score = 0.0;
   fine_.min_overlap = 0.0;
+  // Loop matches are judged on the strict crop (eq. 8 on each point's own
+  // cell): with the mapper's one-cell tolerance the intel run with every
+  // second scan accepted a wrong loop (seed 3 of 5).
+  fine_.crop_tolerance = 0.0;
 }
-
 
 LoopMatch LoopDetector::match(const std::vector<WeightedPoint>& points, const FuzzyGrid& reference,
                               const Pose2D& predicted, uint64_t seed) const {
