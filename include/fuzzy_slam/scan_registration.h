@@ -32,7 +32,10 @@ struct RegistrationOptions {
   // 0.39 m, the simulated corridor loop with loop closure went 0.005 -> 0.022
   // m, the driver test's path 0.047 -> 0.07-0.09 m rms, and since scans are
   // deskewed as one (scan_deskew.h) the URG runs agree worse with it (0.86
-  // against 0.66 m apart, 10 seeds). 2, 3 and 5 iterations: no better.
+  // against 0.66 m apart, 10 seeds). 2, 3 and 5 iterations: no better. Those
+  // numbers are with the old strict crop; with crop_tolerance's one cell it
+  // only hurts: intel 0.068 (0.105) -> 0.088 (0.132) m (20 seeds), the
+  // corridor loop 0.004 -> 0.031 m (10).
   int hit_refine_iterations = 0;
   double hit_match_distance = 0.075;  // m: a point pairs with a mean hit this close
   int max_points = 200;               // registration points kept (uniform subsample; 200 of a
