@@ -25,10 +25,12 @@ struct LocalMapOptions {
   double max_range_clear_distance = 0.0;
   // Free space is drawn up to this range (m); 0 = no limit. Bounds the cost
   // of long-range sensors. It also decides which cells count as seen, and so
-  // which points registration keeps (eq. 8). No limit by default: 12 m took
-  // MRPT simul from 0.099 (0.180) to 0.076 (0.087) m and 2.5 to 1.9 ms per
-  // scan, but intel from 0.082 (0.127) to 0.094 (0.134) m (20 seeds), and
-  // intel with doubled odometry error had seeds at 0.39 and 0.47 m (10).
+  // which points registration keeps (eq. 8). No limit by default: the map
+  // would show nothing free beyond it, and intel does worse. With the crop
+  // tolerance of one cell, 12 m takes MRPT simul from 0.097 (0.167) to 0.081
+  // (0.088) m and 2.5 to 1.9 ms per scan, but intel from 0.068 (0.105) to
+  // 0.072 (0.114) m (20 seeds) and intel with doubled odometry error from
+  // 0.089 (0.104) to 0.099 (0.142) m (10 seeds).
   double space_max_range = 0.0;
 };
 
