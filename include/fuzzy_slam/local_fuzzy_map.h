@@ -71,10 +71,11 @@ class LocalFuzzyMap {
   // Visit every cell of the used tiles: fn(ix, iy, const LocalCell&).
   template <typename Fn>
   void forEachCell(Fn&& fn) const {
-    for (const Tile* t : used_)
+    forEachTile([&](int tx, int ty, const LocalCell* cells) {
       for (int cy = 0; cy < kTileSize; ++cy)
         for (int cx = 0; cx < kTileSize; ++cx)
-          fn(t->tx * kTileSize + cx, t->ty * kTileSize + cy, t->cells[cy * kTileSize + cx]);
+          fn(tx * kTileSize + cx, ty * kTileSize + cy, cells[cy * kTileSize + cx]);
+    });
   }
   // Visit every used tile: fn(tx, ty, cells) with the tile's cells, row-major,
   // cell (cx, cy) = (tx * kTileSize + cx, ty * kTileSize + cy).

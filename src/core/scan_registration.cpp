@@ -26,13 +26,14 @@ ScanRegistration::ScanRegistration(RegistrationOptions options) : options_(optio
 
 namespace {
 // Normalized fuzzy overlap: sum_k w_k * M_ref(T p_k) / sum_k w_k, in [0, 1]
-// (w_k is the new scan's occupied confidence at its point).
+// (w_k is the new scan's occupied confidence at its point). T p = (tx + c x -
+// s y, ty + s x + c y), in whatever units `sample` reads.
 template <typename Sample>
-double overlapWith(const std::vector<WeightedPoint>& points, const Pose2D& pose, Sample&& sample) {
-  const double c = std::cos(pose.theta), s = std::sin(pose.theta);
+double overlapWith(const std::vector<WeightedPoint>& points, double c, double s, double tx,
+                   double ty, Sample&& sample) {
   double num = 0.0, den = 0.0;
   for (const auto& wp : points) {
-    num += wp.w * sample(pose.x + c * wp.p.x - s * wp.p.y, pose.y + s * wp.p.x + c * wp.p.y);
+    num += wp.w * sample(tx + c * wp.p.x - s * wp.p.y, ty + s * wp.p.x + c * wp.p.y);
     den += wp.w;
   }
   return den > 0 ? num / den : 0.0;
@@ -41,23 +42,18 @@ double overlapWith(const std::vector<WeightedPoint>& points, const Pose2D& pose,
 
 double ScanRegistration::overlapScore(const std::vector<WeightedPoint>& points,
                                       const DenseLayer& layer, const Pose2D& pose) {
-  return overlapWith(points, pose, [&](double x, double y) { return layer.sampleBilinear(x, y); });
+  return overlapWith(points, std::cos(pose.theta), std::sin(pose.theta), pose.x, pose.y,
+                     [&](double x, double y) { return layer.sampleBilinear(x, y); });
 }
 
 double ScanRegistration::overlapScore(const std::vector<WeightedPoint>& points,
                                       const GridWindow& window, const Pose2D& pose) {
-  // overlapWith in the window's cell units: the hot loop of registration
-  // (hundreds of evaluations of hundreds of points per scan).
+  // In the window's cell units: the hot loop of registration (hundreds of
+  // evaluations of hundreds of points per scan).
   const double inv = 1.0 / window.resolution();
-  const double c = std::cos(pose.theta) * inv, s = std::sin(pose.theta) * inv;
-  const double tu = pose.x * inv - window.originU(), tv = pose.y * inv - window.originV();
-  double num = 0.0, den = 0.0;
-  for (const auto& wp : points) {
-    num += wp.w *
-           window.occupiedUnionLocal(tu + c * wp.p.x - s * wp.p.y, tv + s * wp.p.x + c * wp.p.y);
-    den += wp.w;
-  }
-  return den > 0 ? num / den : 0.0;
+  return overlapWith(points, std::cos(pose.theta) * inv, std::sin(pose.theta) * inv,
+                     pose.x * inv - window.originU(), pose.y * inv - window.originV(),
+                     [&](double u, double v) { return window.occupiedUnionLocal(u, v); });
 }
 
 GridWindow ScanRegistration::referenceWindow(const std::vector<WeightedPoint>& points,
@@ -142,17 +138,20 @@ std::vector<WeightedPoint> ScanRegistration::cropPoints(const std::vector<Weight
   std::vector<WeightedPoint> kept;
   kept.reserve(points.size());
   // A point counts as landing on seen cells when one lies within
-  // crop_tolerance of it (why: RegistrationOptions::crop_tolerance).
-  const double res = reference.resolution();
-  const int r = static_cast<int>(std::ceil(options_.crop_tolerance / res - 1e-9));
+  // crop_tolerance of it (why: RegistrationOptions::crop_tolerance): its own
+  // cell, else the offsets of whole cells within that distance.
+  const double res = reference.resolution(), tol = options_.crop_tolerance;
+  const int r = static_cast<int>(std::ceil(tol / res - 1e-9));
+  std::vector<Point2D> offsets;
+  for (int dj = -r; dj <= r; ++dj)
+    for (int di = -r; di <= r; ++di)
+      if ((di || dj) && (di * di + dj * dj) * res * res <= tol * tol + 1e-12)
+        offsets.push_back({di * res, dj * res});
   for (const auto& wp : points) {
     const Point2D q = predicted.transform(wp.p);
     bool seen = reference.known(q.x, q.y);
-    for (int dj = -r; dj <= r && !seen; ++dj)
-      for (int di = -r; di <= r && !seen; ++di)
-        seen = (di * di + dj * dj) * res * res <=
-                   options_.crop_tolerance * options_.crop_tolerance + 1e-12 &&
-               reference.known(q.x + di * res, q.y + dj * res);
+    for (size_t i = 0; i < offsets.size() && !seen; ++i)
+      seen = reference.known(q.x + offsets[i].x, q.y + offsets[i].y);
     if (seen) kept.push_back(wp);
   }
   return kept;
