@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <stdexcept>
 
 #include "fuzzy_slam/fuzzy_grid.h"
 #include "fuzzy_slam/local_map_builder.h"
@@ -202,22 +203,50 @@ TEST(FuzzyGrid, CropAndInterpolationUseCellCentres) {
   EXPECT_FLOAT_EQ(g.occupied(2, 3), 0.f);
 }
 
-TEST(FuzzyGrid, FastUnionReadMatchesTheGenericOneAcrossTileBorders) {
+TEST(FuzzyGrid, FastWindowReadsMatchTheGenericOnesAcrossTileBorders) {
   FuzzyGrid g(0.05);
-  LocalFuzzyMap m;
-  m.reset(0.05);
-  for (int iy = -70; iy < 70; ++iy)
-    for (int ix = -70; ix < 70; ++ix)
-      m.unite(ix, iy, 0.5f + 0.4f * std::sin(0.3 * ix + 0.7 * iy), 0.f);
-  g.integrate(m);
-  const GridWindow w(g, -80, -80, 80, 80);
-  for (double y = -3.3; y < 3.3; y += 0.0173)
-    for (double x = -3.3; x < 3.3; x += 0.0191)
-      ASSERT_NEAR(w.occupiedUnionBilinear(x, y),
-                  g.sample(Layer::OccupiedUnion, x, y, Interpolation::Bilinear), 1e-6)
-          << x << "," << y;
-  // Outside the window: nothing.
-  EXPECT_EQ(w.occupiedUnionBilinear(10.0, 0.0), 0.0);
-  EXPECT_FALSE(w.known(10.0, 0.0));
-  EXPECT_TRUE(w.known(0.0, 0.0));
+  for (int scan = 0; scan < 2; ++scan) {
+    LocalFuzzyMap m;
+    m.reset(0.05);
+    for (int iy = -70; iy < 70; ++iy)
+      for (int ix = -70; ix < 70; ++ix)
+        m.unite(ix, iy, 0.5f + 0.4f * std::sin(0.3 * ix + 0.7 * iy), 0.f,
+                0.5f + 0.4f * std::cos(0.2 * ix - 0.5 * iy + scan));
+    g.integrate(m);
+  }
+  for (Layer layer : {Layer::OccupiedMean, Layer::OccupiedUnion}) {
+    const GridWindow w(g, -80, -80, 80, 80, layer);
+    for (double y = -3.3; y < 3.3; y += 0.0173)
+      for (double x = -3.3; x < 3.3; x += 0.0191)
+        ASSERT_NEAR(w.bilinear(x, y), g.sample(layer, x, y, Interpolation::Bilinear), 1e-6)
+            << x << "," << y;
+    // Outside the window: nothing.
+    EXPECT_EQ(w.bilinear(10.0, 0.0), 0.0);
+    EXPECT_FALSE(w.known(10.0, 0.0));
+    EXPECT_TRUE(w.known(0.0, 0.0));
+  }
+  EXPECT_THROW(GridWindow(g, 0, 0, 1, 1, Layer::Combined), std::invalid_argument);
+}
+
+TEST(FuzzyGrid, RegistrationLayerIsTheMeanShapeOfTheViews) {
+  // Three scans give a cell obstacle evidence with shape factors 0.2, 0.5 and
+  // 0.8 (and K of 0.9, 0.6, 0.3): the registration layer is their mean, 0.5,
+  // whatever K; the max-union is the largest K * shape, 0.3.
+  FuzzyGrid g(0.05);
+  const float shape[3] = {0.2f, 0.5f, 0.8f}, k[3] = {0.9f, 0.6f, 0.3f};
+  for (int i = 0; i < 3; ++i) {
+    LocalFuzzyMap m;
+    m.reset(0.05);
+    m.unite(4, 7, k[i] * shape[i], 0.f, shape[i]);
+    g.integrate(m);
+  }
+  EXPECT_NEAR(g.value(Layer::OccupiedMean, 4, 7), 0.5, 1e-6);
+  EXPECT_NEAR(g.value(Layer::OccupiedUnion, 4, 7), 0.3, 1e-6);
+  // A scan that only crosses the cell as free space leaves the mean alone.
+  LocalFuzzyMap free_pass;
+  free_pass.reset(0.05);
+  free_pass.unite(4, 7, 0.f, 0.9f);
+  g.integrate(free_pass);
+  EXPECT_NEAR(g.value(Layer::OccupiedMean, 4, 7), 0.5, 1e-6);
+  EXPECT_EQ(g.value(Layer::OccupiedMean, 5, 7), 0.f);
 }

@@ -34,6 +34,9 @@ TEST(GridFuse, IdentityAndWholeCellShiftsCopyExactly) {
       for (int ix = x0; ix <= x1; ix += 3) {
         ASSERT_NEAR(dst.occupied(ix + dx, iy + dy), src.occupied(ix, iy), 1e-5);
         ASSERT_NEAR(dst.space(ix + dx, iy + dy), src.space(ix, iy), 1e-5);
+        // The registration layer (a mean over views) survives the copy too.
+        ASSERT_NEAR(dst.value(Layer::OccupiedMean, ix + dx, iy + dy),
+                    src.value(Layer::OccupiedMean, ix, iy), 1e-5);
         ASSERT_EQ(dst.known(ix + dx, iy + dy), src.known(ix, iy));
       }
   }

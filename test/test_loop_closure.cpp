@@ -231,3 +231,25 @@ TEST(LoopClosure, AcceptsNoWrongLoopInAFeaturelessCorridor) {
   EXPECT_GT(ambiguous, 0u) << "the corridor's middle must be seen as ambiguous";
   EXPECT_LT(worstLoopError(m, truth), 0.25);
 }
+
+TEST(LoopDetector, RejectsAnOptimumAtTheEdgeOfTheWideWindow) {
+  // The office mapped from three poses; a scan from `truth` matched from a
+  // prediction that is off by a shift. Well inside the 1 m window it is
+  // found and accepted; at 0.9 of the window it is found but refused: an
+  // optimum there may be the flank of a better one beyond the window.
+  const World w = officeWorld();
+  const LocalMapBuilder builder(ConfidenceModel(sensorProfile("urg04lx")), LocalMapOptions());
+  FuzzyGrid grid(0.05);
+  for (const Pose2D& p : {Pose2D(0, 0, 0), Pose2D(0.5, 0.2, 0.5), Pose2D(-0.4, 0.3, -0.4)})
+    grid.integrate(builder.build(makeScan(w, p, LaserSpec(), 0.01, 3), p));
+  const LoopDetector detector{LoopClosureOptions(), RegistrationOptions()};
+  const Pose2D truth(0.2, -0.1, 0.3);
+  const std::vector<WeightedPoint> pts =
+      builder.hitPoints(makeScan(w, truth, LaserSpec(), 0.01, 5));
+  const LoopMatch inside = detector.match(pts, grid, truth.compose(Pose2D(-0.3, 0.2, 0.05)), 1);
+  EXPECT_TRUE(inside.accepted) << inside.reason;
+  EXPECT_LT(std::hypot(inside.pose.x - truth.x, inside.pose.y - truth.y), 0.05);
+  const LoopMatch edge = detector.match(pts, grid, truth.compose(Pose2D(-0.9, 0.0, 0.0)), 1);
+  EXPECT_FALSE(edge.accepted);
+  EXPECT_NE(edge.reason.find("edge of the search window"), std::string::npos) << edge.reason;
+}

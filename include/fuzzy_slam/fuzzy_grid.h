@@ -22,8 +22,16 @@ namespace fuzzy_slam {
 
 // Known: 1 where the cell has any evidence, 0 where it was never seen.
 // OccupiedUnion: the max-union over time of M_o (eq. 5 over time), before the
-// evidence weighting; what registration matches against.
-enum class Layer { Occupied, Space, Combined, Known, OccupiedUnion };
+// evidence weighting.
+// OccupiedMean: the mean, over the scans that gave the cell obstacle
+// evidence, of their shape factor (eq. 2 without K); what registration
+// matches against. Why not the max-union: there the nearest view of a wall
+// (the largest K) wins, so each scan, registered with the drift of the pose
+// it had, re-draws the walls ahead at that pose and the next scan follows
+// them. The mean is the views' consensus, which one more scan hardly moves.
+// MRPT simul.rawlog 0.096 -> 0.035 m, intel with doubled odometry error
+// 0.089 -> 0.055 m (10 seeds; README "Registration").
+enum class Layer { Occupied, Space, Combined, Known, OccupiedUnion, OccupiedMean };
 enum class Interpolation { Nearest, Bilinear };
 
 // A dense, axis-aligned copy of a window of one layer (used by registration,
@@ -43,10 +51,12 @@ struct DenseLayer {
 class FuzzyGrid {
  public:
   struct Cell {
-    float occ_peak = 0.f;    // max over time of M_o (eq. 5 extended over time)
-    float space_peak = 0.f;  // max over time of M_s (eq. 6 extended over time)
-    float occ_evidence = 0.f;
+    float occ_peak = 0.f;      // max over time of M_o (eq. 5 extended over time)
+    float space_peak = 0.f;    // max over time of M_s (eq. 6 extended over time)
+    float occ_evidence = 0.f;  // sum of the shape factors of the obstacle evidence
     float space_evidence = 0.f;
+    float occ_count = 0.f;  // scans that gave obstacle evidence (fractional after fuse)
+    float occ_mean = 0.f;   // occ_evidence / occ_count: Layer::OccupiedMean
     // Sub-cell hit position: the sum of the hit weights falling in the cell
     // and their weighted offsets from its lower-left corner (m), so the mean
     // hit is corner + (hit_x, hit_y) / hit_w.
@@ -114,14 +124,15 @@ class FuzzyGrid {
  private:
   // The fields of a tile's cells in separate arrays: integration writes only
   // the space fields of most cells (a long-range scan's free cone) and
-  // registration reads only occ_peak, so each touches the memory it needs.
+  // registration reads only occ_mean, so each touches the memory it needs.
   struct Tile {
     static constexpr int kCells = kTileSize * kTileSize;
     float occ_peak[kCells], space_peak[kCells], occ_evidence[kCells], space_evidence[kCells];
     float hit_w[kCells], hit_x[kCells], hit_y[kCells];
+    float occ_count[kCells], occ_mean[kCells];
     Cell get(int k) const {
-      return {occ_peak[k], space_peak[k], occ_evidence[k], space_evidence[k],
-              hit_w[k],    hit_x[k],      hit_y[k]};
+      return {occ_peak[k], space_peak[k], occ_evidence[k], space_evidence[k], occ_count[k],
+              occ_mean[k], hit_w[k],      hit_x[k],        hit_y[k]};
     }
     bool known(int k) const { return occ_evidence[k] + space_evidence[k] > 0.f; }
   };
@@ -148,6 +159,10 @@ class FuzzyGrid {
     const Tile* t = tileFor(ix, iy);
     return t ? t->occ_peak[cellOf(ix, iy)] : 0.f;
   }
+  float meanAt(int ix, int iy) const {
+    const Tile* t = tileFor(ix, iy);
+    return t ? t->occ_mean[cellOf(ix, iy)] : 0.f;
+  }
 
   double resolution_;
   double unknown_;
@@ -165,12 +180,15 @@ class FuzzyGrid {
 // grid must outlive the window and not change while it is used.
 class GridWindow {
  public:
-  GridWindow(const FuzzyGrid& grid, int min_ix, int min_iy, int max_ix, int max_iy);
+  // `layer`: the one the window reads, Layer::OccupiedMean (what registration
+  // matches against) or Layer::OccupiedUnion.
+  GridWindow(const FuzzyGrid& grid, int min_ix, int min_iy, int max_ix, int max_iy,
+             Layer layer = Layer::OccupiedMean);
 
-  // Bilinear read of the max-union occupied layer (Layer::OccupiedUnion), with
-  // the grid's cell-centre convention.
-  double occupiedUnionBilinear(double x, double y) const {
-    return occupiedUnionLocal(x * inv_res_ - origin_u_, y * inv_res_ - origin_v_);
+  // Bilinear read of the window's layer, with the grid's cell-centre
+  // convention.
+  double bilinear(double x, double y) const {
+    return bilinearLocal(x * inv_res_ - origin_u_, y * inv_res_ - origin_v_);
   }
   // The same read in the window's cell units, (u, v) = (x, y) / resolution -
   // (originU(), originV()): registration reads hundreds of thousands of
@@ -178,7 +196,7 @@ class GridWindow {
   // where truncation is the floor (std::floor costs more than the read).
   double originU() const { return origin_u_; }
   double originV() const { return origin_v_; }
-  double occupiedUnionLocal(double u, double v) const {
+  double bilinearLocal(double u, double v) const {
     constexpr int S = FuzzyGrid::kTileSize;
     if (u >= 0.0 && v >= 0.0) {
       const int i = static_cast<int>(u), j = static_cast<int>(v);
@@ -189,11 +207,11 @@ class GridWindow {
         const FuzzyGrid::Tile* t = tiles_[static_cast<size_t>(b) * tw_ + a];
         if (!t) return 0.0;
         const double fx = u - i, fy = v - j;
-        const float* c = &t->occ_peak[cj * S + ci];
+        const float* c = &(t->*values_)[cj * S + ci];
         return (1 - fy) * ((1 - fx) * c[0] + fx * c[1]) + fy * ((1 - fx) * c[S] + fx * c[S + 1]);
       }
     }
-    return occupiedUnionAcrossTiles(u, v);
+    return acrossTiles(u, v);
   }
   // The mean hit position of cell (i, j), if it holds any hit.
   bool hitMean(int i, int j, Point2D& m) const {
@@ -220,17 +238,18 @@ class GridWindow {
   FuzzyGrid::CellRef ref(int i, int j) const {
     return {tile(i >> FuzzyGrid::kTileBits, j >> FuzzyGrid::kTileBits), FuzzyGrid::cellOf(i, j)};
   }
-  float peak(int i, int j) const {
+  float value(int i, int j) const {
     const auto [t, k] = ref(i, j);
-    return t ? t->occ_peak[k] : 0.f;
+    return t ? (t->*values_)[k] : 0.f;
   }
   // The read whose four cells may lie in different tiles or outside.
-  double occupiedUnionAcrossTiles(double u, double v) const;
+  double acrossTiles(double u, double v) const;
 
   double inv_res_, res_;
   double origin_u_ = 0.0, origin_v_ = 0.0;
   int tx0_, ty0_, tw_, th_;
   std::vector<const FuzzyGrid::Tile*> tiles_;
+  float (FuzzyGrid::Tile::*values_)[FuzzyGrid::Tile::kCells];  // the layer read
 };
 
 }  // namespace fuzzy_slam

@@ -41,7 +41,10 @@ struct LoopClosureOptions {
                                        // 3-4 ms per candidate on intel for no better ATE)
   int max_points = 250;
   // Acceptance.
-  double min_score = 0.5;    // normalized fuzzy overlap after refinement
+  // Normalized fuzzy overlap after refinement. On the mean registration layer
+  // right loops on intel score 0.75-0.9; 0.5 let through a wrong one at 0.58
+  // (intel with doubled odometry error, 1 of 10 seeds), 0.6 none.
+  double min_score = 0.6;
   double min_overlap = 0.3;  // fraction of points on known cells of the older submap
   // Ambiguity: the best optimum at least this far from the first (m or rad)
   // must score below ambiguity_ratio times the first.

@@ -39,9 +39,12 @@ struct MapperOptions {
   // The map is updated when the robot moved this far since the last update
   // (like GMapping's linearUpdate / angularUpdate). Integrating every scan of
   // a 10-20 Hz log costs more than it brings: on MRPT's simul.rawlog 0.1 m /
-  // 0.05 rad cut the CPU time 2.7x at the same accuracy; thinned logs (intel)
-  // move farther than this between scans anyway.
-  double map_update_distance = 0.1;  // m (0: every scan)
+  // 0.05 rad cut the CPU time 2.7x at the same accuracy, and 0.3 m (hector
+  // uses 0.4 m) another 2.5 -> 1.7 ms per scan at 0.034 -> 0.035 m (10
+  // seeds; 0.2 m gave 0.036 m, and 0.014 m on the simulated corridor loop
+  // where 0.1 and 0.3 m give 0.004-0.005). Thinned logs (intel) move farther
+  // than this between scans anyway.
+  double map_update_distance = 0.3;  // m (0: every scan)
   double map_update_angle = 0.05;    // rad (0: every scan)
   uint64_t seed = 1;                 // registration of scan i uses seed + i
   // Search windows used when there is no motion prediction (None model).

@@ -52,8 +52,25 @@ struct RegistrationOptions {
   // m (10 seeds); simul unchanged (0.097). 0.1 m did as well on intel and
   // better on simul (0.092) but put the URG runs 0.85 m apart (0.71 at 0.05).
   double crop_tolerance = 0.05;
-  double min_score = 0.15;  // normalized fuzzy overlap in [0, 1]
-  double margin = 0.5;      // m added around the predicted footprint when cropping
+  // Weight each registration point by its reading's confidence K(rho) (eq. 1,
+  // as the local map's obstacle values are) or count every point the same.
+  // Uniform by default: K falls with range, so it mutes the far points that
+  // fix the heading best. 10 seeds, mean registration layer, K-weighted ->
+  // uniform: MRPT simul.rawlog 0.041 (0.065) -> 0.035 (0.045) m, the simulated
+  // corridor loop 0.005 (0.024) -> 0.005 (0.005), intel 0.063 (0.078) -> 0.062
+  // (0.090), doubled odometry error 0.057 (0.101) -> 0.055 (0.075), every second
+  // scan 0.088 (0.143) -> 0.094 (0.127). On test_scan_registration's small
+  // synthetic office (URG profile: bands 1 % of the range wide) K-weighting
+  // gets the heading closer (0.1-0.5 against 0.05-0.65 deg).
+  bool confidence_weights = false;
+  // The reference layer matched against (fuzzy_grid.h: why the mean).
+  Layer match_layer = Layer::OccupiedMean;
+  // Normalized fuzzy overlap in [0, 1]. The mean registration layer reads
+  // about 1/K higher than the max-union of K * shape did (true matches
+  // 0.9-0.95 where they read 0.6-0.7), so 0.15 became 0.2: at 0.15 a scan of an
+  // unrelated corridor registered at 0.154 in test_mapper's lost-robot case.
+  double min_score = 0.2;
+  double margin = 0.5;  // m added around the predicted footprint when cropping
   // Weight of a quadratic prior toward the prediction, in score units at the
   // window's edge: cost = -score + w * ((dx^2 + dy^2) / window_xy^2 +
   // dtheta^2 / window_theta^2). Keeps a lookalike far from a good prediction
@@ -77,7 +94,7 @@ struct RegistrationResult {
 };
 
 // The cropped reference (eq. 9 side) for a smoothed search: a dense window of
-// the reference's max-union occupied layer around the new scan's predicted
+// the reference's registration layer (Layer::OccupiedMean) around the new scan's predicted
 // footprint, unsmoothed and smoothed.
 struct RegistrationReference {
   DenseLayer occupied;  // smoothed (empty when smoothing is off)
@@ -101,7 +118,7 @@ class ScanRegistration {
                                   uint64_t seed) const;
 
   // Normalized fuzzy overlap of `points` placed at `pose` over `layer`, or
-  // over the grid's max-union occupied layer (Layer::OccupiedUnion).
+  // over the layer of the grid registration matches against (Layer::OccupiedMean).
   static double overlapScore(const std::vector<WeightedPoint>& points, const DenseLayer& layer,
                              const Pose2D& pose);
   static double overlapScore(const std::vector<WeightedPoint>& points, const GridWindow& window,

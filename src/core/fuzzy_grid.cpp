@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace fuzzy_slam {
 
@@ -83,6 +84,8 @@ void FuzzyGrid::integrate(const LocalFuzzyMap& local) {
           // Obstacle evidence overrides the free cone's sliver in the same cell.
           t->occ_peak[k] = std::max(t->occ_peak[k], l.occupied);
           t->occ_evidence[k] += l.occupied_shape;
+          t->occ_count[k] += 1.f;
+          t->occ_mean[k] = t->occ_evidence[k] / t->occ_count[k];
         } else {
           t->space_peak[k] = std::max(t->space_peak[k], l.space);
           t->space_evidence[k] += l.space;
@@ -208,16 +211,21 @@ void FuzzyGrid::fuse(const FuzzyGrid& other, const Pose2D& pose) {
             if (const Tile* t = n[k].t)
               oe += w[k] * t->occ_evidence[n[k].k], se += w[k] * t->space_evidence[n[k].k];
           if (oe + se <= 0) continue;
-          double op = 0, sp = 0;
+          double op = 0, sp = 0, oc = 0;
           for (int k = 0; k < 4; ++k)
             if (const Tile* t = n[k].t)
-              op += w[k] * t->occ_peak[n[k].k], sp += w[k] * t->space_peak[n[k].k];
+              op += w[k] * t->occ_peak[n[k].k], sp += w[k] * t->space_peak[n[k].k],
+                  oc += w[k] * t->occ_count[n[k].k];
           Tile* d = tileFor(ix, iy, true);
           const int q = cellOf(ix, iy);
           d->occ_peak[q] = std::max(d->occ_peak[q], static_cast<float>(op));
           d->space_peak[q] = std::max(d->space_peak[q], static_cast<float>(sp));
           d->occ_evidence[q] += static_cast<float>(oe);
           d->space_evidence[q] += static_cast<float>(se);
+          // Counts resample like the evidence, so the fused mean is the
+          // resampling-weighted mean of the submaps' views.
+          d->occ_count[q] += static_cast<float>(oc);
+          if (d->occ_count[q] > 0.f) d->occ_mean[q] = d->occ_evidence[q] / d->occ_count[q];
         }
       }
     }
@@ -276,6 +284,8 @@ float FuzzyGrid::value(Layer layer, int ix, int iy) const {
       return known(ix, iy) ? 1.f : 0.f;
     case Layer::OccupiedUnion:
       return peakAt(ix, iy);
+    case Layer::OccupiedMean:
+      return meanAt(ix, iy);
   }
   return 0.f;
 }
@@ -353,6 +363,9 @@ DenseLayer FuzzyGrid::crop(Layer layer, int ix0, int iy0, int width, int height)
             case Layer::OccupiedUnion:
               v = c.occ_peak;
               break;
+            case Layer::OccupiedMean:
+              v = c.occ_mean;
+              break;
             default:  // eq. (7); an unseen cell gives u, like the fill
               v = std::min(std::max(static_cast<float>(unknown_), occOf(c)), 1.f - spaceOf(c));
           }
@@ -383,8 +396,15 @@ size_t FuzzyGrid::memoryBytes() const {
   return tiles_.size() * (sizeof(Tile) + sizeof(void*) * 4) + sizeof(*this);
 }
 
-GridWindow::GridWindow(const FuzzyGrid& grid, int min_ix, int min_iy, int max_ix, int max_iy)
+GridWindow::GridWindow(const FuzzyGrid& grid, int min_ix, int min_iy, int max_ix, int max_iy,
+                       Layer layer)
     : inv_res_(1.0 / grid.resolution()), res_(grid.resolution()) {
+  if (layer == Layer::OccupiedMean)
+    values_ = &FuzzyGrid::Tile::occ_mean;
+  else if (layer == Layer::OccupiedUnion)
+    values_ = &FuzzyGrid::Tile::occ_peak;
+  else
+    throw std::invalid_argument("GridWindow reads Layer::OccupiedMean or Layer::OccupiedUnion");
   constexpr int B = FuzzyGrid::kTileBits;
   tx0_ = min_ix >> B, ty0_ = min_iy >> B;
   tw_ = std::max(0, (max_ix >> B) - tx0_ + 1), th_ = std::max(0, (max_iy >> B) - ty0_ + 1);
@@ -399,12 +419,12 @@ GridWindow::GridWindow(const FuzzyGrid& grid, int min_ix, int min_iy, int max_ix
   origin_v_ = 0.5 + ty0_ * FuzzyGrid::kTileSize;
 }
 
-double GridWindow::occupiedUnionAcrossTiles(double u, double v) const {
+double GridWindow::acrossTiles(double u, double v) const {
   const int i = static_cast<int>(std::floor(u)), j = static_cast<int>(std::floor(v));
   const double fx = u - i, fy = v - j;
   const int gi = i + tx0_ * FuzzyGrid::kTileSize, gj = j + ty0_ * FuzzyGrid::kTileSize;
-  return (1 - fy) * ((1 - fx) * peak(gi, gj) + fx * peak(gi + 1, gj)) +
-         fy * ((1 - fx) * peak(gi, gj + 1) + fx * peak(gi + 1, gj + 1));
+  return (1 - fy) * ((1 - fx) * value(gi, gj) + fx * value(gi + 1, gj)) +
+         fy * ((1 - fx) * value(gi, gj + 1) + fx * value(gi + 1, gj + 1));
 }
 
 }  // namespace fuzzy_slam

@@ -40,6 +40,17 @@ void validate(const LoopClosureOptions& o) {
     fail("rebuild_shift and rebuild_radius must be >= 0");
 }
 
+namespace {
+// An optimum this close to the edge of its search window (as a fraction of the
+// half-widths) may be the flank of a better one beyond it, or a lookalike the
+// window only just reaches.
+bool nearWindowEdge(const Pose2D& shift, double window_xy, double window_theta) {
+  constexpr double kEdge = 0.8;
+  return std::abs(shift.x) > kEdge * window_xy || std::abs(shift.y) > kEdge * window_xy ||
+         std::abs(shift.theta) > kEdge * window_theta;
+}
+}  // namespace
+
 LoopDetector::LoopDetector(LoopClosureOptions options, RegistrationOptions fine)
     : options_(options), fine_(fine) {
   // The detector judges the scores itself, so the registration never refuses.
@@ -114,6 +125,13 @@ LoopMatch LoopDetector::match(const std::vector<WeightedPoint>& points, const Fu
     m.reason = "score " + std::to_string(m.score) + " below min_score";
     return m;
   }
+  // At the edge of the wide window: every accepted wrong loop of the intel
+  // runs with the mean registration layer (4 in 30 runs, corrections of
+  // 0.9-1.2 m) and none of the 3768 right ones.
+  if (nearWindowEdge(predicted.between(m.pose), wide.window_xy, wide.window_theta)) {
+    m.reason = "optimum at the edge of the search window";
+    return m;
+  }
 
   // 3. Ambiguity: the best optimum of the same window away from the first.
   auto far = [&](const Pose2D& p) {
@@ -164,9 +182,7 @@ LoopMatch LoopDetector::track(const std::vector<WeightedPoint>& points, const Fu
       ScanRegistration(fine_).registerScan(pts, reference, predicted, seed);
   // An optimum at the edge of the small window may lie beyond it: the wide
   // search (with its ambiguity check) decides then.
-  const Pose2D d = predicted.between(r.pose);
-  if (std::abs(d.x) > 0.8 * fine_.window_xy || std::abs(d.y) > 0.8 * fine_.window_xy ||
-      std::abs(d.theta) > 0.8 * fine_.window_theta) {
+  if (nearWindowEdge(predicted.between(r.pose), fine_.window_xy, fine_.window_theta)) {
     LoopMatch wide = match(points, reference, predicted, seed);
     wide.evaluations += r.evaluations;
     return wide;

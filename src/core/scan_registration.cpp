@@ -18,7 +18,7 @@ std::vector<WeightedPoint> uniformSubsample(const std::vector<WeightedPoint>& po
 namespace {
 constexpr double kMaxRefineTurn = 1.0 * M_PI / 180.0;  // rad
 // The refined pose may lose this fraction of the search's fuzzy overlap: the
-// sub-cell optimum of the hits sits within the plateau of the max-union layer.
+// sub-cell optimum of the hits sits within the plateau of the registration layer.
 constexpr double kRefineScoreSlack = 0.05;
 }  // namespace
 
@@ -53,7 +53,7 @@ double ScanRegistration::overlapScore(const std::vector<WeightedPoint>& points,
   const double inv = 1.0 / window.resolution();
   return overlapWith(points, std::cos(pose.theta) * inv, std::sin(pose.theta) * inv,
                      pose.x * inv - window.originU(), pose.y * inv - window.originV(),
-                     [&](double u, double v) { return window.occupiedUnionLocal(u, v); });
+                     [&](double u, double v) { return window.bilinearLocal(u, v); });
 }
 
 GridWindow ScanRegistration::referenceWindow(const std::vector<WeightedPoint>& points,
@@ -61,7 +61,7 @@ GridWindow ScanRegistration::referenceWindow(const std::vector<WeightedPoint>& p
                                              const Pose2D& predicted) const {
   int x0, y0, x1, y1;
   footprint(points, reference, predicted, x0, y0, x1, y1);
-  return GridWindow(reference, x0, y0, x1, y1);
+  return GridWindow(reference, x0, y0, x1, y1, options_.match_layer);
 }
 
 namespace {
@@ -124,7 +124,7 @@ RegistrationReference ScanRegistration::cropReference(const std::vector<Weighted
   int ix0, iy0, ix1, iy1;
   footprint(points, reference, predicted, ix0, iy0, ix1, iy1);
   RegistrationReference ref;
-  ref.sharp = reference.crop(Layer::OccupiedUnion, ix0, iy0, ix1 - ix0 + 1, iy1 - iy0 + 1);
+  ref.sharp = reference.crop(options_.match_layer, ix0, iy0, ix1 - ix0 + 1, iy1 - iy0 + 1);
   ref.occupied = ref.sharp;
   gaussianBlur(ref.occupied, options_.smoothing_sigma_cells);
   return ref;
@@ -159,7 +159,7 @@ std::vector<WeightedPoint> ScanRegistration::cropPoints(const std::vector<Weight
 
 Pose2D ScanRegistration::refineOnHits(const std::vector<WeightedPoint>& points,
                                       const GridWindow& window, const Pose2D& start) const {
-  // The max-union layer knows a wall only to the cell (its plateau is a cell
+  // The registration layer knows a wall only to the cell (its plateau is a cell
   // or more wide); the map's mean hit per cell knows where in the cell the
   // wall was seen. Gauss-Newton on the distances from each point to the
   // nearest mean hit among the 3 x 3 cells around it moves the pose within
@@ -234,6 +234,8 @@ RegistrationResult ScanRegistration::registerScan(const std::vector<WeightedPoin
   }
   if (options_.max_points > 0)
     pts = uniformSubsample(pts, static_cast<size_t>(options_.max_points));
+  if (!options_.confidence_weights)
+    for (WeightedPoint& wp : pts) wp.w = 1.f;
   res.points = pts.size();
 
   auto poseOf = [&](const std::vector<double>& d) {

@@ -191,6 +191,9 @@ std::vector<MapperParam> buildTable() {
                    "A point takes part when a seen reference cell lies this close to where the "
                    "prediction puts it (eq. 8; 0: its own cell)",
                    [](MapperOptions& o) -> double& { return o.registration.crop_tolerance; }));
+  t.push_back(boolean("registration/confidence_weights",
+                      "Weight registration points by their confidence K(rho) (false: all alike)",
+                      [](MapperOptions& o) -> bool& { return o.registration.confidence_weights; }));
   t.push_back(real("registration/min_score", "",
                    "Normalized fuzzy overlap below which registration fails",
                    [](MapperOptions& o) -> double& { return o.registration.min_score; }));
