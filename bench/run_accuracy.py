@@ -182,8 +182,14 @@ def main():
                 off = np.asarray(c.get('laser_on_base', [0.0, 0.0, 0.0]))
                 base = np.column_stack([ref[:, 0], score.compose(ref[:, 1:4], score.between(off, np.zeros(3)))])
                 acc, wrong, med, mx = check_loops.check(loops_csv, base, verbose=False)
-                loop_rows.append('| %s | %d | %d | %d | %.3f | %.3f |' % (
-                    c['label'], s, acc, wrong, med, mx))
+                # The same edges judged by the submaps' content (check_loops.py): our base
+                # poses are the laser's minus its mount (simul: ref_offset).
+                mount = np.asarray(c.get('laser_on_base') or c.get('ref_offset') or [0.0, 0.0, 0.0])
+                ours = np.column_stack([traj[:, 0], score.compose(traj[:, 1:4], score.between(mount, np.zeros(3)))])
+                frames = check_loops.content_frames(os.path.join(out, 'submaps.csv'), ours, base)
+                _, wrong_c, med_c, mx_c = check_loops.check(loops_csv, base, verbose=False, frames=frames)
+                loop_rows.append('| %s | %d | %d | %d | %.3f | %.3f | %d | %.3f | %.3f |' % (
+                    c['label'], s, acc, wrong, med, mx, wrong_c, med_c, mx_c))
             if c['ref']:
                 sc = score.score(traj, score.load(c['ref']), ref_offset=c['ref_offset'])
                 ate.append(sc['ate_rmse'])
@@ -224,11 +230,16 @@ def main():
     if skipped:
         lines += ['', 'Skipped: ' + '; '.join(skipped) + '.']
     if loop_rows:
-        lines += ['', 'Loop edges against the reference (`bench/check_loops.py`: the edge between two submap '
-                  'anchors against the reference\'s relative pose of the two anchor scans; wrong = more than '
-                  '0.3 m or 5 deg off):', '',
-                  '| case | seed | accepted loop edges | wrong | edge error median m | max m |',
-                  '|---|---|---|---|---|---|'] + loop_rows
+        lines += ['', 'Loop edges against the reference (`bench/check_loops.py`; wrong = more than 0.3 m or 5 deg '
+                  'off). By anchors: the edge between two submap anchors against the reference\'s relative pose '
+                  'of the two anchor scans. By content: against the reference pose of each submap\'s frame as '
+                  'its scans put it (the median over the submap\'s scans of the reference pose composed with '
+                  'the scan\'s offset from the anchor in the run), so an anchor scan registered badly inside '
+                  'its own submap (a sharp turn) does not count against a match of the content, which is '
+                  'what the loop edge moves:', '',
+                  '| case | seed | accepted loop edges | wrong by anchors | edge error median m | max m '
+                  '| wrong by content | median m | max m |',
+                  '|---|---|---|---|---|---|---|---|---|'] + loop_rows
     lines += ['', 'Per run:', '', '| case | seed | scans read | used | registration failures | ms/scan median '
               '| p95 |', '|---|---|---|---|---|---|---|'] + detail + ['']
     section = '\n'.join(lines) + '\n'

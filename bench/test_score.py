@@ -10,6 +10,7 @@ import unittest
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import check_loops  # noqa: E402
 import score  # noqa: E402
 
 
@@ -95,6 +96,44 @@ class ScoreTest(unittest.TestCase):
         laser[:, 1:4] = score.compose(base[:, 1:4], np.array([0.2, 0.0, 0.0]))
         self.assertLess(score.score(laser, base, ref_offset=[0.2, 0, 0])['ate_rmse'], 1e-9)
         self.assertGreater(score.score(laser, base)['ate_rmse'], 0.01)
+
+
+class CheckLoopsTest(unittest.TestCase):
+    """bench/check_loops.py: a loop edge judged by its anchors and by the submaps' content."""
+
+    def write(self, d, name, text):
+        path = os.path.join(d, name)
+        with open(path, 'w') as f:
+            f.write(text)
+        return path
+
+    def test_misregistered_anchor_counts_only_by_anchors_and_a_wrong_match_by_both(self):
+        ref = loop_trajectory(400)
+        run = ref.copy()
+        # Two submaps of 20 scans: 0..19 and 200..219. The run is the reference,
+        # except that the first scan of submap 1 is 6 deg off inside its submap.
+        run[200, 3] += math.radians(6.0)
+        header = ('stamp,query_submap,target_submap,accepted,score,overlap,second_score,predicted_x,'
+                  'predicted_y,predicted_theta,found_x,found_y,found_theta,correction_m,'
+                  'query_anchor_stamp,target_anchor_stamp,edge_x,edge_y,edge_theta,reason\n')
+
+        def loops(edge):
+            return header + '0,1,0,1,0.8,0.5,0,0,0,0,0,0,0,0,%.6f,%.6f,%.6f,%.6f,%.6f,accepted\n' % (
+                ref[200, 0], ref[0, 0], edge[0], edge[1], edge[2])
+        with tempfile.TemporaryDirectory() as d:
+            sub = self.write(d, 'submaps.csv', 'submap,first_stamp,last_stamp,scans\n'
+                             '0,%.6f,%.6f,20\n1,%.6f,%.6f,20\n' % (ref[0, 0], ref[19, 0], ref[200, 0], ref[219, 0]))
+            frames = check_loops.content_frames(sub, run, ref)
+            # The edge a right match of the content gives: between the run's anchors.
+            right = score.between(run[0, 1:4], run[200, 1:4])
+            path = self.write(d, 'right.csv', loops(right))
+            self.assertEqual(check_loops.check(path, ref, verbose=False)[1], 1)
+            self.assertEqual(check_loops.check(path, ref, verbose=False, frames=frames)[1], 0)
+            # The content placed 0.5 m off: wrong either way.
+            wrong = score.compose(right, np.array([0.5, 0.0, 0.0]))
+            path = self.write(d, 'wrong.csv', loops(wrong))
+            self.assertEqual(check_loops.check(path, ref, verbose=False)[1], 1)
+            self.assertEqual(check_loops.check(path, ref, verbose=False, frames=frames)[1], 1)
 
 
 if __name__ == '__main__':

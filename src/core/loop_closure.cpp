@@ -125,9 +125,9 @@ LoopMatch LoopDetector::match(const std::vector<WeightedPoint>& points, const Fu
     m.reason = "score " + std::to_string(m.score) + " below min_score";
     return m;
   }
-  // At the edge of the wide window: every accepted wrong loop of the intel
-  // runs with the mean registration layer (4 in 30 runs, corrections of
-  // 0.9-1.2 m) and none of the 3768 right ones.
+  // Within the outer fifth of the wide window lay 4 of the 4214 loops the
+  // intel runs accepted with the mean registration layer (30 runs) before
+  // this check: all 4 wrong, corrections of 0.9-1.2 m.
   if (nearWindowEdge(predicted.between(m.pose), wide.window_xy, wide.window_theta)) {
     m.reason = "optimum at the edge of the search window";
     return m;

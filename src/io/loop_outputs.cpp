@@ -38,6 +38,22 @@ void writeLoopsCsv(const std::string& path, const Mapper& mapper) {
   if (!f) throw std::runtime_error(path + ": write failed");
 }
 
+void writeSubmapsCsv(const std::string& path, const Mapper& mapper) {
+  std::ofstream f(path);
+  if (!f) throw std::runtime_error(path + ": cannot write");
+  f << "submap,first_stamp,last_stamp,scans\n";
+  const auto& traj = mapper.trajectory();
+  char buf[128];
+  for (size_t k = 0; k < mapper.submaps().size(); ++k) {
+    const Submap& sm = mapper.submaps()[k];
+    if (sm.scans == 0 || sm.first_scan + sm.scans > traj.size()) continue;
+    std::snprintf(buf, sizeof buf, "%zu,%.6f,%.6f,%zu\n", k, traj[sm.first_scan].stamp,
+                  traj[sm.first_scan + sm.scans - 1].stamp, sm.scans);
+    f << buf;
+  }
+  if (!f) throw std::runtime_error(path + ": write failed");
+}
+
 void writeLoopsPng(const std::string& path, const Mapper& mapper) {
   const FuzzyGrid& grid = mapper.map();
   const DenseLayer d = grid.cropAll(Layer::Occupied);

@@ -56,7 +56,7 @@ const char* kUsage =
     "  --output DIR         created if needed; gets trajectory.tum, map.pgm, map.yaml,\n"
     "                       occupied.png, space.png, combined.png, summary.json and,\n"
     "                       when the log has odometry, odometry.tum (the laser by odometry);\n"
-    "                       with loop_closure/enabled also loops.csv and loops.png\n"
+    "                       with loop_closure/enabled also loops.csv, loops.png and submaps.csv\n"
     "  --sensor PROFILE     urg04lx, utm30lx, sick_lms, custom (default: by log)\n"
     "  --seed N             seed of the registration (default 1)\n"
     "  --param NAME=VALUE   any mapper parameter (repeatable; --list-params shows them)\n"
@@ -301,6 +301,7 @@ int main(int argc, char** argv) {
     if (options.loop_closure.enabled) {
       io::writeLoopsCsv(args.output + "/loops.csv", mapper);
       io::writeLoopsPng(args.output + "/loops.png", mapper);
+      io::writeSubmapsCsv(args.output + "/submaps.csv", mapper);
     }
     summary.peak_memory_mb = peakMemoryMb();
     io::writeSummaryJson(args.output + "/summary.json", summary);

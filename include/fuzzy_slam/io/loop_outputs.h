@@ -16,5 +16,10 @@ void writeLoopsCsv(const std::string& path, const Mapper& mapper);
 // blue, the trajectory grey.
 void writeLoopsPng(const std::string& path, const Mapper& mapper);
 
+// One line per submap: index, the stamps of its anchor (first) and last
+// scan, and its scan count; so loop edges can be judged against a
+// reference by the submaps' whole content, not by the anchor scan alone.
+void writeSubmapsCsv(const std::string& path, const Mapper& mapper);
+
 }  // namespace io
 }  // namespace fuzzy_slam
