@@ -131,6 +131,33 @@ TEST(OfflineRunner, SyntheticCarmenLogEndToEnd) {
   }
   EXPECT_GE(wall, 16);
   EXPECT_EQ(at(0.0, -0.3), 0);
+
+  // With loop closure: loops.csv, loops.png and submaps.csv, whose submaps
+  // cover the trajectory's scans in order, each once.
+  const std::string lc = dir.file("out_lc");
+  const RunResult rl = runOffline(dir, "--input " + log + " --output " + lc +
+                                           " --param loop_closure/enabled=true"
+                                           " --param loop_closure/submap_distance=0.5");
+  ASSERT_EQ(rl.code, 0) << rl.err;
+  for (const char* f : {"loops.csv", "loops.png", "submaps.csv"})
+    EXPECT_TRUE(test::fileExists(lc + "/" + f)) << f;
+  std::ifstream sub(lc + "/submaps.csv");
+  std::string line;
+  std::getline(sub, line);
+  EXPECT_EQ(line, "submap,first_stamp,last_stamp,scans");
+  size_t next = 0, rows = 0;
+  while (std::getline(sub, line)) {
+    int k;
+    double first, last;
+    size_t n;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%d,%lf,%lf,%zu", &k, &first, &last, &n), 4) << line;
+    EXPECT_EQ(k, static_cast<int>(rows++));
+    EXPECT_NEAR(first, 10.0 + 0.1 * next, 1e-6) << line;
+    EXPECT_NEAR(last, 10.0 + 0.1 * (next + n - 1), 1e-6) << line;
+    next += n;
+  }
+  EXPECT_GE(rows, 3u);
+  EXPECT_EQ(next, truth.size());
 }
 
 TEST(OfflineRunner, CorruptLogStopsNamingFileAndLine) {

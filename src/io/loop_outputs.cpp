@@ -42,13 +42,17 @@ void writeSubmapsCsv(const std::string& path, const Mapper& mapper) {
   std::ofstream f(path);
   if (!f) throw std::runtime_error(path + ": cannot write");
   f << "submap,first_stamp,last_stamp,scans\n";
+  // A submap holds the trajectory's scans from its first one up to the next
+  // submap's first (its `scans` counts only those integrated into it).
   const auto& traj = mapper.trajectory();
+  const auto& subs = mapper.submaps();
   char buf[128];
-  for (size_t k = 0; k < mapper.submaps().size(); ++k) {
-    const Submap& sm = mapper.submaps()[k];
-    if (sm.scans == 0 || sm.first_scan + sm.scans > traj.size()) continue;
-    std::snprintf(buf, sizeof buf, "%zu,%.6f,%.6f,%zu\n", k, traj[sm.first_scan].stamp,
-                  traj[sm.first_scan + sm.scans - 1].stamp, sm.scans);
+  for (size_t k = 0; k < subs.size(); ++k) {
+    const size_t first = subs[k].first_scan;
+    const size_t end = k + 1 < subs.size() ? subs[k + 1].first_scan : traj.size();
+    if (first >= end || end > traj.size()) continue;
+    std::snprintf(buf, sizeof buf, "%zu,%.6f,%.6f,%zu\n", k, traj[first].stamp, traj[end - 1].stamp,
+                  end - first);
     f << buf;
   }
   if (!f) throw std::runtime_error(path + ": write failed");
