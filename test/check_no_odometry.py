@@ -3,7 +3,7 @@
 model (the paper's "current moving command" on cmd_vel), the nodelet broadcasts map ->
 base_link itself, and its poses follow the simulated robot's true motion. Only every 15th
 sweep is published (0.67 Hz), so the robot moves up to ~0.6 m between scans: far more than
-the search window without a prediction (mapper/no_prediction_window_xy 0.25 m); with
+the wide search window of unmeasured motion (mapper/unmeasured_window_xy 0.25 m); with
 motion_model none this test fails (about 2 m of drift), so the command must be used."""
 
 import math

@@ -47,9 +47,18 @@ struct MapperOptions {
   double map_update_distance = 0.3;  // m (0: every scan)
   double map_update_angle = 0.05;    // rad (0: every scan)
   uint64_t seed = 1;                 // registration of scan i uses seed + i
-  // Search windows used when there is no motion prediction (None model).
-  double no_prediction_window_xy = 0.25;
-  double no_prediction_window_theta = 12.0 * M_PI / 180.0;
+  // Search windows used when the motion is not measured: motion models
+  // constant_velocity, commanded_velocity and none (and odometry missing for
+  // a scan). A velocity model misses a turn that speeds up by more than the
+  // 4 deg registration window: the URG-04LX log turns up to 13 deg per scan
+  // and its rate changes by 7 deg from one scan to the next. With the 4 deg
+  // window the runs without odometry ended 1.09 (1.31) m from those with it,
+  // with these 0.47 (2.12) m (10 seeds; 0.39-0.40 with 12.03 deg or a 0.15 m
+  // window: the runs are chaotic), where the runs with odometry are 0.25
+  // (0.90) m apart among themselves. Motion model none with the same window:
+  // 0.98 m.
+  double unmeasured_window_xy = 0.25;
+  double unmeasured_window_theta = 12.0 * M_PI / 180.0;
   // After this many scans in a row failed to register, the next one is
   // written into the map at its predicted pose: a robot that left the mapped
   // area during a gap (a reconnect, a kidnapping) maps on from there instead of

@@ -28,10 +28,10 @@ void validate(const MapperOptions& o) {
   if (r.hit_refine_iterations < 0) fail("hit_refine_iterations must be >= 0");
   if (!(r.hit_match_distance > 0)) fail("hit_match_distance must be > 0 m");
   if (!(r.smoothing_sigma_cells >= 0)) fail("smoothing_sigma_cells must be >= 0");
-  if (!(o.no_prediction_window_xy > 0)) fail("no_prediction_window_xy must be > 0 m");
+  if (!(o.unmeasured_window_xy > 0)) fail("unmeasured_window_xy must be > 0 m");
   if (!(o.max_prediction_gap > 0)) fail("max_prediction_gap must be > 0 s");
-  if (!(o.no_prediction_window_theta > 0 && o.no_prediction_window_theta < M_PI))
-    fail("no_prediction_window_theta must be in (0, pi) rad");
+  if (!(o.unmeasured_window_theta > 0 && o.unmeasured_window_theta < M_PI))
+    fail("unmeasured_window_theta must be in (0, pi) rad");
   CuckooSearch check(r.cuckoo);  // throws on bad Cuckoo options
   (void)check;
   validate(o.loop_closure);
@@ -277,14 +277,14 @@ MapperResult Mapper::addScan(const Scan& input, const std::optional<Pose2D>& odo
   } else {
     const FuzzyGrid& reference =
         options_.reference == RegistrationReferenceKind::PreviousScan ? previous_ : grid_;
-    const bool predicting =
-        predictor_.model() != MotionModel::None &&
-        !(predictor_.model() == MotionModel::Odometry && !odom && trajectory_.size() < 2);
+    // Only measured motion (odometry) earns the small window; a velocity
+    // model's guess, or none, searches the wide one (MapperOptions).
+    const bool measured = predictor_.model() == MotionModel::Odometry && odom;
     ScanRegistration* reg = &registration_;
     ScanRegistration wide(options_.registration);
-    if (!predicting) {
-      wide.mutableOptions().window_xy = options_.no_prediction_window_xy;
-      wide.mutableOptions().window_theta = options_.no_prediction_window_theta;
+    if (!measured) {
+      wide.mutableOptions().window_xy = options_.unmeasured_window_xy;
+      wide.mutableOptions().window_theta = options_.unmeasured_window_theta;
       reg = &wide;
     }
     res.registration = reg->registerScan(points, reference, predicted.compose(scan.sensor_pose),

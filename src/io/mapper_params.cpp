@@ -263,12 +263,13 @@ std::vector<MapperParam> buildTable() {
       "mapper/seed", "", "Seed of every random choice",
       [](MapperOptions& o) -> uint64_t& { return o.seed; }, 0,
       std::numeric_limits<long long>::max()));
-  t.push_back(real("mapper/no_prediction_window_xy", "m",
-                   "Search half-width with motion model none",
-                   [](MapperOptions& o) -> double& { return o.no_prediction_window_xy; }));
-  t.push_back(real("mapper/no_prediction_window_theta", "rad",
-                   "Angular search half-width with motion model none",
-                   [](MapperOptions& o) -> double& { return o.no_prediction_window_theta; }));
+  t.push_back(real("mapper/unmeasured_window_xy", "m",
+                   "Search half-width when the motion is not measured (motion model "
+                   "constant_velocity, commanded_velocity or none)",
+                   [](MapperOptions& o) -> double& { return o.unmeasured_window_xy; }));
+  t.push_back(real("mapper/unmeasured_window_theta", "rad",
+                   "Angular search half-width when the motion is not measured",
+                   [](MapperOptions& o) -> double& { return o.unmeasured_window_theta; }));
   t.push_back(integer<size_t>(
       "mapper/min_valid_readings", "", "Scans with fewer valid readings are rejected",
       [](MapperOptions& o) -> size_t& { return o.min_valid_readings; }, 0, kIntMax));
