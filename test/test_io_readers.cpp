@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 
@@ -279,6 +280,70 @@ TEST(UrgDatReader, EncoderTurnMatchesScans) {
   }
   ASSERT_GT(turning_pairs, 10);
   EXPECT_LT(as_read, 0.7 * flipped) << as_read / turning_pairs << " vs " << flipped / turning_pairs;
+}
+
+TEST(UrgDatReader, OdometryIsTakenAtTheScansTime) {
+  // Lines 0.1 s apart; the right wheel gains 100 ticks per line (the robot
+  // turns on the spot at a constant rate). A line's encoders are
+  // odometry_lead newer than its scan, so its odometry is the turn at
+  // stamp - lead: with 0.175 s, line k gets the turn of line k - 1.75.
+  ScratchDir dir;
+  std::ostringstream log;
+  for (int k = 0; k < 6; ++k) {
+    log << 1000000 + 100000 * k << " 0 " << 0 << " " << 100 * k;
+    for (int i = 4; i < 24; ++i) log << " 0";
+    for (int i = 0; i < 682; ++i) log << " 1500";
+    log << " 0\n";
+  }
+  const std::string p = dir.write("turn.dat", log.str());
+  const UrgDatGeometry g;
+  const double per_line = (100 * 2 * M_PI * g.wheel_radius / g.ticks_per_revolution) /
+                          (2 * g.half_axle);  // rad of turn per line
+  for (double lead : {0.0, 0.175}) {
+    UrgDatGeometry gl;
+    gl.odometry_lead = lead;
+    UrgDatReader reader(p, gl);
+    LogRecord r;
+    for (int k = 0; k < 6; ++k) {
+      ASSERT_TRUE(reader.next(r));
+      const double want = std::max(0.0, k - lead / 0.1) * per_line;
+      EXPECT_NEAR(r.odom->theta, want, 1e-9) << "line " << k << ", lead " << lead;
+      EXPECT_DOUBLE_EQ(r.scan.stamp, 1.0 + 0.1 * k);  // the scans keep the log's stamps
+    }
+  }
+}
+
+TEST(UrgDatReader, OdometryLeadFitsExp2) {
+  // On exp2, with the lead, scans three apart overlay better during turns
+  // than with the encoders taken at the line's own stamp (mean nearest-hit
+  // distance 0.040 against 0.098 m over 45 turning pairs).
+  const std::string path = test::datasetsDir() + "/urg04lx-mines-exp2.dat.gz";
+  if (!test::fileExists(path)) GTEST_SKIP() << path << " not found (set FUZZY_SLAM_DATASETS)";
+  UrgDatGeometry none;
+  none.odometry_lead = 0.0;
+  auto read = [&](const UrgDatGeometry& g) {
+    UrgDatReader reader(path, g);
+    std::vector<LogRecord> out;
+    for (LogRecord r; reader.next(r);) out.push_back(r);
+    return out;
+  };
+  const auto with = read(UrgDatGeometry()), without = read(none);
+  ASSERT_EQ(with.size(), without.size());
+  double d_with = 0, d_without = 0;
+  int pairs = 0;
+  for (size_t i = 5; i + 3 < with.size(); i += 6) {
+    if (std::abs(normalizeAngleDiff(without[i + 3].odom->theta - without[i].odom->theta)) <
+        3 * kDeg)
+      continue;
+    ++pairs;
+    d_with += chamfer(with[i].scan, *with[i].odom, with[i + 3].scan, *with[i + 3].odom);
+    d_without +=
+        chamfer(without[i].scan, *without[i].odom, without[i + 3].scan, *without[i + 3].odom);
+  }
+  ASSERT_GT(pairs, 10);
+  std::printf("chamfer with lead %.4f, without %.4f m (%d pairs)\n", d_with / pairs,
+              d_without / pairs, pairs);
+  EXPECT_LT(d_with, 0.6 * d_without) << d_with / pairs << " vs " << d_without / pairs;
 }
 
 TEST(UrgDatReader, WrongFieldCountNamesLine) {

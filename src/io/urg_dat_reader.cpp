@@ -74,7 +74,23 @@ bool UrgDatReader::next(LogRecord& record) {
   has_ticks_ = true;
   last_left_ = left;
   last_right_ = right;
-  record.odom = odom_;
+  // The odometry at the scan's time (UrgDatGeometry::odometry_lead): linear
+  // between the two lines around it; before the first line, the first.
+  history_.emplace_back(s.stamp, odom_);
+  const double t = s.stamp - geometry_.odometry_lead;
+  while (history_.size() > 2 && history_[1].first <= t) history_.pop_front();
+  Pose2D at = history_.front().second;
+  for (size_t i = 1; i < history_.size(); ++i) {
+    const auto& [t0, a] = history_[i - 1];
+    const auto& [t1, b] = history_[i];
+    if (t0 <= t && t <= t1) {
+      const double f = t1 > t0 ? (t - t0) / (t1 - t0) : 1.0;
+      at = Pose2D(a.x + f * (b.x - a.x), a.y + f * (b.y - a.y),
+                  a.theta + f * normalizeAngleDiff(b.theta - a.theta));
+      break;
+    }
+  }
+  record.odom = at;
   return true;
 }
 

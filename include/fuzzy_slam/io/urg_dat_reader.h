@@ -9,7 +9,9 @@
 // UrgDatGeometry); the laser sits ahead of the axle centre.
 #pragma once
 
+#include <deque>
 #include <string>
+#include <utility>
 
 #include "fuzzy_slam/io/log_reader.h"
 #include "fuzzy_slam/io/text_line_source.h"
@@ -25,6 +27,16 @@ struct UrgDatGeometry {
   double laser_offset_x = 0.145;  // m, laser ahead of the axle centre
   double range_max = 5.6;         // m, what the URG-04LX reports at most
   double range_min = 0.02;        // m
+  // The encoder counts on a line are this much newer than its scan (s): the
+  // log's encoder turn rate leads the turn rate of the scans registered
+  // without odometry by 0.175 s (correlation 0.94, against 0.71 unshifted;
+  // 0.93 at 0.15 and 0.20 s). A record's odometry is interpolated at its
+  // stamp minus this, from the lines before it. Uncompensated, 80 of the 640
+  // scans registered more than 3.5 deg from the odometry's turn (the
+  // registration window is 4 deg), compensated 7 (10 seeds each); scans
+  // three apart overlay at 0.040 m mean nearest-hit distance during turns,
+  // against 0.098 m (test_io_readers).
+  double odometry_lead = 0.175;
 };
 
 class UrgDatReader : public LogReader {
@@ -47,6 +59,9 @@ class UrgDatReader : public LogReader {
   bool has_ticks_ = false;
   double last_left_ = 0.0, last_right_ = 0.0;
   Pose2D odom_;
+  // (stamp, odometry) of the last lines, for the interpolation at stamp -
+  // odometry_lead.
+  std::deque<std::pair<double, Pose2D>> history_;
 };
 
 }  // namespace io
