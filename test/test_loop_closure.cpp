@@ -223,6 +223,9 @@ TEST(LoopClosure, AcceptsNoWrongLoopInAFeaturelessCorridor) {
   // (aperture problem); a pull toward the odometry keeps the path.
   MapperOptions o = loopOptions();
   o.registration.prior_weight = 0.3;
+  // Every candidate through the wide search and its ambiguity check (by
+  // default one that continues an accepted loop is only verified nearby).
+  o.loop_closure.track_neighbours = -1;
   const Mapper m = drive(w, truth, o);
   ASSERT_FALSE(m.loopCandidates().empty());
   size_t ambiguous = 0;

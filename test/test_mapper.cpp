@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "fuzzy_slam/mapper.h"
@@ -182,4 +183,36 @@ TEST(MotionPredictor, VelocityIsNotExtrapolatedOverLongGaps) {
   p.update(0.1, Pose2D(0.05, 0, 0), std::nullopt);  // 0.5 m/s
   EXPECT_NEAR(p.predict(0.2, std::nullopt).x, 0.10, 1e-9);
   EXPECT_NEAR(p.predict(10.1, std::nullopt).x, 0.55, 1e-9);  // at most 1 s of motion
+}
+
+TEST(Mapper, FarSeeingScansUpdateTheMapLessOften) {
+  // 2 m of straight driving, 5 cm per scan, in a hall whose walls lie 15-20 m
+  // away (median range ~17 m) and in a room 1.5-2 m wide. The map is
+  // updated every map_update_distance (0.1 m), or every
+  // map_update_range_fraction (0.03) of the median range when that is more:
+  // about every 0.5 m in the hall, every 0.1 m in the room.
+  auto integrations = [](double half_width, double fraction) {
+    World w;
+    w.addBox(-half_width, -half_width, half_width + 2.0, half_width);
+    LaserSpec spec;
+    spec.range_max = 60.0;
+    MapperOptions o;
+    o.sensor.range_max = 60.0;
+    o.map_update_range_fraction = fraction;
+    Mapper m(o);
+    Pose2D odom;
+    for (int i = 0; i <= 40; ++i) {
+      odom = Pose2D(0.05 * i, 0.0, 0.0);
+      m.addScan(makeScan(w, odom, spec, 0.0, static_cast<uint32_t>(i), 0.1 * i), odom);
+    }
+    return m.scansIntegrated();
+  };
+  // Measured: 18, 4 and 12 (a registered step a hair under 0.1 m waits for
+  // the next scan).
+  EXPECT_GE(integrations(17.0, 0.0), 15u);  // every 0.1 m: up to 1 + 20
+  EXPECT_LE(integrations(17.0, 0.03), 6u);  // every ~0.5 m: 1 + 4
+  EXPECT_EQ(integrations(1.7, 0.03), integrations(1.7, 0.0));
+  MapperOptions bad;
+  bad.map_update_range_fraction = -0.1;
+  EXPECT_THROW(Mapper{bad}, std::invalid_argument);
 }

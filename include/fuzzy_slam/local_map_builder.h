@@ -31,7 +31,7 @@ struct LocalMapOptions {
   // (0.088) m and 2.5 to 1.9 ms per scan, but intel from 0.068 (0.105) to
   // 0.072 (0.114) m (20 seeds) and intel with doubled odometry error from
   // 0.089 (0.104) to 0.099 (0.142) m (10 seeds). Those numbers predate the
-  // mean registration layer (fuzzy_grid.h) and the 0.3 m map updates, which
+  // mean registration layer (fuzzy_grid.h) and the range-scaled map updates, which
   // brought simul to 0.035 m and 1.7 ms per scan without a limit.
   double space_max_range = 0.0;
 };

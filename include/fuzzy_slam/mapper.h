@@ -39,14 +39,21 @@ struct MapperOptions {
   // The map is updated when the robot moved this far since the last update
   // (like GMapping's linearUpdate / angularUpdate). Integrating every scan of
   // a 10-20 Hz log costs more than it brings: on MRPT's simul.rawlog 0.1 m /
-  // 0.05 rad cut the CPU time 2.7x at the same accuracy, and 0.3 m (hector
-  // uses 0.4 m) another 2.5 -> 1.7 ms per scan at 0.034 -> 0.035 m (10
-  // seeds; 0.2 m gave 0.036 m, and 0.014 m on the simulated corridor loop
-  // where 0.1 and 0.3 m give 0.004-0.005). Thinned logs (intel) move farther
-  // than this between scans anyway.
-  double map_update_distance = 0.3;  // m (0: every scan)
+  // 0.05 rad cut the CPU time 2.7x at the same accuracy. Thinned logs (intel)
+  // move farther than this between scans anyway.
+  double map_update_distance = 0.1;  // m (0: every scan)
   double map_update_angle = 0.05;    // rad (0: every scan)
-  uint64_t seed = 1;                 // registration of scan i uses seed + i
+  // ... and at least this fraction of the median range of the last scan
+  // integrated (0: off). Moving a given fraction of what the sensor sees
+  // renews about that fraction of its view, and a far-seeing scan costs the
+  // most to draw (its long free cones). 0.03: MRPT simul.rawlog (median range
+  // about 10 m) integrates 532 of 1733 scans instead of 972 (2.5 -> about 1.8
+  // ms per scan) at 0.034 -> 0.039 (0.047) m; the 10 Hz URG-04LX log (median
+  // 1-3 m) keeps 0.1 m, where a flat 0.3 m put its runs without odometry
+  // 0.46 (1.69) m from those with it against 0.20 (0.76) m, and 0.4 m lost
+  // two of ten (10 seeds each).
+  double map_update_range_fraction = 0.03;
+  uint64_t seed = 1;  // registration of scan i uses seed + i
   // Search windows used when the motion is not measured: motion models
   // constant_velocity, commanded_velocity and none (and odometry missing for
   // a scan). A velocity model misses a turn that speeds up by more than the
@@ -163,6 +170,8 @@ class Mapper {
   std::optional<double> last_stamp_;
   std::vector<TrajectoryEntry> trajectory_;
   std::optional<Pose2D> last_update_pose_;
+  // map_update_range_fraction x the last integrated scan's median range (m)
+  double update_distance_ = 0.0;
   LocalFuzzyMap scratch_;
   size_t integrated_ = 0;
   size_t failures_ = 0;

@@ -17,6 +17,8 @@ void validate(const MapperOptions& o) {
   if (!(o.unknown_level > 0 && o.unknown_level < 1)) fail("unknown_level must be in (0, 1)");
   if (!(o.map_update_distance >= 0)) fail("map_update_distance must be >= 0 m");
   if (!(o.map_update_angle >= 0)) fail("map_update_angle must be >= 0 rad");
+  if (!(o.map_update_range_fraction >= 0 && o.map_update_range_fraction < 1))
+    fail("map_update_range_fraction must be in [0, 1)");
   const auto& r = o.registration;
   if (!(r.window_xy > 0)) fail("window_xy must be > 0 m");
   if (!(r.window_theta > 0 && r.window_theta < M_PI)) fail("window_theta must be in (0, pi) rad");
@@ -51,6 +53,7 @@ void Mapper::reset() {
   trajectory_.clear();
   predictor_.reset();
   last_update_pose_.reset();
+  update_distance_ = 0.0;
   integrated_ = failures_ = consecutive_failures_ = 0;
   scan_count_ = 0;
   last_stamp_.reset();
@@ -221,6 +224,19 @@ std::optional<Pose2D> Mapper::lastPose() const {
   return trajectory_.back().base_pose;
 }
 
+namespace {
+// The median of a scan's valid ranges (0 when it has none).
+double medianRange(const Scan& scan) {
+  std::vector<float> r;
+  r.reserve(scan.ranges.size());
+  for (size_t k = 0; k < scan.ranges.size(); ++k)
+    if (scan.isValid(k)) r.push_back(scan.ranges[k]);
+  if (r.empty()) return 0.0;
+  std::nth_element(r.begin(), r.begin() + r.size() / 2, r.end());
+  return r[r.size() / 2];
+}
+}  // namespace
+
 double Mapper::sweepTurnRate(const Scan& scan, const Pose2D& predicted) const {
   // The base's turn rate during the sweep: the predicted motion since the
   // last scan, or (no prediction) the motion between the last two scans.
@@ -341,7 +357,7 @@ MapperResult Mapper::addScan(const Scan& input, const std::optional<Pose2D>& odo
     if (res.status == MapperResult::Status::RegistrationFailed) return false;
     if (!last_update_pose_) return true;
     const Pose2D d = last_update_pose_->between(base);
-    return d.norm() >= options_.map_update_distance ||
+    return d.norm() >= std::max(options_.map_update_distance, update_distance_) ||
            std::abs(d.theta) >= options_.map_update_angle;
   }();
   if (update) {
@@ -357,6 +373,7 @@ MapperResult Mapper::addScan(const Scan& input, const std::optional<Pose2D>& odo
       for (const WeightedPoint& wp : points) cur.points.push_back({rel.transform(wp.p), wp.w});
     }
     last_update_pose_ = base;
+    update_distance_ = options_.map_update_range_fraction * medianRange(scan);
     ++integrated_;
     ++map_version_;
     res.map_updated = true;

@@ -259,6 +259,10 @@ std::vector<MapperParam> buildTable() {
   t.push_back(real("mapper/map_update_angle", "rad",
                    "Integrate a scan after this much turning (0: every scan)",
                    [](MapperOptions& o) -> double& { return o.map_update_angle; }));
+  t.push_back(real("mapper/map_update_range_fraction", "",
+                   "... and at least this fraction of the median range of the last scan integrated "
+                   "(0: off)",
+                   [](MapperOptions& o) -> double& { return o.map_update_range_fraction; }));
   t.push_back(integer<uint64_t>(
       "mapper/seed", "", "Seed of every random choice",
       [](MapperOptions& o) -> uint64_t& { return o.seed; }, 0,
