@@ -164,6 +164,7 @@ class Mapper {
   MapperOptions options_;
   LocalMapBuilder builder_;
   ScanRegistration registration_;
+  ScanRegistration unmeasured_registration_;  // the same in the unmeasured_window_*
   MotionPredictor predictor_;
   FuzzyGrid grid_;
   FuzzyGrid previous_;  // the last scan alone, for RegistrationReferenceKind::PreviousScan

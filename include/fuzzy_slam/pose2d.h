@@ -50,4 +50,11 @@ struct Pose2D {
   double norm() const { return std::hypot(x, y); }
 };
 
+// The pose a fraction f of the way from p to q: position linear, heading
+// along the shorter way round (odometry between two samples).
+inline Pose2D interpolate(const Pose2D& p, const Pose2D& q, double f) {
+  return Pose2D(p.x + f * (q.x - p.x), p.y + f * (q.y - p.y),
+                p.theta + f * normalizeAngleDiff(q.theta - p.theta));
+}
+
 }  // namespace fuzzy_slam

@@ -109,7 +109,6 @@ class ScanRegistration {
  public:
   explicit ScanRegistration(RegistrationOptions options = RegistrationOptions());
   const RegistrationOptions& options() const { return options_; }
-  RegistrationOptions& mutableOptions() { return options_; }
 
   // Register `points` (sensor frame, weighted) against `reference`, searching
   // around `predicted` (sensor pose in the reference frame).

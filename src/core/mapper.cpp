@@ -39,10 +39,22 @@ void validate(const MapperOptions& o) {
   validate(o.loop_closure);
 }
 
+namespace {
+// The registration of scans whose motion is not measured: the mapper's own,
+// in the wide window (MapperOptions::unmeasured_window_*).
+RegistrationOptions unmeasuredOptions(const MapperOptions& o) {
+  RegistrationOptions r = o.registration;
+  r.window_xy = o.unmeasured_window_xy;
+  r.window_theta = o.unmeasured_window_theta;
+  return r;
+}
+}  // namespace
+
 Mapper::Mapper(MapperOptions options)
     : options_((validate(options), options)),
       builder_(ConfidenceModel(options_.sensor), options_.local_map),
       registration_(options_.registration),
+      unmeasured_registration_(unmeasuredOptions(options_)),
       predictor_(options_.motion_model, options_.max_prediction_gap),
       grid_(options_.local_map.resolution, options_.unknown_level),
       previous_(options_.local_map.resolution, options_.unknown_level) {}
@@ -296,15 +308,9 @@ MapperResult Mapper::addScan(const Scan& input, const std::optional<Pose2D>& odo
     // Only measured motion (odometry) earns the small window; a velocity
     // model's guess, or none, searches the wide one (MapperOptions).
     const bool measured = predictor_.model() == MotionModel::Odometry && odom;
-    ScanRegistration* reg = &registration_;
-    ScanRegistration wide(options_.registration);
-    if (!measured) {
-      wide.mutableOptions().window_xy = options_.unmeasured_window_xy;
-      wide.mutableOptions().window_theta = options_.unmeasured_window_theta;
-      reg = &wide;
-    }
-    res.registration = reg->registerScan(points, reference, predicted.compose(scan.sensor_pose),
-                                         options_.seed + index);
+    const ScanRegistration& reg = measured ? registration_ : unmeasured_registration_;
+    res.registration = reg.registerScan(points, reference, predicted.compose(scan.sensor_pose),
+                                        options_.seed + index);
     if (res.registration.ok) {
       res.status = MapperResult::Status::Registered;
       base = res.registration.pose.compose(scan.sensor_pose.inverse());
@@ -373,7 +379,8 @@ MapperResult Mapper::addScan(const Scan& input, const std::optional<Pose2D>& odo
       for (const WeightedPoint& wp : points) cur.points.push_back({rel.transform(wp.p), wp.w});
     }
     last_update_pose_ = base;
-    update_distance_ = options_.map_update_range_fraction * medianRange(scan);
+    if (options_.map_update_range_fraction > 0)
+      update_distance_ = options_.map_update_range_fraction * medianRange(scan);
     ++integrated_;
     ++map_version_;
     res.map_updated = true;

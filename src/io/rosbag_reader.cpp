@@ -64,11 +64,7 @@ struct RosbagReader::Impl {
       }
       if (hi->t == t || hi == odom.begin()) return hi->pose;
       const auto lo = hi - 1;
-      const double a = (t - lo->t) / (hi->t - lo->t);
-      const Pose2D& p = lo->pose;
-      const Pose2D& q = hi->pose;
-      return Pose2D(p.x + a * (q.x - p.x), p.y + a * (q.y - p.y),
-                    p.theta + a * normalizeAngleDiff(q.theta - p.theta));
+      return interpolate(lo->pose, hi->pose, (t - lo->t) / (hi->t - lo->t));
     }
     if (tf_odometry) {
       try {

@@ -1,5 +1,6 @@
 #include "fuzzy_slam/io/urg_dat_reader.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -75,22 +76,17 @@ bool UrgDatReader::next(LogRecord& record) {
   last_left_ = left;
   last_right_ = right;
   // The odometry at the scan's time (UrgDatGeometry::odometry_lead): linear
-  // between the two lines around it; before the first line, the first.
+  // between the two lines around it; before the first line, the first. The
+  // history keeps the last line at or before that time and those after it.
   history_.emplace_back(s.stamp, odom_);
   const double t = s.stamp - geometry_.odometry_lead;
   while (history_.size() > 2 && history_[1].first <= t) history_.pop_front();
-  Pose2D at = history_.front().second;
-  for (size_t i = 1; i < history_.size(); ++i) {
-    const auto& [t0, a] = history_[i - 1];
-    const auto& [t1, b] = history_[i];
-    if (t0 <= t && t <= t1) {
-      const double f = t1 > t0 ? (t - t0) / (t1 - t0) : 1.0;
-      at = Pose2D(a.x + f * (b.x - a.x), a.y + f * (b.y - a.y),
-                  a.theta + f * normalizeAngleDiff(b.theta - a.theta));
-      break;
-    }
+  const auto& [t0, a] = history_.front();
+  record.odom = a;
+  if (history_.size() > 1 && t > t0) {
+    const auto& [t1, b] = history_[1];
+    record.odom = interpolate(a, b, t1 > t0 ? std::min(1.0, (t - t0) / (t1 - t0)) : 1.0);
   }
-  record.odom = at;
   return true;
 }
 
