@@ -15,9 +15,17 @@
 namespace fuzzy_slam {
 
 struct RegistrationOptions {
+  // The search box is fixed, not scaled with the predicted motion. Scaling
+  // the translation half-width as odometry's error grows (a + b * metres +
+  // c * radians, at most 0.15 m) did not beat it on intel (10 seeds, 0.062
+  // (0.090) m fixed; 0.057-0.064 (0.078-0.100) for four (a, b, c)), though an
+  // in-place turn there has 3-6 mm of odometry translation error.
   double window_xy = 0.15;                  // m, half-width of the search box
   double window_theta = 4.0 * M_PI / 180.;  // rad, half-width
-  CuckooOptions cuckoo;                     // budget, nests, seed
+  // The budget: 800 instead of 400 made intel worse, 0.068 (0.130) against
+  // 0.062 (0.090) m (10 seeds): the optimum of the cost is no closer to the
+  // truth than what 400 evaluations find.
+  CuckooOptions cuckoo;  // budget, nests, seed
   // Reference layer smoothing for the search (cells, Gaussian sigma; 0 =
   // none): widens the basin of the cost. Off by default: on intel it cost
   // 1 ms per scan and did not improve the ATE (5 seeds).
@@ -78,7 +86,11 @@ struct RegistrationOptions {
   // Off by default: 0.05 made intel worse over 5 seeds (0.13 m against 0.07);
   // 0.02 too (intel 0.094 m, simul 0.137 against 0.101). It did make the URG
   // runs with odometry agree better among themselves (0.25 m pairwise against
-  // 0.58), not with the runs without odometry.
+  // 0.58), not with the runs without odometry. On the mean registration
+  // layer (10 seeds, intel / intel with loop closure, against 0.062 (0.090) /
+  // 0.060 (0.075) m off): 0.02 0.068 / 0.066, 0.035 0.061 / 0.058, 0.05
+  // 0.050 (0.085) / 0.051 (0.075), 0.065 0.065 / 0.058, 0.08 0.054 (0.133) /
+  // 0.055 (0.101), 0.1 0.069 / 0.056: no trend beyond the seeds' spread.
   double prior_weight = 0.0;
 };
 

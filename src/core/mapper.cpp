@@ -311,6 +311,11 @@ MapperResult Mapper::addScan(const Scan& input, const std::optional<Pose2D>& odo
     const ScanRegistration& reg = measured ? registration_ : unmeasured_registration_;
     res.registration = reg.registerScan(points, reference, predicted.compose(scan.sensor_pose),
                                         options_.seed + index);
+    // A registered scan takes the registration's pose as it is. Fusing it
+    // with the odometry by information (the registration's covariance
+    // against an odometry error growing with the motion) was tried on intel:
+    // 0.081 / 0.063 / 0.46 m with that covariance times 1 / 10 / 100, against
+    // 0.062 unfused (10 seeds): its scale is not calibrated enough to weigh.
     if (res.registration.ok) {
       res.status = MapperResult::Status::Registered;
       base = res.registration.pose.compose(scan.sensor_pose.inverse());

@@ -36,6 +36,16 @@ struct UrgDatGeometry {
   // registration window is 4 deg), compensated 7 (10 seeds each); scans
   // three apart overlay at 0.040 m mean nearest-hit distance during turns,
   // against 0.098 m (test_io_readers).
+  //
+  // The line stamps jitter: they fit a period of 98.7 ms with residuals of
+  // 18 ms rms (-34..+43 ms; one 266 ms gap, caught up by the lines after it,
+  // not a lost scan), while the scans registered without odometry move
+  // smoothly from one to the next. So the scans are periodic and the stamps
+  // are host receive times. Scan times from a running line fit (50 or 200
+  // lines) did not bring the runs together: 0.197 and 0.299 m apart, against
+  // 0.195 m with the raw stamps (10 seeds); the odometry's per-scan error
+  // against the registered motion was 0.97 against 1.01 deg rms and 22.5
+  // against 26.4 mm. The stamps are used as they are.
   double odometry_lead = 0.175;
 };
 
