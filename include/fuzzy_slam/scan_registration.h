@@ -31,7 +31,12 @@ struct RegistrationOptions {
   // 1 ms per scan and did not improve the ATE (5 seeds).
   double smoothing_sigma_cells = 0.0;
   // Local refinement after the search on the unsmoothed layer: coordinate
-  // descent with shrinking steps, this many evaluations (0 = off).
+  // descent with shrinking steps, this many evaluations (0 = off). It matters:
+  // without it intel is 0.109 (0.201) m against 0.062 (0.090) (10 seeds).
+  // More did not help: 120 0.069 (0.080), 250 0.071 (0.096), and 150 after a
+  // 250-evaluation search 0.077 (0.100). Refining from the score-weighted mean
+  // of every pose the search tried (exp(-cost / tau); tau 0.003 / 0.01 / 0.03)
+  // instead of from its best: 0.066 / 0.060 / 0.076 m, worst 0.083-0.120.
   int refine_evaluations = 60;
   // Final sub-cell refinement on the map's mean hit positions (point-to-point
   // Gauss-Newton, this many iterations; 0 = off). Off by default: with 10,

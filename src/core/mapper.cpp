@@ -90,6 +90,11 @@ Pose2D Mapper::startSubmap(const Pose2D& base, double stamp) {
     PoseGraphEdge e;
     e.from = prev.node;
     e.to = node;
+    // The motion the scan-to-map poses give. Measuring it instead by
+    // registering the anchor scan against the previous submap alone, so that
+    // a snap back onto older map parts would show as a conflict for the
+    // optimizer, made no difference: intel with loop closure 0.059 (0.078) m
+    // against 0.060 (0.075) (10 seeds).
     e.measurement = prev.anchor().between(base);
     e.information = sequentialInformation(e.measurement, lc);
     graph_.addEdge(e);
