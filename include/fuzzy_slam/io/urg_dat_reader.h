@@ -22,8 +22,16 @@ namespace io {
 // The robot of the Mines ParisTech logs (datasets README).
 struct UrgDatGeometry {
   double ticks_per_revolution = 2000.0;
-  double wheel_radius = 0.077;    // m
-  double half_axle = 0.165;       // m, wheel to axle centre
+  double wheel_radius = 0.077;  // m
+  // m, wheel to axle centre. The scans turn about 6.6 % more than these
+  // encoders say: the log cut into nine stretches, their net turns add up
+  // to 644 deg by the encoders, 688 deg (1.067 times) in the runs without
+  // odometry and 686 in those with it (mean of 10 seeds each): an effective
+  // 0.155 m. The README's value is kept: with 0.155 / 0.156 / 0.160 the runs
+  // with odometry agree better among themselves (0.147 / 0.161 / 0.199 m
+  // pairwise against 0.194), but not with those without it (0.278 / 0.174 /
+  // 0.202 against 0.195).
+  double half_axle = 0.165;
   double laser_offset_x = 0.145;  // m, laser ahead of the axle centre
   double range_max = 5.6;         // m, what the URG-04LX reports at most
   double range_min = 0.02;        // m
