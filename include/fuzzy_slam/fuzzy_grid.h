@@ -30,7 +30,12 @@ namespace fuzzy_slam {
 // it had, re-draws the walls ahead at that pose and the next scan follows
 // them. The mean is the views' consensus, which one more scan hardly moves.
 // MRPT simul.rawlog 0.096 -> 0.035 m, intel with doubled odometry error
-// 0.089 -> 0.055 m (10 seeds; README "Registration").
+// 0.089 -> 0.055 m (10 seeds; README "Registration"). A cell seen as an
+// obstacle once counts as much as one seen a hundred times; discounting
+// cells seen fewer than n times (evidence / max(count, n)) did not help:
+// intel 0.058 / 0.064 m at n = 2 / 3 against 0.062, and at 3 loop matches
+// scored lower, half as many were accepted and 5 wrong ones got through in
+// 10 runs.
 enum class Layer { Occupied, Space, Combined, Known, OccupiedUnion, OccupiedMean };
 enum class Interpolation { Nearest, Bilinear };
 

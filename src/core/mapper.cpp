@@ -311,7 +311,15 @@ MapperResult Mapper::addScan(const Scan& input, const std::optional<Pose2D>& odo
     const FuzzyGrid& reference =
         options_.reference == RegistrationReferenceKind::PreviousScan ? previous_ : grid_;
     // Only measured motion (odometry) earns the small window; a velocity
-    // model's guess, or none, searches the wide one (MapperOptions).
+    // model's guess, or none, searches the wide one (MapperOptions). An
+    // optimum at the window's edge is kept as it is. Searching again around
+    // it (beyond 0.95 of the window) made the URG-04LX runs with odometry
+    // agree far better among themselves (0.110 (0.153) m pairwise against
+    // 0.194 (0.388)), but not those without odometry with them (0.228), and
+    // it lost a run on intel with every second scan (0.51 m) and one with
+    // the doubled odometry error (0.53 m) of 10 each: a wider effective
+    // window finds false optima in corridors. Refusing such optima instead
+    // loses the URG runs (2-46 m).
     const bool measured = predictor_.model() == MotionModel::Odometry && odom;
     const ScanRegistration& reg = measured ? registration_ : unmeasured_registration_;
     res.registration = reg.registerScan(points, reference, predicted.compose(scan.sensor_pose),
