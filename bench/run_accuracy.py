@@ -117,6 +117,9 @@ def main():
     ap.add_argument('--seeds', default='1 2 3 4 5')
     ap.add_argument('--jobs', type=int, default=1)
     ap.add_argument('--command', default='bash bench/run_accuracy.sh')
+    # A seed study writes its own section and may run only some cases.
+    ap.add_argument('--section', default=SECTION, help='heading of the section written')
+    ap.add_argument('--cases', default='', help='case names to run (default: all)')
     a = ap.parse_args()
     seeds = [int(s) for s in a.seeds.split()]
 
@@ -146,7 +149,10 @@ def main():
                        stdout=subprocess.DEVNULL)
 
     todo, skipped = [], []
+    wanted = a.cases.split()
     for c in cases(a.data, derived):
+        if wanted and c['name'] not in wanted:
+            continue
         missing = [p for p in (c['input'], c['ref'], c['odom']) if p and not os.path.exists(p)]
         if missing:
             skipped.append('%s (missing %s)' % (c['label'], ', '.join(missing)))
@@ -215,7 +221,7 @@ def main():
             rows.append('| %s | (no ground truth) | | | %s | | | |' % (c['label'], fmt(median(cpu), 2)))
 
     now = datetime.datetime.now(datetime.timezone.utc).strftime('%Y-%m-%d %H:%M UTC')
-    lines = [SECTION, '',
+    lines = [a.section, '',
              'Machine: %s. Date: %s. Code: %s.' % (machine(), now, commit),
              'Command: `%s` (seeds %s; each run `fuzzy_slam_offline --input LOG --output DIR --seed N`, '
              'defaults chosen by the log).' % (a.command, ', '.join(map(str, seeds))),
@@ -250,9 +256,9 @@ def main():
             text = f.read()
     if not text:
         text = '# Benchmark results\n\n'
-    start = text.find(SECTION)
+    start = text.find(a.section + '\n')
     if start >= 0:
-        end = text.find('\n## ', start + len(SECTION))
+        end = text.find('\n## ', start + len(a.section))
         text = text[:start] + section + (text[end + 1:] if end >= 0 else '')
     else:
         text = text.rstrip('\n') + '\n\n' + section

@@ -7,7 +7,12 @@
 # "## Accuracy (bench/run_accuracy.sh)" of bench/RESULTS.md.
 # Env: FUZZY_SLAM_WS (workspace, default .build/ws), FUZZY_SLAM_DATASETS
 #      (default ../shared/datasets next to the checkout), SEEDS ("1 2 3 4 5"),
-#      BENCH_JOBS (runs in parallel, default 1: CPU times stay clean).
+#      BENCH_JOBS (runs in parallel, default 1: CPU times stay clean),
+#      CASES (case names, default all), SECTION (the heading of the section
+#      written, default the one above). A seed study, without overwriting the
+#      5-seed section:
+#        SEEDS="$(seq -s ' ' 1 20)" CASES="intel intel_lc urg_odom urg_noodom" \
+#          SECTION="## Seed study (bench/run_accuracy.sh, 20 seeds)" bash bench/run_accuracy.sh
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 WS="${FUZZY_SLAM_WS:-$ROOT/.build/ws}"
@@ -20,8 +25,14 @@ bash "$ROOT/scripts/build.sh" >/dev/null
 if [ -f "$DATA/intel.gt.tum" ]; then
   /usr/bin/python3 "$ROOT/bench/score.py" --self-check "$DATA/intel.gt.tum"
 fi
+# The command as the results file shows it, with the settings that change what it runs.
+CMD="bash bench/run_accuracy.sh"
+for v in SECTION CASES SEEDS; do
+  if [ -n "${!v:-}" ]; then CMD="$v=\"${!v}\" $CMD"; fi
+done
 /usr/bin/python3 "$ROOT/bench/run_accuracy.py" \
   --binary "$WS/devel/lib/fuzzy_slam/fuzzy_slam_offline" \
   --data "$DATA" --out "$ROOT/bench/out/accuracy" --results "$ROOT/bench/RESULTS.md" \
   --seeds "${SEEDS:-1 2 3 4 5}" --jobs "${BENCH_JOBS:-1}" \
-  --command "bash bench/run_accuracy.sh"
+  --command "$CMD" --cases "${CASES:-}" \
+  ${SECTION:+--section "$SECTION"}

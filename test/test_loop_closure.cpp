@@ -120,11 +120,12 @@ TEST(PoseGraph, ConsistentGraphIsLeftUnchanged) {
   }
 }
 
-TEST(PoseGraph, RobustKernelDiscountsAWrongLoop) {
-  // A drifted square closed by one right loop edge and one wrong one (1.5 m
-  // off): the right one wins and the wrong one's weight collapses.
+namespace {
+// A drifted square, its sequential edges only: truth[i] as measurements,
+// the estimate drifting 3 cm and 0.01 rad per step as nodes.
+PoseGraph driftedSquare(std::vector<Pose2D>& truth) {
   PoseGraph g;
-  std::vector<Pose2D> truth;
+  truth.clear();
   for (int i = 0; i < 12; ++i)
     truth.push_back(Pose2D(i < 6 ? i : 11 - i, i < 6 ? 0 : 1, i < 6 ? 0 : M_PI));
   Pose2D est = truth[0];
@@ -138,19 +139,95 @@ TEST(PoseGraph, RobustKernelDiscountsAWrongLoop) {
     e.information = Eigen::Vector3d(100, 100, 1000).asDiagonal();
     g.addEdge(e);
   }
-  PoseGraphEdge right;
-  right.from = 0, right.to = 11, right.kind = EdgeKind::Loop;
-  right.measurement = truth[0].between(truth[11]);
-  right.information = Eigen::Vector3d(1000, 1000, 10000).asDiagonal();
-  g.addEdge(right);
-  PoseGraphEdge wrong = right;
-  wrong.from = 2, wrong.to = 9;
-  wrong.measurement = truth[2].between(truth[9]).compose(Pose2D(1.5, 0, 0));
-  g.addEdge(wrong);
+  return g;
+}
+
+PoseGraphEdge loopEdge(const std::vector<Pose2D>& truth, size_t from, size_t to,
+                       const Pose2D& error = Pose2D()) {
+  PoseGraphEdge e;
+  e.from = from, e.to = to, e.kind = EdgeKind::Loop;
+  e.measurement = truth[from].between(truth[to]).compose(error);
+  e.information = Eigen::Vector3d(1000, 1000, 10000).asDiagonal();
+  return e;
+}
+}  // namespace
+
+TEST(PoseGraph, RobustKernelDiscountsAWrongLoop) {
+  // A drifted square closed by one right loop edge and one wrong one (1.5 m
+  // off): the right one wins and the wrong one's weight collapses.
+  std::vector<Pose2D> truth;
+  PoseGraph g = driftedSquare(truth);
+  g.addEdge(loopEdge(truth, 0, 11));
+  g.addEdge(loopEdge(truth, 2, 9, Pose2D(1.5, 0, 0)));
   g.optimize();
   EXPECT_LT(std::hypot(g.nodes()[11].x - truth[11].x, g.nodes()[11].y - truth[11].y), 0.15);
   EXPECT_LT(g.edges().back().weight, 0.05);
   EXPECT_GT(g.edges()[g.edges().size() - 2].weight, 0.3);
+}
+
+TEST(PoseGraph, KeepsARightLoopThatClosesTheDrift) {
+  // The drift (3 cm and 0.6 deg a step) puts the end far from where the loop
+  // edge says (chi^2 above 100): a right loop bends the sequential edges
+  // until it fits, so it is kept.
+  std::vector<Pose2D> truth;
+  PoseGraph g = driftedSquare(truth);
+  const size_t first = g.edges().size();
+  g.addEdge(loopEdge(truth, 0, 11));
+  ASSERT_GT(g.chi2(g.edges().back()), 100.0);  // before the optimization
+  const auto refused = g.optimizeRefusing(first, 9.0);
+  EXPECT_TRUE(refused.empty());
+  EXPECT_EQ(g.edges().size(), first + 1);
+  EXPECT_LT(g.chi2(g.edges().back()), 9.0);
+  EXPECT_LT(std::hypot(g.nodes()[11].x - truth[11].x, g.nodes()[11].y - truth[11].y), 0.1);
+}
+
+TEST(PoseGraph, RefusesALoopTheGraphDisagreesWith) {
+  // A right loop and a wrong one (0.5 m off, as the two wrong loops on intel
+  // over 20 seeds) added together: the wrong one is removed and the graph is
+  // the one optimized without it.
+  std::vector<Pose2D> truth;
+  PoseGraph g = driftedSquare(truth);
+  const size_t first = g.edges().size();
+  g.addEdge(loopEdge(truth, 0, 11));
+  g.addEdge(loopEdge(truth, 2, 9, Pose2D(0.5, 0, 0)));
+  PoseGraph without = g;
+  const auto refused = g.optimizeRefusing(first, 9.0);
+  ASSERT_EQ(refused.size(), 1u);
+  EXPECT_EQ(refused[0].index, first + 1);
+  EXPECT_GT(refused[0].chi2, 9.0);
+  ASSERT_EQ(g.edges().size(), first + 1);
+  EXPECT_EQ(g.edges().back().from, 0u);
+  // The same graph without the wrong edge, optimized from the same start.
+  PoseGraph ref = driftedSquare(truth);
+  ref.addEdge(loopEdge(truth, 0, 11));
+  ref.optimize();
+  for (size_t i = 0; i < truth.size(); ++i) {
+    EXPECT_NEAR(g.nodes()[i].x, ref.nodes()[i].x, 1e-9);
+    EXPECT_NEAR(g.nodes()[i].y, ref.nodes()[i].y, 1e-9);
+  }
+  // Without the check (max_chi2 0) the wrong edge stays and pulls.
+  EXPECT_TRUE(without.optimizeRefusing(first, 0.0).empty());
+  EXPECT_EQ(without.edges().size(), first + 2);
+  EXPECT_GT(
+      std::hypot(without.nodes()[9].x - ref.nodes()[9].x, without.nodes()[9].y - ref.nodes()[9].y),
+      0.01);
+}
+
+TEST(PoseGraph, RefusingEveryNewLoopLeavesTheGraphAsItWas) {
+  std::vector<Pose2D> truth;
+  PoseGraph g = driftedSquare(truth);
+  g.addEdge(loopEdge(truth, 0, 11));
+  g.optimize();
+  const std::vector<Pose2D> before = g.nodes();
+  const size_t first = g.edges().size();
+  g.addEdge(loopEdge(truth, 2, 9, Pose2D(0.5, 0, 0)));
+  ASSERT_EQ(g.optimizeRefusing(first, 9.0).size(), 1u);
+  EXPECT_EQ(g.edges().size(), first);
+  for (size_t i = 0; i < before.size(); ++i) {
+    EXPECT_EQ(g.nodes()[i].x, before[i].x);
+    EXPECT_EQ(g.nodes()[i].y, before[i].y);
+    EXPECT_EQ(g.nodes()[i].theta, before[i].theta);
+  }
 }
 
 TEST(LoopClosure, ClosesASquareLoopWithDriftingOdometry) {

@@ -160,6 +160,32 @@ TEST(OfflineRunner, SyntheticCarmenLogEndToEnd) {
   EXPECT_EQ(next, truth.size());
 }
 
+TEST(OfflineRunner, IntelLoopClosureAcceptsNoWrongLoop) {
+  // Seeds 11 and 12 of intel with loop closure each accepted a loop 0.31-0.32
+  // m off the reference before the graph's consistency check
+  // (LoopClosureOptions::max_loop_chi2); bench/check_loops.py judges every
+  // accepted edge against the reference (exit code 1 on a wrong one), by the
+  // anchor scans and by the submaps' content.
+  const std::string data = fuzzy_slam::test::datasetsDir();
+  const std::string log = data + "/intel.raw.log.gz", ref = data + "/intel.gt.tum";
+  if (!fuzzy_slam::test::fileExists(log) || !fuzzy_slam::test::fileExists(ref))
+    GTEST_SKIP() << log << " not found (set FUZZY_SLAM_DATASETS)";
+  ScratchDir dir;
+  for (int seed : {11, 12}) {
+    const std::string out = dir.file("seed" + std::to_string(seed));
+    const RunResult r =
+        runOffline(dir, "--input '" + log + "' --output '" + out + "' --seed " +
+                            std::to_string(seed) + " --param loop_closure/enabled=true");
+    ASSERT_EQ(r.code, 0) << r.err;
+    const std::string check = "/usr/bin/python3 " + std::string(FUZZY_SLAM_SOURCE_DIR) +
+                              "/bench/check_loops.py '" + out + "/loops.csv' '" + ref +
+                              "' --submaps '" + out + "/submaps.csv' --trajectory '" + out +
+                              "/trajectory.tum'";
+    const int rc = std::system(check.c_str());
+    EXPECT_EQ(WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, 0) << "seed " << seed << ": " << check;
+  }
+}
+
 TEST(OfflineRunner, CorruptLogStopsNamingFileAndLine) {
   ScratchDir dir;
   const auto truth = truthPath(5);

@@ -63,6 +63,18 @@ struct LoopClosureOptions {
   double loop_sigma_xy_min = 0.03;                 // m
   double loop_sigma_theta_min = 0.5 * M_PI / 180;  // rad
   PoseGraphOptions graph;
+  // A loop edge just accepted whose chi^2 (its Mahalanobis distance squared,
+  // by its information) is still above this after the optimization is
+  // refused, and the graph optimized again without it
+  // (PoseGraph::optimizeRefusing; 0 = no check). The robust kernel alone
+  // discounts such an edge, it does not drop it: on intel over 20 seeds two
+  // wrong loops (0.31 and 0.32 m off, corrections of 0.50-0.57 m, second
+  // optima at 0.79-0.84 of the best) ended at chi^2 97 and 15 and took seed
+  // 12 from 0.083 to 0.107 m. Right loops there end below 5.5 (seeds 1-5 of
+  // intel, intel with every second scan, with doubled odometry error, MRPT
+  // simul and the simulated corridor loop: 2035 edges); one at 11.0 was 0.25 m
+  // off. 9 is a Mahalanobis distance of 3.
+  double max_loop_chi2 = 9.0;
   // The global map is rebuilt from the submaps when a submap moved farther
   // than this since the last rebuild (m; angles count as the motion of a point
   // rebuild_radius away). Each rebuild is a pass over every submap (0.2 s on

@@ -185,6 +185,10 @@ class Mapper {
   // base pose of the scan that starts it.
   Pose2D startSubmap(const Pose2D& base, double stamp);
   bool detectLoops(size_t query, double stamp);
+  // detectLoops, then, when it accepted a loop, the optimization that refuses
+  // the new loop edges the graph disagrees with (LoopClosureOptions::
+  // max_loop_chi2) and applyGraph(): true when the graph changed.
+  bool closeLoops(size_t query, double stamp);
   void applyGraph();
   void rebuildMap();
   double staleness() const;

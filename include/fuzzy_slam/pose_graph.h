@@ -61,6 +61,21 @@ class PoseGraph {
 
   // Node 0 stays fixed (the map frame).
   PoseGraphReport optimize(const PoseGraphOptions& options = PoseGraphOptions());
+  // optimize(), then the consistency check of the loop edges from index
+  // `first` on (the ones just added): a loop edge whose chi^2 stays above
+  // `max_chi2` after the optimization disagrees with the rest of the graph,
+  // not just with the drift (a right loop bends the sequential edges until
+  // it fits). Those edges are removed, the nodes put back as they were, and
+  // the graph optimized again without them (not at all when none of the new
+  // loop edges is left: the graph is then the one already optimized). Returns
+  // the removed edges (their indices as they were, ascending), empty when all
+  // fit; max_chi2 <= 0: no check.
+  struct RefusedEdge {
+    size_t index;
+    double chi2;
+  };
+  std::vector<RefusedEdge> optimizeRefusing(size_t first, double max_chi2,
+                                            const PoseGraphOptions& options = PoseGraphOptions());
 
  private:
   std::vector<Pose2D> nodes_;

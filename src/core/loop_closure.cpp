@@ -28,6 +28,7 @@ void validate(const LoopClosureOptions& o) {
   if (!(o.ambiguity_distance > 0)) fail("ambiguity_distance must be > 0 m");
   if (!(o.ambiguity_angle > 0)) fail("ambiguity_angle must be > 0 rad");
   if (!(o.ambiguity_ratio > 0 && o.ambiguity_ratio <= 1)) fail("ambiguity_ratio must be in (0, 1]");
+  if (!(o.max_loop_chi2 >= 0)) fail("max_loop_chi2 must be >= 0 (0: no check)");
   if (!(o.sequential_sigma_xy > 0) || !(o.sequential_sigma_theta > 0) ||
       !(o.sequential_sigma_xy_per_m >= 0) || !(o.sequential_sigma_theta_per_m >= 0))
     fail("sequential sigmas must be > 0 (per-metre parts >= 0)");

@@ -98,12 +98,7 @@ Pose2D Mapper::startSubmap(const Pose2D& base, double stamp) {
     e.measurement = prev.anchor().between(base);
     e.information = sequentialInformation(e.measurement, lc);
     graph_.addEdge(e);
-    if (detectLoops(submaps_.size() - 1, stamp)) {
-      graph_.optimize(lc.graph);
-      ++optimizations_;
-      corrected = graph_.nodes()[node];
-      applyGraph();
-    }
+    if (closeLoops(submaps_.size() - 1, stamp)) corrected = graph_.nodes()[node];
   }
   // The new submap's grid frame is the map frame as it is now.
   Submap s(options_.local_map.resolution, options_.unknown_level);
@@ -127,12 +122,7 @@ bool Mapper::finish() {
   finished_ = true;
   Submap& last = submaps_.back();
   last.path_end = path_length_;
-  const bool changed = detectLoops(submaps_.size() - 1, trajectory_.back().stamp);
-  if (changed) {
-    graph_.optimize(options_.loop_closure.graph);
-    ++optimizations_;
-    applyGraph();
-  }
+  const bool changed = closeLoops(submaps_.size() - 1, trajectory_.back().stamp);
   refreshMap();
   return changed;
 }
@@ -195,6 +185,27 @@ bool Mapper::detectLoops(size_t query, double stamp) {
     loop_log_.push_back(std::move(c));
   }
   return any;
+}
+
+bool Mapper::closeLoops(size_t query, double stamp) {
+  const size_t first_edge = graph_.edges().size(), first_logged = loop_log_.size();
+  if (!detectLoops(query, stamp)) return false;
+  const LoopClosureOptions& lc = options_.loop_closure;
+  const auto refused = graph_.optimizeRefusing(first_edge, lc.max_loop_chi2, lc.graph);
+  ++optimizations_;
+  // The k-th edge detectLoops added is its k-th accepted candidate.
+  std::vector<LoopCandidate*> added;
+  for (size_t i = first_logged; i < loop_log_.size(); ++i)
+    if (loop_log_[i].accepted) added.push_back(&loop_log_[i]);
+  for (const auto& r : refused) {
+    LoopCandidate& c = *added.at(r.index - first_edge);
+    c.accepted = false;
+    c.reason = "inconsistent with the pose graph: chi2 " + std::to_string(r.chi2) +
+               " after the optimization, above max_loop_chi2";
+  }
+  if (refused.size() == added.size()) return false;  // the graph is as it was
+  applyGraph();
+  return true;
 }
 
 void Mapper::applyGraph() {

@@ -84,4 +84,24 @@ PoseGraphReport PoseGraph::optimize(const PoseGraphOptions& options) {
   return rep;
 }
 
+std::vector<PoseGraph::RefusedEdge> PoseGraph::optimizeRefusing(size_t first, double max_chi2,
+                                                                const PoseGraphOptions& options) {
+  const std::vector<Pose2D> before = nodes_;
+  optimize(options);
+  std::vector<RefusedEdge> refused;
+  if (max_chi2 <= 0) return refused;
+  for (size_t i = first; i < edges_.size(); ++i)
+    if (edges_[i].kind == EdgeKind::Loop && chi2(edges_[i]) > max_chi2)
+      refused.push_back({i, chi2(edges_[i])});
+  if (refused.empty()) return refused;
+  for (auto it = refused.rbegin(); it != refused.rend(); ++it)
+    edges_.erase(edges_.begin() + static_cast<std::ptrdiff_t>(it->index));
+  nodes_ = before;
+  const bool loops_left =
+      std::any_of(edges_.begin() + static_cast<std::ptrdiff_t>(first), edges_.end(),
+                  [](const PoseGraphEdge& e) { return e.kind == EdgeKind::Loop; });
+  if (loops_left) optimize(options);
+  return refused;
+}
+
 }  // namespace fuzzy_slam

@@ -371,6 +371,10 @@ std::vector<MapperParam> buildTable() {
   t.push_back(integer<int>(
       "loop_closure/max_iterations", "", "Levenberg-Marquardt iterations per round",
       [](MapperOptions& o) -> int& { return o.loop_closure.graph.max_iterations; }, 1, kIntMax));
+  t.push_back(real("loop_closure/max_loop_chi2", "",
+                   "A new loop edge whose chi^2 stays above this after the optimization is refused "
+                   "and the graph optimized without it (0: no check)",
+                   [](MapperOptions& o) -> double& { return o.loop_closure.max_loop_chi2; }));
   t.push_back(real("loop_closure/rebuild_shift", "m",
                    "Rebuild the global map from the submaps when one moved this much",
                    [](MapperOptions& o) -> double& { return o.loop_closure.rebuild_shift; }));
