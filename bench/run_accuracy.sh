@@ -27,7 +27,7 @@ if [ -f "$DATA/intel.gt.tum" ]; then
 fi
 # The command as the results file shows it, with the settings that change what it runs.
 CMD="bash bench/run_accuracy.sh"
-for v in SECTION CASES SEEDS; do
+for v in BENCH_JOBS SECTION CASES SEEDS; do
   if [ -n "${!v:-}" ]; then CMD="$v=\"${!v}\" $CMD"; fi
 done
 /usr/bin/python3 "$ROOT/bench/run_accuracy.py" \
