@@ -44,6 +44,31 @@ run() {  # label, then fuzzy_registration_check arguments
 [ -f "$DERIVED/sim_loop.log.gz" ] && run "simulated corridor loop" --input "$DERIVED/sim_loop.log.gz" \
   --reference "$DERIVED/sim_loop.gt.tum" --sensor urg04lx
 
+# How well each reference agrees with its own scans: every scan registered
+# against its 5 neighbours either side (itself left out), by our fuzzy
+# registration and by MRPT's ICP; where both deviate from the reference alike,
+# the deviation is the reference's (bench/compare_deviations.py).
+consistency=()
+check() {  # label, reference, then fuzzy_registration_check arguments
+  local label="$1" ref="$2"
+  shift 2
+  local out="$ROOT/bench/out/registration_check" name
+  mkdir -p "$out"
+  name="$(tr -c 'A-Za-z0-9\n' _ <<<"$label")"
+  for method in fuzzy icp; do
+    "$BIN" "$@" --reference "$ref" --every 1 --neighbours 5 --perturb 0.03,0.5 --method "$method" \
+      --poses "$out/$name.$method.tum" >/dev/null
+  done
+  local py=(/usr/bin/python3 "$ROOT/bench/compare_deviations.py" "$ref" "$out/$name.fuzzy.tum" "$out/$name.icp.tum")
+  echo "$label: $("${py[@]}")"
+  consistency+=("$("${py[@]}" --markdown "$label")")
+}
+[ -f "$DATA/intel.gt.tum" ] && check "intel" "$DATA/intel.gt.tum" --input "$DATA/intel.raw.log.gz"
+[ -f "$MRPT/simul.rawlog" ] && check "MRPT simul.rawlog" "$MRPT/simul.rawlog.GT.txt" \
+  --input "$MRPT/simul.rawlog" --reference-frame base
+[ -f "$DERIVED/sim_loop.log.gz" ] && check "simulated corridor loop" "$DERIVED/sim_loop.gt.tum" \
+  --input "$DERIVED/sim_loop.log.gz" --sensor urg04lx
+
 SECTION="## Registration against a reference-built map (bench/run_registration_check.sh)"
 {
   echo "$SECTION"
@@ -56,6 +81,19 @@ SECTION="## Registration against a reference-built map (bench/run_registration_c
   echo "| log | sub-cell refinement | scans registered | rms error | bias x, y, theta |"
   echo "|---|---|---|---|---|"
   printf '%s\n' "${rows[@]}"
+  echo
+  echo "How well the reference agrees with its own scans: every scan registered, from its reference"
+  echo "pose moved by up to +-0.03 m and +-0.5 deg, against the 5 scans either side of it at their"
+  echo "reference poses (itself left out), by our fuzzy registration and by MRPT's ICP (mrpt::slam::CICP,"
+  echo "point to point); deviation = registered - reference pose. Against an exact reference the"
+  echo "deviations are each method's own error, which hardly correlate between the two (the simulated"
+  echo "logs, the control). Where they do correlate, the reference is off: the common part, the square"
+  echo "root of their covariance (\`bench/compare_deviations.py\`), estimates its per-scan error. It"
+  echo "does not see an error that the 10 neighbours share (a slow drift of the reference)."
+  echo
+  echo "| log | scans | fuzzy: rms deviation | ICP: rms deviation | correlation x, y, theta | common part |"
+  echo "|---|---|---|---|---|---|"
+  printf '%s\n' "${consistency[@]}"
 } >"$ROOT/bench/out/registration_check.md"
 /usr/bin/python3 - "$ROOT/bench/RESULTS.md" "$ROOT/bench/out/registration_check.md" "$SECTION" <<'EOF'
 import sys

@@ -11,6 +11,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import check_loops  # noqa: E402
+import compare_deviations  # noqa: E402
 import score  # noqa: E402
 
 
@@ -134,6 +135,43 @@ class CheckLoopsTest(unittest.TestCase):
             path = self.write(d, 'wrong.csv', loops(wrong))
             self.assertEqual(check_loops.check(path, ref, verbose=False)[1], 1)
             self.assertEqual(check_loops.check(path, ref, verbose=False, frames=frames)[1], 1)
+
+
+class CompareDeviationsTest(unittest.TestCase):
+    def noisy(self, ref, rng, sxy, sth):
+        out = ref.copy()
+        out[:, 1:3] += rng.normal(0.0, sxy, (len(ref), 2))
+        out[:, 3] += rng.normal(0.0, sth, len(ref))
+        return out
+
+    def test_independent_errors_do_not_correlate_and_have_no_common_part(self):
+        rng = np.random.default_rng(1)
+        ref = loop_trajectory()
+        r = compare_deviations.compare(ref, self.noisy(ref, rng, 0.02, 0.005), self.noisy(ref, rng, 0.03, 0.008))
+        self.assertEqual(r['n'], len(ref))
+        self.assertAlmostEqual(r['a'][0], 0.02 * math.sqrt(2), delta=0.002)
+        self.assertAlmostEqual(r['b'][1], math.degrees(0.008), delta=0.03)
+        for c in r['corr']:
+            self.assertLess(abs(c), 0.1)
+        self.assertLess(r['common'][0], 0.01)
+
+    def test_an_error_of_the_reference_is_the_common_part(self):
+        # Both methods see the truth; the reference is off by 0.025 m / 0.4 deg rms per scan.
+        rng = np.random.default_rng(2)
+        truth = loop_trajectory()
+        ref = self.noisy(truth, rng, 0.025 / math.sqrt(2), math.radians(0.4))
+        a, b = self.noisy(truth, rng, 0.01, 0.002), self.noisy(truth, rng, 0.015, 0.003)
+        r = compare_deviations.compare(ref, a, b)
+        for c in r['corr']:
+            self.assertGreater(c, 0.6)
+        self.assertAlmostEqual(r['common'][0], 0.025, delta=0.002)
+        self.assertAlmostEqual(r['common'][1], 0.4, delta=0.03)
+
+    def test_scans_missing_from_one_side_are_left_out(self):
+        ref = loop_trajectory(100)
+        r = compare_deviations.compare(ref, ref[::2], ref)
+        self.assertEqual(r['n'], 50)
+        self.assertLess(r['a'][0], 1e-12)
 
 
 if __name__ == '__main__':

@@ -6,15 +6,26 @@
 // offset, and prints the error statistics (rms, and the mean error in the
 // sensor frame: a bias).
 //
+// With --neighbours W the map holds only the W scans either side of the one
+// registered, itself left out: how well the reference agrees with its own
+// scans. --method icp registers with MRPT's ICP (point to point, mrpt::slam::
+// CICP) on the same neighbours' hit points instead of our fuzzy registration:
+// an independent method, so that a deviation both methods find in the same
+// direction is the reference's, not one method's. --poses writes every
+// registered pose (TUM, in the reference's frame: --reference-frame).
+//
 //   fuzzy_registration_check --input LOG --reference FILE [--reference-frame laser|base]
-//       [--every N] [--perturb XY,THETA_DEG] [--seed N] [--sensor PROFILE] [--param name=value ...]
+//       [--every N] [--perturb XY,THETA_DEG] [--seed N] [--sensor PROFILE]
+//       [--neighbours W] [--method fuzzy|icp] [--poses FILE] [--param name=value ...]
 //
 // FILE: TUM ("t x y z qx qy qz qw") or MRPT ground truth ("t x y theta") lines.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <iomanip>
 #include <iostream>
+#include <optional>
 #include <random>
 #include <sstream>
 #include <string>
@@ -28,6 +39,11 @@
 #include "fuzzy_slam/mapper.h"
 #include "fuzzy_slam/scan_registration.h"
 
+#include <mrpt/maps/CSimplePointsMap.h>
+#include <mrpt/poses/CPose2D.h>
+#include <mrpt/poses/CPosePDF.h>
+#include <mrpt/slam/CICP.h>
+
 using namespace fuzzy_slam;
 
 namespace {
@@ -36,7 +52,8 @@ namespace {
   std::cerr << "fuzzy_registration_check: " << why
             << "\nusage: fuzzy_registration_check --input LOG --reference FILE "
                "[--reference-frame laser|base] [--every N] [--perturb XY,THETA_DEG] [--seed N] "
-               "[--sensor PROFILE] [--param name=value ...]\n";
+               "[--sensor PROFILE] [--neighbours W] [--method fuzzy|icp] [--poses FILE] "
+               "[--param name=value ...]\n";
   std::exit(2);
 }
 
@@ -77,11 +94,33 @@ const StampedPose* nearest(const std::vector<StampedPose>& ref, double t, double
   return best && std::abs(best->t - t) <= max_dt ? best : nullptr;
 }
 
+// MRPT's ICP of `points` (sensor frame) against `map` from `start`; nullopt
+// when it does not converge onto enough of the map.
+std::optional<Pose2D> icpRegister(const std::vector<WeightedPoint>& points,
+                                  const mrpt::maps::CSimplePointsMap& map, const Pose2D& start) {
+  mrpt::maps::CSimplePointsMap scan;
+  for (const WeightedPoint& wp : points) scan.insertPoint(wp.p.x, wp.p.y, 0.f);
+  mrpt::slam::CICP icp;
+  icp.options.maxIterations = 200;
+  // Pairing distance shrinking from 0.3 m to 0.02 m: wider than any offset
+  // --perturb makes, and as fine as the sensors' noise.
+  icp.options.thresholdDist = 0.3;
+  icp.options.thresholdAng = 0.5 * M_PI / 180;
+  icp.options.smallestThresholdDist = 0.02;
+  mrpt::slam::CICP::TReturnInfo info;
+  const auto pdf =
+      icp.Align(&map, &scan, mrpt::poses::CPose2D(start.x, start.y, start.theta), info);
+  // Goodness: the fraction of points paired at the end.
+  if (info.goodness < 0.5) return std::nullopt;
+  const mrpt::poses::CPose2D p = pdf->getMeanVal();
+  return Pose2D(p.x(), p.y(), p.phi());
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string input, reference, frame = "laser", sensor;
-  int every = 5;
+  std::string input, reference, frame = "laser", sensor, method = "fuzzy", poses_path;
+  int every = 5, neighbours = 0;
   double perturb_xy = 0.08, perturb_theta = 1.7 * M_PI / 180;
   uint64_t seed = 1;
   std::vector<std::pair<std::string, std::string>> params;
@@ -104,6 +143,12 @@ int main(int argc, char** argv) {
         seed = std::stoull(value());
       else if (o == "--sensor")
         sensor = value();
+      else if (o == "--neighbours")
+        neighbours = std::stoi(value());
+      else if (o == "--method")
+        method = value();
+      else if (o == "--poses")
+        poses_path = value();
       else if (o == "--param")
         params.push_back(io::splitAssignment(value()));
       else if (o == "--perturb") {
@@ -121,6 +166,8 @@ int main(int argc, char** argv) {
   if (input.empty() || reference.empty()) usage("--input and --reference are required");
   if (frame != "laser" && frame != "base") usage("--reference-frame is laser or base");
   if (every < 1) usage("--every must be >= 1");
+  if (neighbours < 0) usage("--neighbours must be >= 0");
+  if (method != "fuzzy" && method != "icp") usage("--method is fuzzy or icp");
   try {
     const std::vector<StampedPose> ref = readReference(reference);
     auto reader = io::openLog(input, io::LogReaderOptions());
@@ -135,20 +182,44 @@ int main(int argc, char** argv) {
     io::applyParams(options, all);
     for (io::LogRecord& r : records) applyRatedRange(r.scan, options.sensor);  // as the mapper
 
-    // The map, every scan at its reference laser pose.
+    // Every scan at its reference laser pose.
     const LocalMapBuilder builder(ConfidenceModel(options.sensor), options.local_map);
-    FuzzyGrid grid(options.local_map.resolution, options.unknown_level);
     std::vector<std::pair<size_t, Pose2D>> placed;
-    LocalFuzzyMap local;
     for (size_t k = 0; k < records.size(); ++k) {
       const StampedPose* r = nearest(ref, records[k].scan.stamp, 0.02);
       if (!r) continue;
-      const Pose2D laser = frame == "base" ? r->p.compose(records[k].scan.sensor_pose) : r->p;
-      builder.build(records[k].scan, laser, local);
-      grid.integrate(local);
-      placed.emplace_back(k, laser);
+      placed.emplace_back(k, frame == "base" ? r->p.compose(records[k].scan.sensor_pose) : r->p);
     }
     if (placed.empty()) throw std::runtime_error("no scan has a reference pose within 0.02 s");
+    std::ofstream poses_out;
+    if (!poses_path.empty()) {
+      poses_out.open(poses_path);
+      if (!poses_out) throw std::runtime_error(poses_path + ": cannot write");
+    }
+
+    // The map scan i registers against: every scan (neighbours 0, built once)
+    // or its neighbours without itself.
+    FuzzyGrid grid(options.local_map.resolution, options.unknown_level);
+    mrpt::maps::CSimplePointsMap cloud;
+    LocalFuzzyMap local;
+    auto buildMap = [&](size_t from, size_t to, size_t skip) {
+      grid.clear();
+      cloud.clear();
+      for (size_t j = from; j < to; ++j) {
+        if (j == skip) continue;
+        const auto& [k, pose] = placed[j];
+        if (method == "icp") {
+          for (const WeightedPoint& wp : builder.hitPoints(records[k].scan)) {
+            const Point2D q = pose.transform(wp.p);
+            cloud.insertPoint(q.x, q.y, 0.f);
+          }
+        } else {
+          builder.build(records[k].scan, pose, local);
+          grid.integrate(local);
+        }
+      }
+    };
+    if (neighbours == 0) buildMap(0, placed.size(), placed.size());
 
     const ScanRegistration registration(options.registration);
     std::mt19937_64 rng(seed);
@@ -157,15 +228,31 @@ int main(int argc, char** argv) {
     size_t n = 0, failed = 0;
     for (size_t i = 0; i < placed.size(); i += every) {
       const auto& [k, truth] = placed[i];
+      if (neighbours > 0)
+        buildMap(i >= static_cast<size_t>(neighbours) ? i - neighbours : 0,
+                 std::min(placed.size(), i + neighbours + 1), i);
       const Pose2D start(truth.x + perturb_xy * u(rng), truth.y + perturb_xy * u(rng),
                          truth.theta + perturb_theta * u(rng));
-      const RegistrationResult r =
-          registration.registerScan(builder.hitPoints(records[k].scan), grid, start, seed + k);
-      if (!r.ok) {
+      const std::vector<WeightedPoint> points = builder.hitPoints(records[k].scan);
+      std::optional<Pose2D> found;
+      if (method == "icp") {
+        found = icpRegister(points, cloud, start);
+      } else {
+        const RegistrationResult r = registration.registerScan(points, grid, start, seed + k);
+        if (r.ok) found = r.pose;
+      }
+      if (!found) {
         ++failed;
         continue;
       }
-      const Pose2D e = truth.between(r.pose);
+      if (poses_out.is_open()) {  // in the reference's frame, to compare with it
+        const Pose2D p =
+            frame == "base" ? found->compose(records[k].scan.sensor_pose.inverse()) : *found;
+        poses_out << std::fixed << std::setprecision(6) << records[k].scan.stamp << ' ' << p.x
+                  << ' ' << p.y << " 0 0 0 " << std::setprecision(9) << std::sin(p.theta / 2) << ' '
+                  << std::cos(p.theta / 2) << '\n';
+      }
+      const Pose2D e = truth.between(*found);
       se += e.x * e.x + e.y * e.y, st += e.theta * e.theta;
       mx += e.x, my += e.y, mt += e.theta;
       ++n;
