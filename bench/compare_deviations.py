@@ -4,7 +4,7 @@ deviate the same way:
 
   compare_deviations.py REF A.tum B.tum [--markdown LABEL]
 
-For each scan in all three (matched by stamp), the deviation of A and of B
+For each scan in all three (A and B by equal stamps, REF the nearest within 0.02 s), the deviation of A and of B
 from REF (position in the map frame, heading). Prints the rms of each and the
 correlation of A's deviations with B's, per axis. Two independent
 registration methods that deviate alike from a reference (correlation near 1)
@@ -22,7 +22,7 @@ import score  # noqa: E402
 
 
 def deviations(est, ref, stamps):
-    """(dx, dy, dtheta deg) of est from ref at `stamps` (both matched within 0.02 s)."""
+    """(dx, dy, dtheta deg) of est from ref at `stamps` (the nearest entry of each)."""
     out = []
     for t in stamps:
         i = int(np.argmin(np.abs(est[:, 0] - t)))
@@ -42,8 +42,11 @@ def correlation(u, v):
 
 def compare(ref, a, b):
     """dict: n, rms position / heading of a and b, correlations x / y / theta."""
+    # A and B come from the same log: the same scan has the same stamp (the
+    # intel log has scans 0.01 s apart, so nearest-in-time would pair
+    # different scans where one side failed).
     stamps = [t for t in a[:, 0]
-              if np.min(np.abs(b[:, 0] - t)) < 0.02 and np.min(np.abs(ref[:, 0] - t)) < 0.02]
+              if np.min(np.abs(b[:, 0] - t)) < 1e-4 and np.min(np.abs(ref[:, 0] - t)) < 0.02]
     if len(stamps) < 3:
         raise ValueError('fewer than 3 scans in all three trajectories')
     da, db = deviations(a, ref, stamps), deviations(b, ref, stamps)

@@ -52,16 +52,24 @@ consistency=()
 check() {  # label, reference, then fuzzy_registration_check arguments
   local label="$1" ref="$2"
   shift 2
-  local out="$ROOT/bench/out/registration_check" name
+  local out="$ROOT/bench/out/registration_check" name map
   mkdir -p "$out"
   name="$(tr -c 'A-Za-z0-9\n' _ <<<"$label")"
-  for method in fuzzy icp; do
-    "$BIN" "$@" --reference "$ref" --every 1 --neighbours 5 --perturb 0.03,0.5 --method "$method" \
-      --poses "$out/$name.$method.tum" >/dev/null
+  # Against the 5 neighbours either side, then against the other passes (the
+  # scans more than 30 away and within 5 m; every 5th scan, as each has its own map).
+  for map in "--every 1 --neighbours 5" "--every 5 --other-passes 30"; do
+    for method in fuzzy icp; do
+      # shellcheck disable=SC2086
+      "$BIN" "$@" --reference "$ref" $map --perturb 0.03,0.5 --method "$method" \
+        --poses "$out/$name.${map##* }.$method.tum" >/dev/null
+    done
+    local py=(/usr/bin/python3 "$ROOT/bench/compare_deviations.py" "$ref"
+      "$out/$name.${map##* }.fuzzy.tum" "$out/$name.${map##* }.icp.tum")
+    local what="neighbours"
+    [[ "$map" == *other-passes* ]] && what="other passes"
+    echo "$label, $what: $("${py[@]}")"
+    consistency+=("$("${py[@]}" --markdown "$label | $what")")
   done
-  local py=(/usr/bin/python3 "$ROOT/bench/compare_deviations.py" "$ref" "$out/$name.fuzzy.tum" "$out/$name.icp.tum")
-  echo "$label: $("${py[@]}")"
-  consistency+=("$("${py[@]}" --markdown "$label")")
 }
 [ -f "$DATA/intel.gt.tum" ] && check "intel" "$DATA/intel.gt.tum" --input "$DATA/intel.raw.log.gz"
 [ -f "$MRPT/simul.rawlog" ] && check "MRPT simul.rawlog" "$MRPT/simul.rawlog.GT.txt" \
@@ -83,16 +91,17 @@ SECTION="## Registration against a reference-built map (bench/run_registration_c
   printf '%s\n' "${rows[@]}"
   echo
   echo "How well the reference agrees with its own scans: every scan registered, from its reference"
-  echo "pose moved by up to +-0.03 m and +-0.5 deg, against the 5 scans either side of it at their"
-  echo "reference poses (itself left out), by our fuzzy registration and by MRPT's ICP (mrpt::slam::CICP,"
-  echo "point to point); deviation = registered - reference pose. Against an exact reference the"
-  echo "deviations are each method's own error, which hardly correlate between the two (the simulated"
-  echo "logs, the control). Where they do correlate, the reference is off: the common part, the square"
-  echo "root of their covariance (\`bench/compare_deviations.py\`), estimates its per-scan error. It"
-  echo "does not see an error that the 10 neighbours share (a slow drift of the reference)."
+  echo "pose moved by up to +-0.03 m and +-0.5 deg, against other scans at their reference poses (itself"
+  echo "left out): its neighbours (the 5 either side), or the other passes (the scans more than 30"
+  echo "away in the log and within 5 m, every 5th scan: where the robot came back). Both by our fuzzy registration and"
+  echo "by MRPT's ICP (mrpt::slam::CICP, point to point); deviation = registered - reference pose."
+  echo "Against an exact reference the deviations are each method's own error, which hardly correlate"
+  echo "between the two (the simulated logs, the control). Where they do correlate, the reference is"
+  echo "off: the common part, the square root of their covariance (\`bench/compare_deviations.py\`),"
+  echo "estimates its error, per scan against the neighbours, between passes against the other passes."
   echo
-  echo "| log | scans | fuzzy: rms deviation | ICP: rms deviation | correlation x, y, theta | common part |"
-  echo "|---|---|---|---|---|---|"
+  echo "| log | map | scans | fuzzy: rms deviation | ICP: rms deviation | correlation x, y, theta | common part |"
+  echo "|---|---|---|---|---|---|---|"
   printf '%s\n' "${consistency[@]}"
 } >"$ROOT/bench/out/registration_check.md"
 /usr/bin/python3 - "$ROOT/bench/RESULTS.md" "$ROOT/bench/out/registration_check.md" "$SECTION" <<'EOF'

@@ -13,10 +13,16 @@
 // an independent method, so that a deviation both methods find in the same
 // direction is the reference's, not one method's. --poses writes every
 // registered pose (TUM, in the reference's frame: --reference-frame).
+// With --other-passes N the map holds the scans more than N scans before or
+// after the one registered and within 5 m of it: the other times the robot
+// passed there. A reference that is consistent from pass to pass registers
+// there as well as against its neighbours; one whose passes disagree (what
+// loop closure corrects) moves.
 //
 //   fuzzy_registration_check --input LOG --reference FILE [--reference-frame laser|base]
 //       [--every N] [--perturb XY,THETA_DEG] [--seed N] [--sensor PROFILE]
-//       [--neighbours W] [--method fuzzy|icp] [--poses FILE] [--param name=value ...]
+//       [--neighbours W | --other-passes N] [--method fuzzy|icp] [--poses FILE]
+//       [--param name=value ...]
 //
 // FILE: TUM ("t x y z qx qy qz qw") or MRPT ground truth ("t x y theta") lines.
 #include <algorithm>
@@ -52,7 +58,8 @@ namespace {
   std::cerr << "fuzzy_registration_check: " << why
             << "\nusage: fuzzy_registration_check --input LOG --reference FILE "
                "[--reference-frame laser|base] [--every N] [--perturb XY,THETA_DEG] [--seed N] "
-               "[--sensor PROFILE] [--neighbours W] [--method fuzzy|icp] [--poses FILE] "
+               "[--sensor PROFILE] [--neighbours W | --other-passes N] [--method fuzzy|icp] "
+               "[--poses FILE] "
                "[--param name=value ...]\n";
   std::exit(2);
 }
@@ -98,6 +105,7 @@ const StampedPose* nearest(const std::vector<StampedPose>& ref, double t, double
 // when it does not converge onto enough of the map.
 std::optional<Pose2D> icpRegister(const std::vector<WeightedPoint>& points,
                                   const mrpt::maps::CSimplePointsMap& map, const Pose2D& start) {
+  if (map.size() < 10) return std::nullopt;  // no other pass here
   mrpt::maps::CSimplePointsMap scan;
   for (const WeightedPoint& wp : points) scan.insertPoint(wp.p.x, wp.p.y, 0.f);
   mrpt::slam::CICP icp;
@@ -120,7 +128,7 @@ std::optional<Pose2D> icpRegister(const std::vector<WeightedPoint>& points,
 
 int main(int argc, char** argv) {
   std::string input, reference, frame = "laser", sensor, method = "fuzzy", poses_path;
-  int every = 5, neighbours = 0;
+  int every = 5, neighbours = 0, other_passes = 0;
   double perturb_xy = 0.08, perturb_theta = 1.7 * M_PI / 180;
   uint64_t seed = 1;
   std::vector<std::pair<std::string, std::string>> params;
@@ -145,6 +153,8 @@ int main(int argc, char** argv) {
         sensor = value();
       else if (o == "--neighbours")
         neighbours = std::stoi(value());
+      else if (o == "--other-passes")
+        other_passes = std::stoi(value());
       else if (o == "--method")
         method = value();
       else if (o == "--poses")
@@ -166,7 +176,8 @@ int main(int argc, char** argv) {
   if (input.empty() || reference.empty()) usage("--input and --reference are required");
   if (frame != "laser" && frame != "base") usage("--reference-frame is laser or base");
   if (every < 1) usage("--every must be >= 1");
-  if (neighbours < 0) usage("--neighbours must be >= 0");
+  if (neighbours < 0 || other_passes < 0) usage("--neighbours and --other-passes must be >= 0");
+  if (neighbours > 0 && other_passes > 0) usage("--neighbours or --other-passes, not both");
   if (method != "fuzzy" && method != "icp") usage("--method is fuzzy or icp");
   try {
     const std::vector<StampedPose> ref = readReference(reference);
@@ -197,16 +208,26 @@ int main(int argc, char** argv) {
       if (!poses_out) throw std::runtime_error(poses_path + ": cannot write");
     }
 
-    // The map scan i registers against: every scan (neighbours 0, built once)
-    // or its neighbours without itself.
+    // The map scan i registers against: every scan (built once), its
+    // neighbours without itself, or the other passes.
     FuzzyGrid grid(options.local_map.resolution, options.unknown_level);
     mrpt::maps::CSimplePointsMap cloud;
     LocalFuzzyMap local;
-    auto buildMap = [&](size_t from, size_t to, size_t skip) {
+    constexpr double kOtherPassRadius = 5.0;  // m
+    auto inMap = [&](size_t i, size_t j) {
+      const size_t d = i > j ? i - j : j - i;
+      if (neighbours > 0) return d > 0 && d <= static_cast<size_t>(neighbours);
+      if (other_passes > 0)
+        return d > static_cast<size_t>(other_passes) &&
+               std::hypot(placed[i].second.x - placed[j].second.x,
+                          placed[i].second.y - placed[j].second.y) <= kOtherPassRadius;
+      return true;
+    };
+    auto buildMap = [&](size_t i) {
       grid.clear();
       cloud.clear();
-      for (size_t j = from; j < to; ++j) {
-        if (j == skip) continue;
+      for (size_t j = 0; j < placed.size(); ++j) {
+        if (!inMap(i, j)) continue;
         const auto& [k, pose] = placed[j];
         if (method == "icp") {
           for (const WeightedPoint& wp : builder.hitPoints(records[k].scan)) {
@@ -219,7 +240,8 @@ int main(int argc, char** argv) {
         }
       }
     };
-    if (neighbours == 0) buildMap(0, placed.size(), placed.size());
+    const bool per_scan = neighbours > 0 || other_passes > 0;
+    if (!per_scan) buildMap(0);
 
     const ScanRegistration registration(options.registration);
     std::mt19937_64 rng(seed);
@@ -228,9 +250,7 @@ int main(int argc, char** argv) {
     size_t n = 0, failed = 0;
     for (size_t i = 0; i < placed.size(); i += every) {
       const auto& [k, truth] = placed[i];
-      if (neighbours > 0)
-        buildMap(i >= static_cast<size_t>(neighbours) ? i - neighbours : 0,
-                 std::min(placed.size(), i + neighbours + 1), i);
+      if (per_scan) buildMap(i);
       const Pose2D start(truth.x + perturb_xy * u(rng), truth.y + perturb_xy * u(rng),
                          truth.theta + perturb_theta * u(rng));
       const std::vector<WeightedPoint> points = builder.hitPoints(records[k].scan);
