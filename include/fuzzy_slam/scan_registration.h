@@ -19,12 +19,22 @@ struct RegistrationOptions {
   // the translation half-width as odometry's error grows (a + b * metres +
   // c * radians, at most 0.15 m) did not beat it on intel (10 seeds, 0.062
   // (0.090) m fixed; 0.057-0.064 (0.078-0.100) for four (a, b, c)), though an
-  // in-place turn there has 3-6 mm of odometry translation error.
+  // in-place turn there has 3-6 mm of odometry translation error. How good
+  // the prediction is hardly matters there: with the reference's own motion
+  // as odometry (bench/double_odometry_error.py --factor 0) intel is 0.066
+  // (0.115) m, with loop closure 0.061 (0.087), with its odometry's 2 % / 3 %
+  // bias taken out 0.066 (0.101) / 0.060 (0.096), against 0.062 (0.090) /
+  // 0.060 (0.075) as it is (10 seeds): the error is the registration's
+  // against the map as it grows, not the prediction's.
   double window_xy = 0.15;                  // m, half-width of the search box
   double window_theta = 4.0 * M_PI / 180.;  // rad, half-width
   // The budget: 800 instead of 400 made intel worse, 0.068 (0.130) against
   // 0.062 (0.090) m (10 seeds): the optimum of the cost is no closer to the
-  // truth than what 400 evaluations find.
+  // truth than what 400 evaluations find. On the URG-04LX log 3000 (5.4 ms
+  // per scan) leave the runs with odometry 0.158 (0.457) m apart pairwise,
+  // against 0.207 (0.359) at 400 (5 seeds): their spread is the map's
+  // feedback (a heading spread of 1 deg that builds up at one turn, scans
+  // 100-130, and stays), not the search's.
   CuckooOptions cuckoo;  // budget, nests, seed
   // Reference layer smoothing for the search (cells, Gaussian sigma; 0 =
   // none): widens the basin of the cost. Off by default: on intel it cost
