@@ -29,7 +29,6 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <iomanip>
 #include <iostream>
 #include <optional>
 #include <random>
@@ -41,6 +40,7 @@
 #include "fuzzy_slam/io/log_defaults.h"
 #include "fuzzy_slam/io/log_reader.h"
 #include "fuzzy_slam/io/mapper_params.h"
+#include "fuzzy_slam/io/tum_trajectory.h"
 #include "fuzzy_slam/local_map_builder.h"
 #include "fuzzy_slam/mapper.h"
 #include "fuzzy_slam/scan_registration.h"
@@ -202,11 +202,9 @@ int main(int argc, char** argv) {
       placed.emplace_back(k, frame == "base" ? r->p.compose(records[k].scan.sensor_pose) : r->p);
     }
     if (placed.empty()) throw std::runtime_error("no scan has a reference pose within 0.02 s");
-    std::ofstream poses_out;
-    if (!poses_path.empty()) {
-      poses_out.open(poses_path);
-      if (!poses_out) throw std::runtime_error(poses_path + ": cannot write");
-    }
+    if (!poses_path.empty() && !std::ofstream(poses_path))  // before the work, not after
+      throw std::runtime_error(poses_path + ": cannot write");
+    std::vector<io::StampedPose2D> registered;
 
     // The map scan i registers against: every scan (built once), its
     // neighbours without itself, or the other passes.
@@ -265,19 +263,17 @@ int main(int argc, char** argv) {
         ++failed;
         continue;
       }
-      if (poses_out.is_open()) {  // in the reference's frame, to compare with it
-        const Pose2D p =
-            frame == "base" ? found->compose(records[k].scan.sensor_pose.inverse()) : *found;
-        poses_out << std::fixed << std::setprecision(6) << records[k].scan.stamp << ' ' << p.x
-                  << ' ' << p.y << " 0 0 0 " << std::setprecision(9) << std::sin(p.theta / 2) << ' '
-                  << std::cos(p.theta / 2) << '\n';
-      }
+      // In the reference's frame, to compare with it.
+      registered.push_back(
+          {records[k].scan.stamp,
+           frame == "base" ? found->compose(records[k].scan.sensor_pose.inverse()) : *found});
       const Pose2D e = truth.between(*found);
       se += e.x * e.x + e.y * e.y, st += e.theta * e.theta;
       mx += e.x, my += e.y, mt += e.theta;
       ++n;
     }
     if (n == 0) throw std::runtime_error("every registration failed");
+    if (!poses_path.empty()) io::writeTum(poses_path, registered);
     std::printf(
         "scans mapped %zu, registered %zu, failed %zu\n"
         "rms error %.4f m, %.4f deg\n"
