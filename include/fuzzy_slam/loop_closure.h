@@ -32,7 +32,11 @@ struct LoopClosureOptions {
   // a gain of the median within the seeds' spread, not kept. Trying instead
   // the older submaps that see most of this one's points at the prediction
   // (the fraction on their known cells, within 8 m): intel 0.064 (0.109),
-  // with doubled odometry error one run lost (0.66 m), 3.7 ms per scan.
+  // with doubled odometry error one run lost (0.66 m), 3.7 ms per scan. A
+  // submap without an accepted candidate matched against the union of every
+  // submap old enough to be a target, the edge carried by the one its points
+  // land on most: intel 0.062 (0.074) against 0.060 (0.075) m (10 seeds), at
+  // 4.1 ms per scan.
   double search_radius = 4.0;         // m
   double min_path_separation = 10.0;  // m
   int max_candidates = 2;
