@@ -340,6 +340,12 @@ MapperResult Mapper::addScan(const Scan& input, const std::optional<Pose2D>& odo
     // against an odometry error growing with the motion) was tried on intel:
     // 0.081 / 0.063 / 0.46 m with that covariance times 1 / 10 / 100, against
     // 0.062 unfused (10 seeds): its scale is not calibrated enough to weigh.
+    // Keeping the prediction only along a flat direction of the registration
+    // (the xy covariance's major axis, where its sigmas differ more than 3
+    // times and the major one exceeds 0.01 m: a corridor) made intel with
+    // loop closure 0.064 (0.077) against 0.060 (0.075) m (10 seeds); the
+    // slow 0.2 m slide of seed 5 in intel's central rooms runs through scans
+    // whose sigmas are all 3-8 mm.
     if (res.registration.ok) {
       res.status = MapperResult::Status::Registered;
       base = res.registration.pose.compose(scan.sensor_pose.inverse());
