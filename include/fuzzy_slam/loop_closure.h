@@ -27,8 +27,8 @@ struct LoopClosureOptions {
   // it (not its recent neighbours); the nearest max_candidates are tried.
   // More candidates were tried over 20 seeds (intel with loop closure, 0.065
   // (0.081) m at 2): 3 0.063 (0.081), 4 0.061 (0.073), 6 0.059 (0.074) at
-  // 2.8-3.0 ms per scan, but at 4 intel with every second scan went 0.079
-  // (0.098) -> 0.080 (0.119) and accepted one more loop 0.33 m off by content;
+  // 2.8-3.0 ms per scan, but at 4 intel with every second scan went 0.077
+  // (0.098) -> 0.081 (0.119) and accepted one more loop 0.33 m off by content;
   // a gain of the median within the seeds' spread, not kept. Trying instead
   // the older submaps that see most of this one's points at the prediction
   // (the fraction on their known cells, within 8 m): intel 0.064 (0.109),
