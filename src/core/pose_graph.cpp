@@ -90,9 +90,11 @@ std::vector<PoseGraph::RefusedEdge> PoseGraph::optimizeRefusing(size_t first, do
   optimize(options);
   std::vector<RefusedEdge> refused;
   if (max_chi2 <= 0) return refused;
-  for (size_t i = first; i < edges_.size(); ++i)
-    if (edges_[i].kind == EdgeKind::Loop && chi2(edges_[i]) > max_chi2)
-      refused.push_back({i, chi2(edges_[i])});
+  for (size_t i = first; i < edges_.size(); ++i) {
+    if (edges_[i].kind != EdgeKind::Loop) continue;
+    const double c = chi2(edges_[i]);
+    if (c > max_chi2) refused.push_back({i, c});
+  }
   if (refused.empty()) return refused;
   for (auto it = refused.rbegin(); it != refused.rend(); ++it)
     edges_.erase(edges_.begin() + static_cast<std::ptrdiff_t>(it->index));
