@@ -215,11 +215,23 @@ TEST(FuzzyGrid, FastWindowReadsMatchTheGenericOnesAcrossTileBorders) {
     g.integrate(m);
   }
   for (Layer layer : {Layer::OccupiedMean, Layer::OccupiedUnion}) {
+    // 16 tiles: read from the window's dense copy; 13 x 13 tiles: from the
+    // tiles themselves. Both read the same values.
     const GridWindow w(g, -80, -80, 80, 80, layer);
+    const GridWindow large(g, -80, -80, 700, 700, layer);
     for (double y = -3.3; y < 3.3; y += 0.0173)
-      for (double x = -3.3; x < 3.3; x += 0.0191)
+      for (double x = -3.3; x < 3.3; x += 0.0191) {
         ASSERT_NEAR(w.bilinear(x, y), g.sample(layer, x, y, Interpolation::Bilinear), 1e-6)
             << x << "," << y;
+        ASSERT_EQ(w.bilinear(x, y), large.bilinear(x, y)) << x << "," << y;
+      }
+    // One tile, cells 0-63: the same inside, and nothing beyond its last cell
+    // centre (the window's edge), where the large window reads on.
+    const GridWindow one(g, 0, 0, 10, 10, layer);
+    for (double t = 0.03; t < 3.14; t += 0.0137)
+      ASSERT_NEAR(one.bilinear(t, 3.17 - t), large.bilinear(t, 3.17 - t), 1e-9) << t;
+    EXPECT_EQ(one.bilinear(3.3, 1.0), 0.0);
+    EXPECT_GT(large.bilinear(3.3, 1.0), 0.0);
     // Outside the window: nothing.
     EXPECT_EQ(w.bilinear(10.0, 0.0), 0.0);
     EXPECT_FALSE(w.known(10.0, 0.0));

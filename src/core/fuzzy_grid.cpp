@@ -414,6 +414,20 @@ GridWindow::GridWindow(const FuzzyGrid& grid, int min_ix, int min_iy, int max_ix
       auto it = grid.tiles_.find(FuzzyGrid::tileKey(tx0_ + a, ty0_ + b));
       if (it != grid.tiles_.end()) tiles_[static_cast<size_t>(b) * tw_ + a] = it->second.get();
     }
+  constexpr int S = FuzzyGrid::kTileSize;
+  if (static_cast<long>(tw_) * th_ * S * S <= kDenseCells) {
+    dense_width_ = tw_ * S, dense_height_ = th_ * S;
+    dense_.assign(static_cast<size_t>(dense_width_) * dense_height_, 0.f);
+    for (int b = 0; b < th_; ++b)
+      for (int a = 0; a < tw_; ++a) {
+        const FuzzyGrid::Tile* t = tiles_[static_cast<size_t>(b) * tw_ + a];
+        if (!t) continue;
+        for (int r = 0; r < S; ++r) {
+          const float* row = &(t->*values_)[r * S];
+          std::copy(row, row + S, &dense_[static_cast<size_t>(b * S + r) * dense_width_ + a * S]);
+        }
+      }
+  }
   // u = 0 is the centre of the first column of the first tile.
   origin_u_ = 0.5 + tx0_ * FuzzyGrid::kTileSize;
   origin_v_ = 0.5 + ty0_ * FuzzyGrid::kTileSize;
