@@ -57,7 +57,15 @@ struct LoopClosureOptions {
   // right loops on intel score 0.75-0.9; 0.5 let through a wrong one at 0.58
   // (intel with doubled odometry error, 1 of 10 seeds), 0.6 none.
   double min_score = 0.6;
-  double min_overlap = 0.3;  // fraction of points on known cells of the older submap
+  // Fraction of points on known cells of the older submap. 0.15 lets the
+  // partial overlaps through that the central rooms of intel have (a room
+  // seen before only through its doors): intel with loop closure 0.060 (0.086)
+  // m against 0.065 (0.081) over 20 seeds, 10 of them above 0.06 against 13;
+  // every second scan 0.081 (0.089) against 0.088 (0.098) (5 seeds), no wrong
+  // loop by content, but 2.7 against 2.5 ms per scan and up to 3.8 ms with
+  // every second scan. A gain within the seeds' spread and a worse worst run:
+  // not kept. 0.2: 0.059 (0.069) over seeds 1-10, against 0.060 (0.075).
+  double min_overlap = 0.3;
   // Ambiguity: the best optimum at least this far from the first (m or rad)
   // must score below ambiguity_ratio times the first.
   double ambiguity_distance = 0.4;            // m
