@@ -205,25 +205,19 @@ class GridWindow {
     constexpr int S = FuzzyGrid::kTileSize;
     if (u >= 0.0 && v >= 0.0) {
       const int i = static_cast<int>(u), j = static_cast<int>(v);
+      const double fx = u - i, fy = v - j;
       if (!dense_.empty()) {
-        if (i + 1 < dense_width_ && j + 1 < dense_height_) {
-          const double fx = u - i, fy = v - j;
-          const float* c = &dense_[static_cast<size_t>(j) * dense_width_ + i];
-          const int up = dense_width_;
-          return (1 - fy) * ((1 - fx) * c[0] + fx * c[1]) +
-                 fy * ((1 - fx) * c[up] + fx * c[up + 1]);
+        if (i + 1 < dense_width_ && j + 1 < dense_height_)
+          return blend(&dense_[static_cast<size_t>(j) * dense_width_ + i], dense_width_, fx, fy);
+      } else {
+        const int ci = i & (S - 1), cj = j & (S - 1);
+        if (ci < S - 1 && cj < S - 1) {  // the four cells share a tile (63 of 64 reads)
+          const int a = i >> FuzzyGrid::kTileBits, b = j >> FuzzyGrid::kTileBits;
+          if (a >= tw_ || b >= th_) return 0.0;
+          const FuzzyGrid::Tile* t = tiles_[static_cast<size_t>(b) * tw_ + a];
+          if (!t) return 0.0;
+          return blend(&(t->*values_)[cj * S + ci], S, fx, fy);
         }
-        return acrossTiles(u, v);
-      }
-      const int ci = i & (S - 1), cj = j & (S - 1);
-      if (ci < S - 1 && cj < S - 1) {  // the four cells share a tile (63 of 64 reads)
-        const int a = i >> FuzzyGrid::kTileBits, b = j >> FuzzyGrid::kTileBits;
-        if (a >= tw_ || b >= th_) return 0.0;
-        const FuzzyGrid::Tile* t = tiles_[static_cast<size_t>(b) * tw_ + a];
-        if (!t) return 0.0;
-        const double fx = u - i, fy = v - j;
-        const float* c = &(t->*values_)[cj * S + ci];
-        return (1 - fy) * ((1 - fx) * c[0] + fx * c[1]) + fy * ((1 - fx) * c[S] + fx * c[S + 1]);
       }
     }
     return acrossTiles(u, v);
@@ -259,6 +253,11 @@ class GridWindow {
   }
   // The read whose four cells may lie in different tiles or outside.
   double acrossTiles(double u, double v) const;
+  // Bilinear blend of the cell at c, its right neighbour and the two a row
+  // (`row` floats) above.
+  static double blend(const float* c, int row, double fx, double fy) {
+    return (1 - fy) * ((1 - fx) * c[0] + fx * c[1]) + fy * ((1 - fx) * c[row] + fx * c[row + 1]);
+  }
 
   double inv_res_, res_;
   double origin_u_ = 0.0, origin_v_ = 0.0;
