@@ -39,6 +39,25 @@ namespace fuzzy_slam {
 enum class Layer { Occupied, Space, Combined, Known, OccupiedUnion, OccupiedMean };
 enum class Interpolation { Nearest, Bilinear };
 
+// The bilinear blend of every bilinear read of a layer: c00 at cell (i, j),
+// c10 at (i + 1, j), c01 at (i, j + 1), c11 at (i + 1, j + 1), and (fx, fy)
+// in [0, 1) the point's offset from the centre of (i, j), in cells.
+inline double bilinearBlend(double c00, double c10, double c01, double c11, double fx, double fy) {
+  return (1 - fy) * ((1 - fx) * c00 + fx * c10) + fy * ((1 - fx) * c01 + fx * c11);
+}
+// The same in a row-major array: `c` points at cell (i, j), rows are `row` floats.
+inline double bilinearBlend(const float* c, size_t row, double fx, double fy) {
+  return bilinearBlend(c[0], c[1], c[row], c[row + 1], fx, fy);
+}
+// Bilinear read at (u, v) in cell units (cell (i, j)'s centre at u = i, v = j)
+// of a layer given cell by cell as value(i, j).
+template <class CellValue>
+double bilinearRead(double u, double v, const CellValue& value) {
+  const int i = static_cast<int>(std::floor(u)), j = static_cast<int>(std::floor(v));
+  return bilinearBlend(value(i, j), value(i + 1, j), value(i, j + 1), value(i + 1, j + 1), u - i,
+                       v - j);
+}
+
 // A dense, axis-aligned copy of a window of one layer (used by registration,
 // image writers and the ROS conversion).
 struct DenseLayer {
@@ -208,7 +227,8 @@ class GridWindow {
       const double fx = u - i, fy = v - j;
       if (!dense_.empty()) {
         if (i + 1 < dense_width_ && j + 1 < dense_height_)
-          return blend(&dense_[static_cast<size_t>(j) * dense_width_ + i], dense_width_, fx, fy);
+          return bilinearBlend(&dense_[static_cast<size_t>(j) * dense_width_ + i], dense_width_, fx,
+                               fy);
       } else {
         const int ci = i & (S - 1), cj = j & (S - 1);
         if (ci < S - 1 && cj < S - 1) {  // the four cells share a tile (63 of 64 reads)
@@ -216,7 +236,7 @@ class GridWindow {
           if (a >= tw_ || b >= th_) return 0.0;
           const FuzzyGrid::Tile* t = tiles_[static_cast<size_t>(b) * tw_ + a];
           if (!t) return 0.0;
-          return blend(&(t->*values_)[cj * S + ci], S, fx, fy);
+          return bilinearBlend(&(t->*values_)[cj * S + ci], S, fx, fy);
         }
       }
     }
@@ -253,11 +273,6 @@ class GridWindow {
   }
   // The read whose four cells may lie in different tiles or outside.
   double acrossTiles(double u, double v) const;
-  // Bilinear blend of the cell at c, its right neighbour and the two a row
-  // (`row` floats) above.
-  static double blend(const float* c, int row, double fx, double fy) {
-    return (1 - fy) * ((1 - fx) * c[0] + fx * c[1]) + fy * ((1 - fx) * c[row] + fx * c[row + 1]);
-  }
 
   double inv_res_, res_;
   double origin_u_ = 0.0, origin_v_ = 0.0;

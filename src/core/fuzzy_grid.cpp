@@ -20,10 +20,7 @@ double DenseLayer::sampleBilinear(double x, double y, double outside) const {
   const int cx = static_cast<int>(std::floor(u));
   const int cy = static_cast<int>(std::floor(v));
   if (cx < 0 || cy < 0 || cx + 1 >= width || cy + 1 >= height) return outside;
-  const double fx = u - cx, fy = v - cy;
-  const float* r0 = &data[static_cast<size_t>(cy) * width + cx];
-  const float* r1 = r0 + width;
-  return (1 - fy) * ((1 - fx) * r0[0] + fx * r0[1]) + fy * ((1 - fx) * r1[0] + fx * r1[1]);
+  return bilinearBlend(&data[static_cast<size_t>(cy) * width + cx], width, u - cx, v - cy);
 }
 
 FuzzyGrid::FuzzyGrid(double resolution, double unknown_level)
@@ -297,11 +294,8 @@ bool FuzzyGrid::known(int ix, int iy) const {
 
 double FuzzyGrid::sample(Layer layer, double x, double y, Interpolation interp) const {
   if (interp == Interpolation::Nearest) return value(layer, cellIndex(x), cellIndex(y));
-  const double u = x / resolution_ - 0.5, v = y / resolution_ - 0.5;
-  const int i = static_cast<int>(std::floor(u)), j = static_cast<int>(std::floor(v));
-  const double fx = u - i, fy = v - j;
-  return (1 - fy) * ((1 - fx) * value(layer, i, j) + fx * value(layer, i + 1, j)) +
-         fy * ((1 - fx) * value(layer, i, j + 1) + fx * value(layer, i + 1, j + 1));
+  return bilinearRead(x / resolution_ - 0.5, y / resolution_ - 0.5,
+                      [&](int i, int j) { return value(layer, i, j); });
 }
 
 double FuzzyGrid::sample(Layer layer, const Pose2D& pose, const Point2D& p,
@@ -434,11 +428,8 @@ GridWindow::GridWindow(const FuzzyGrid& grid, int min_ix, int min_iy, int max_ix
 }
 
 double GridWindow::acrossTiles(double u, double v) const {
-  const int i = static_cast<int>(std::floor(u)), j = static_cast<int>(std::floor(v));
-  const double fx = u - i, fy = v - j;
-  const int gi = i + tx0_ * FuzzyGrid::kTileSize, gj = j + ty0_ * FuzzyGrid::kTileSize;
-  return (1 - fy) * ((1 - fx) * value(gi, gj) + fx * value(gi + 1, gj)) +
-         fy * ((1 - fx) * value(gi, gj + 1) + fx * value(gi + 1, gj + 1));
+  const int di = tx0_ * FuzzyGrid::kTileSize, dj = ty0_ * FuzzyGrid::kTileSize;
+  return bilinearRead(u, v, [&](int i, int j) { return value(i + di, j + dj); });
 }
 
 }  // namespace fuzzy_slam

@@ -42,6 +42,27 @@ void validate(const LoopClosureOptions& o) {
 }
 
 namespace {
+// The fewest points a submap is matched with, after thinning to max_points:
+// the wide search also needs this many on cells the older submap has seen;
+// the tracked registration wants more, being accepted on score and overlap
+// alone.
+constexpr size_t kMinMatchPoints = 10;
+constexpr size_t kMinTrackPoints = 20;
+
+// The opening match() and track() share: `m` starts, not accepted, at the
+// prediction; returns the submap's points thinned to `max_points`, or none
+// (m.reason set) when fewer than `min_points` are left.
+std::vector<WeightedPoint> openMatch(const std::vector<WeightedPoint>& points, int max_points,
+                                     size_t min_points, const Pose2D& predicted, LoopMatch& m) {
+  m.pose = predicted;
+  std::vector<WeightedPoint> pts = uniformSubsample(points, static_cast<size_t>(max_points));
+  if (pts.size() < min_points) {
+    m.reason = "too few points in the submap";
+    pts.clear();
+  }
+  return pts;
+}
+
 // An optimum this close to the edge of its search window (as a fraction of the
 // half-widths) may be the flank of a better one beyond it, or a lookalike the
 // window only just reaches.
@@ -66,13 +87,8 @@ LoopDetector::LoopDetector(LoopClosureOptions options, RegistrationOptions fine)
 LoopMatch LoopDetector::match(const std::vector<WeightedPoint>& points, const FuzzyGrid& reference,
                               const Pose2D& predicted, uint64_t seed) const {
   LoopMatch m;
-  m.pose = predicted;
-  const std::vector<WeightedPoint> pts =
-      uniformSubsample(points, static_cast<size_t>(options_.max_points));
-  if (pts.size() < 10) {
-    m.reason = "too few points in the submap";
-    return m;
-  }
+  const auto pts = openMatch(points, options_.max_points, kMinMatchPoints, predicted, m);
+  if (pts.empty()) return m;
   // Eq. (8)-(9) for the wide window: the points that land on cells the older
   // submap has seen, and one (smoothed) crop of it for both searches below.
   RegistrationOptions wide = fine_;
@@ -83,7 +99,7 @@ LoopMatch LoopDetector::match(const std::vector<WeightedPoint>& points, const Fu
   const GridWindow sharp = wide_reg.referenceWindow(pts, reference, predicted);
   const std::vector<WeightedPoint> kept = wide_reg.cropPoints(pts, sharp, predicted);
   m.overlap = static_cast<double>(kept.size()) / pts.size();
-  if (m.overlap < options_.min_overlap || kept.size() < 10) {
+  if (m.overlap < options_.min_overlap || kept.size() < kMinMatchPoints) {
     m.reason = "overlap " + std::to_string(m.overlap) + " below min_overlap";
     return m;
   }
@@ -172,13 +188,8 @@ LoopMatch LoopDetector::match(const std::vector<WeightedPoint>& points, const Fu
 LoopMatch LoopDetector::track(const std::vector<WeightedPoint>& points, const FuzzyGrid& reference,
                               const Pose2D& predicted, uint64_t seed) const {
   LoopMatch m;
-  m.pose = predicted;
-  const std::vector<WeightedPoint> pts =
-      uniformSubsample(points, static_cast<size_t>(options_.max_points));
-  if (pts.size() < 20) {
-    m.reason = "too few points in the submap";
-    return m;
-  }
+  const auto pts = openMatch(points, options_.max_points, kMinTrackPoints, predicted, m);
+  if (pts.empty()) return m;
   const RegistrationResult r =
       ScanRegistration(fine_).registerScan(pts, reference, predicted, seed);
   // An optimum at the edge of the small window may lie beyond it: the wide
