@@ -12,18 +12,15 @@ namespace fuzzy_slam {
 struct CuckooOptions {
   int nests = 15;
   double discovery_rate = 0.25;  // pa: fraction of nests abandoned per generation
-  // alpha of the Levy step alpha * L * (x - best). Yang & Deb use 0.01; that
-  // converged too slowly within registration-sized budgets (bench: sphere-5D
-  // worst error over 20 seeds in 5000 evaluations 2e-2 at 0.01, 2e-6 at 0.3).
+  // alpha of the Levy step alpha * L * (x - best). Yang & Deb use 0.01,
+  // which converges too slowly within registration-sized budgets (Decisions:
+  // Cuckoo step scale in bench/RESULTS.md).
   double step_scale = 0.3;
   double levy_beta = 1.5;
-  // Budget, counting every cost call. 400: intel ATE as with 500 over 5 seeds.
-  // Fewer is not free: at 300 intel went 0.072 -> 0.129 m (median of 5); 600
-  // and 800 were no better than 400 (0.073 m), only slower.
+  // Budget, counting every cost call (Decisions: Cuckoo budget).
   int max_evaluations = 400;
-  // Stop after this many generations without improvement > stall_tolerance
-  // (0 = off). Off: at 4, simul took 2.07 instead of 2.34 ms per scan, but one
-  // intel seed of 5 went to 0.128 m.
+  // Stop after this many generations without improvement > stall_tolerance;
+  // 0 = off, the default (Decisions: Cuckoo stall stop).
   int stall_generations = 0;
   double stall_tolerance = 1e-9;
   uint64_t seed = 1;

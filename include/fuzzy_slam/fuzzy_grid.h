@@ -3,8 +3,8 @@
 // tiles so that it grows in every direction and its memory follows the area
 // seen, not a bounding box fixed in advance.
 //
-// Cell convention (used by writing AND by reading, see the registration issue:
-// a half-cell slip is a bias): cell (i, j) covers [i*res, (i+1)*res) x
+// Cell convention (used by writing AND by reading: a half-cell slip between
+// the two is a registration bias): cell (i, j) covers [i*res, (i+1)*res) x
 // [j*res, (j+1)*res) and its centre is ((i+0.5)*res, (j+0.5)*res).
 #pragma once
 
@@ -25,17 +25,11 @@ namespace fuzzy_slam {
 // evidence weighting.
 // OccupiedMean: the mean, over the scans that gave the cell obstacle
 // evidence, of their shape factor (eq. 2 without K); what registration
-// matches against. Why not the max-union: there the nearest view of a wall
-// (the largest K) wins, so each scan, registered with the drift of the pose
-// it had, re-draws the walls ahead at that pose and the next scan follows
-// them. The mean is the views' consensus, which one more scan hardly moves.
-// MRPT simul.rawlog 0.096 -> 0.035 m, intel with doubled odometry error
-// 0.089 -> 0.055 m (10 seeds; README "Registration"). A cell seen as an
-// obstacle once counts as much as one seen a hundred times; discounting
-// cells seen fewer than n times (evidence / max(count, n)) did not help:
-// intel 0.058 / 0.064 m at n = 2 / 3 against 0.062, and at 3 loop matches
-// scored lower, half as many were accepted and 5 wrong ones got through in
-// 10 runs.
+// matches against. Not the max-union: there the nearest view of a wall (the
+// largest K) wins, so each scan, registered with the drift it had, re-draws
+// the walls ahead and the next scan follows them; the mean is the views'
+// consensus, which one more scan hardly moves (Decisions: registration layer,
+// in bench/RESULTS.md).
 enum class Layer { Occupied, Space, Combined, Known, OccupiedUnion, OccupiedMean };
 enum class Interpolation { Nearest, Bilinear };
 
@@ -96,11 +90,11 @@ class FuzzyGrid {
   int cellIndex(double coord) const;
   double cellCentre(int index) const { return (index + 0.5) * resolution_; }
 
-  // Integration over time (see README "How local maps combine over time"):
-  // per cell and scan, a cell with obstacle evidence (M_o > 0) takes only
-  // occupied evidence (weighted by the shape factor of eq. 2, not by K, so a
-  // far wall is not out-voted by the free space in front of it); other cells
-  // take their space evidence M_s. The layers are
+  // Integration over time (eqs. 5-6 extended over scans): per cell and scan,
+  // a cell with obstacle evidence (M_o > 0) takes only occupied evidence
+  // (weighted by the shape factor of eq. 2, not by K, so a far wall is not
+  // out-voted by the free space in front of it); other cells take their space
+  // evidence M_s. The layers are
   //   mu_o = occ_peak   * E_o / (E_o + E_s)
   //   mu_s = space_peak * E_s / (E_o + E_s)
   // so a wall seen often survives grazing rays, and an object seen through
@@ -279,10 +273,9 @@ class GridWindow {
   int tx0_, ty0_, tw_, th_;
   std::vector<const FuzzyGrid::Tile*> tiles_;
   // A small window also keeps its layer as one row-major array (kDenseCells),
-  // read without the tile lookup: the same values, 6-10 % less CPU per scan
-  // (URG-04LX log 0.91 -> 0.83 ms, intel 1.03 -> 0.97 ms, medians of 6 runs
-  // on one core). A large one (a long-range scanner's footprint) would cost
-  // more to copy than its reads save.
+  // read without the tile lookup: the same values, less CPU (Decisions: dense
+  // registration window). A large one (a long-range scanner's footprint)
+  // would cost more to copy than its reads save.
   static constexpr long kDenseCells = 1L << 18;  // 64 tiles, 1 MiB
   std::vector<float> dense_;
   int dense_width_ = 0, dense_height_ = 0;

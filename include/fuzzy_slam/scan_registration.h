@@ -14,98 +14,52 @@
 
 namespace fuzzy_slam {
 
+// "Decisions: X" names the section of bench/RESULTS.md with the evidence for
+// a default.
 struct RegistrationOptions {
-  // The search box is fixed, not scaled with the predicted motion. Scaling
-  // the translation half-width as odometry's error grows (a + b * metres +
-  // c * radians, at most 0.15 m) did not beat it on intel (10 seeds, 0.062
-  // (0.090) m fixed; 0.057-0.064 (0.078-0.100) for four (a, b, c)), though an
-  // in-place turn there has 3-6 mm of odometry translation error. How good
-  // the prediction is hardly matters there: with the reference's own motion
-  // as odometry (bench/double_odometry_error.py --factor 0) intel is 0.066
-  // (0.115) m, with loop closure 0.061 (0.087), with its odometry's 2 % / 3 %
-  // bias taken out 0.066 (0.101) / 0.060 (0.096), against 0.062 (0.090) /
-  // 0.060 (0.075) as it is (10 seeds): the error is the registration's
-  // against the map as it grows, not the prediction's.
-  double window_xy = 0.15;                  // m, half-width of the search box
-  double window_theta = 4.0 * M_PI / 180.;  // rad, half-width
-  // The budget: 800 instead of 400 made intel worse, 0.068 (0.130) against
-  // 0.062 (0.090) m (10 seeds): the optimum of the cost is no closer to the
-  // truth than what 400 evaluations find. On the URG-04LX log 3000 (5.4 ms
-  // per scan) leave the runs with odometry 0.158 (0.457) m apart pairwise,
-  // against 0.207 (0.359) at 400 (5 seeds): their spread is the map's
-  // feedback (a heading spread of 1 deg that builds up at one turn, scans
-  // 100-130, and stays), not the search's.
-  CuckooOptions cuckoo;  // budget, nests, seed
-  // Reference layer smoothing for the search (cells, Gaussian sigma; 0 =
-  // none): widens the basin of the cost. Off by default: on intel it cost
-  // 1 ms per scan and did not improve the ATE (5 seeds).
+  // Half-widths of the search box around the prediction. Fixed, not scaled
+  // with the predicted motion: the error is the registration's against the
+  // growing map, not the prediction's (Decisions: registration search window).
+  double window_xy = 0.15;                  // m
+  double window_theta = 4.0 * M_PI / 180.;  // rad
+  CuckooOptions cuckoo;                     // budget, nests, seed (Decisions: Cuckoo budget)
+  // Gaussian smoothing of the reference for the search (sigma in cells, 0 =
+  // none): widens the cost's basin; off (Decisions: reference smoothing).
   double smoothing_sigma_cells = 0.0;
-  // Local refinement after the search on the unsmoothed layer: coordinate
-  // descent with shrinking steps, this many evaluations (0 = off). It matters:
-  // without it intel is 0.109 (0.201) m against 0.062 (0.090) (10 seeds).
-  // More did not help: 120 0.069 (0.080), 250 0.071 (0.096), and 150 after a
-  // 250-evaluation search 0.077 (0.100). Refining from the score-weighted mean
-  // of every pose the search tried (exp(-cost / tau); tau 0.003 / 0.01 / 0.03)
-  // instead of from its best: 0.066 / 0.060 / 0.076 m, worst 0.083-0.120.
+  // Coordinate descent with shrinking steps on the unsmoothed layer after the
+  // search, this many evaluations; 0 = off (Decisions: local refinement).
   int refine_evaluations = 60;
-  // Final sub-cell refinement on the map's mean hit positions (point-to-point
-  // Gauss-Newton, this many iterations; 0 = off). Off by default: with 10,
-  // intel 0.082 (0.127) -> 0.067 (0.102) m and simul 0.099 (0.180) -> 0.093
-  // (0.150) m over 20 seeds, but intel with every second scan had a seed at
-  // 0.39 m, the simulated corridor loop with loop closure went 0.005 -> 0.022
-  // m, the driver test's path 0.047 -> 0.07-0.09 m rms, and since scans are
-  // deskewed as one (scan_deskew.h) the URG runs agree worse with it (0.86
-  // against 0.66 m apart, 10 seeds). 2, 3 and 5 iterations: no better. Those
-  // numbers are with the old strict crop; with crop_tolerance's one cell it
-  // only hurts: intel 0.068 (0.105) -> 0.088 (0.132) m (20 seeds), the
-  // corridor loop 0.004 -> 0.031 m (10).
+  // Sub-cell refinement on the map's mean hit positions: point-to-point
+  // Gauss-Newton, this many iterations; 0 = off, the default (Decisions:
+  // sub-cell refinement).
   int hit_refine_iterations = 0;
   double hit_match_distance = 0.075;  // m: a point pairs with a mean hit this close
-  int max_points = 200;               // registration points kept (uniform subsample; 200 of a
-                                      // 682-beam URG scan: same accuracy, a third less time)
-  double min_overlap = 0.25;          // fraction of points landing on known reference cells
+  // Registration points kept, a uniform subsample of the scan's occupied
+  // points: the search's cost is linear in them (Decisions: registration points).
+  int max_points = 200;
+  double min_overlap = 0.25;  // fraction of points landing on known reference cells
   // Eq. (8) keeps a point when a cell the reference has seen lies within this
   // distance (m) of where the prediction puts it (0: its own cell only). With
-  // 0 the crop is lopsided at every wall: a point just in front of it (seen
-  // free space) is kept, scoring 0 until the scan moves it onto the wall, and
-  // one just behind it (never seen) is dropped, so the points that stay pull
-  // the scan one way. One cell, 0.05 m: intel 0.082 (0.127) -> 0.068 (0.105)
-  // m over 20 seeds; intel with loop closure 0.074 -> 0.063, with doubled
-  // odometry error 0.125 -> 0.089, the simulated corridor loop 0.024 -> 0.004
-  // m (10 seeds); simul unchanged (0.097). 0.1 m did as well on intel and
-  // better on simul (0.092) but put the URG runs 0.85 m apart (0.71 at 0.05).
+  // 0 the crop is lopsided at a wall, keeping the points just in front of it
+  // and dropping those just behind, and pulls the scan one way (Decisions:
+  // crop tolerance).
   double crop_tolerance = 0.05;
-  // Weight each registration point by its reading's confidence K(rho) (eq. 1,
-  // as the local map's obstacle values are) or count every point the same.
-  // Uniform by default: K falls with range, so it mutes the far points that
-  // fix the heading best. 10 seeds, mean registration layer, K-weighted ->
-  // uniform: MRPT simul.rawlog 0.041 (0.065) -> 0.035 (0.045) m, the simulated
-  // corridor loop 0.005 (0.024) -> 0.005 (0.005), intel 0.063 (0.078) -> 0.062
-  // (0.090), doubled odometry error 0.057 (0.101) -> 0.055 (0.075), every second
-  // scan 0.088 (0.143) -> 0.094 (0.127). On test_scan_registration's small
-  // synthetic office (URG profile: bands 1 % of the range wide) K-weighting
-  // gets the heading closer (0.1-0.5 against 0.05-0.65 deg).
+  // Weight each point by its reading's confidence K(rho) (eq. 4) instead of
+  // counting every point the same. Off: K falls with range and would mute the
+  // far points that fix the heading best (Decisions: registration point weights).
   bool confidence_weights = false;
   // The reference layer matched against (fuzzy_grid.h: why the mean).
   Layer match_layer = Layer::OccupiedMean;
-  // Normalized fuzzy overlap in [0, 1]. The mean registration layer reads
-  // about 1/K higher than the max-union of K * shape did (true matches
-  // 0.9-0.95 where they read 0.6-0.7), so 0.15 became 0.2: at 0.15 a scan of an
-  // unrelated corridor registered at 0.154 in test_mapper's lost-robot case.
+  // Least normalized fuzzy overlap in [0, 1] for a registration to count:
+  // below it a scan of an unrelated place can match (Decisions: registration
+  // min_score).
   double min_score = 0.2;
-  double margin = 0.5;  // m added around the predicted footprint when cropping
+  double margin = 0.5;  // m added around the predicted footprint when cropping (eq. 9)
   // Weight of a quadratic prior toward the prediction, in score units at the
   // window's edge: cost = -score + w * ((dx^2 + dy^2) / window_xy^2 +
-  // dtheta^2 / window_theta^2). Keeps a lookalike far from a good prediction
-  // (a corridor, a repeated doorway) from winning by a hair. 0 = off.
-  // Off by default: 0.05 made intel worse over 5 seeds (0.13 m against 0.07);
-  // 0.02 too (intel 0.094 m, simul 0.137 against 0.101). It did make the URG
-  // runs with odometry agree better among themselves (0.25 m pairwise against
-  // 0.58), not with the runs without odometry. On the mean registration
-  // layer (10 seeds, intel / intel with loop closure, against 0.062 (0.090) /
-  // 0.060 (0.075) m off): 0.02 0.068 / 0.066, 0.035 0.061 / 0.058, 0.05
-  // 0.050 (0.085) / 0.051 (0.075), 0.065 0.065 / 0.058, 0.08 0.054 (0.133) /
-  // 0.055 (0.101), 0.1 0.069 / 0.056: no trend beyond the seeds' spread.
+  // dtheta^2 / window_theta^2), against a lookalike far from a good
+  // prediction winning by a hair. 0 = off, the default (Decisions: prediction
+  // prior).
   double prior_weight = 0.0;
 };
 
