@@ -24,19 +24,8 @@ struct LoopClosureOptions {
   double submap_angle = 120.0 * M_PI / 180;  // rad
   // Candidates: older submaps whose anchor is within search_radius of the
   // finished submap's anchor and at least min_path_separation of path behind
-  // it (not its recent neighbours); the nearest max_candidates are tried.
-  // More candidates were tried over 20 seeds (intel with loop closure, 0.065
-  // (0.081) m at 2): 3 0.063 (0.081), 4 0.061 (0.073), 6 0.059 (0.074) at
-  // 2.8-3.0 ms per scan, but at 4 intel with every second scan went 0.077
-  // (0.098) -> 0.081 (0.119) and accepted one more loop 0.33 m off by content;
-  // a gain of the median within the seeds' spread, not kept. Trying instead
-  // the older submaps that see most of this one's points at the prediction
-  // (the fraction on their known cells, within 8 m): intel 0.064 (0.109),
-  // with doubled odometry error one run lost (0.66 m), 3.7 ms per scan. A
-  // submap without an accepted candidate matched against the union of every
-  // submap old enough to be a target, the edge carried by the one its points
-  // land on most: intel 0.062 (0.074) against 0.060 (0.075) m (10 seeds), at
-  // 4.1 ms per scan.
+  // it (not its recent neighbours); the nearest max_candidates are tried
+  // (Decisions: loop candidates, in bench/RESULTS.md).
   double search_radius = 4.0;         // m
   double min_path_separation = 10.0;  // m
   int max_candidates = 2;
@@ -49,22 +38,14 @@ struct LoopClosureOptions {
   double window_theta = 20.0 * M_PI / 180;  // rad, half-width
   int evaluations = 1500;                   // Cuckoo budget
   int nests = 20;
-  double smoothing_sigma_cells = 0.0;  // reference smoothing for the wide search (0: none; 1.5 cost
-                                       // 3-4 ms per candidate on intel for no better ATE)
+  // Reference smoothing for the wide search (cells, sigma; 0: none), off
+  // (Decisions: loop search smoothing).
+  double smoothing_sigma_cells = 0.0;
   int max_points = 250;
-  // Acceptance.
-  // Normalized fuzzy overlap after refinement. On the mean registration layer
-  // right loops on intel score 0.75-0.9; 0.5 let through a wrong one at 0.58
-  // (intel with doubled odometry error, 1 of 10 seeds), 0.6 none.
+  // Acceptance (Decisions: loop acceptance thresholds): the normalized fuzzy
+  // overlap after refinement, and the fraction of points on known cells of
+  // the older submap.
   double min_score = 0.6;
-  // Fraction of points on known cells of the older submap. 0.15 lets the
-  // partial overlaps through that the central rooms of intel have (a room
-  // seen before only through its doors): intel with loop closure 0.060 (0.086)
-  // m against 0.065 (0.081) over 20 seeds, 10 of them above 0.06 against 13;
-  // every second scan 0.081 (0.089) against 0.088 (0.098) (5 seeds), no wrong
-  // loop by content, but 2.7 against 2.5 ms per scan and up to 3.8 ms with
-  // every second scan. A gain within the seeds' spread and a worse worst run:
-  // not kept. 0.2: 0.059 (0.069) over seeds 1-10, against 0.060 (0.075).
   double min_overlap = 0.3;
   // Ambiguity: the best optimum at least this far from the first (m or rad)
   // must score below ambiguity_ratio times the first.
@@ -83,24 +64,16 @@ struct LoopClosureOptions {
   double loop_sigma_xy_min = 0.03;                 // m
   double loop_sigma_theta_min = 0.5 * M_PI / 180;  // rad
   PoseGraphOptions graph;
-  // A loop edge just accepted whose chi^2 (its Mahalanobis distance squared,
-  // by its information) is still above this after the optimization is
-  // refused, and the graph optimized again without it
-  // (PoseGraph::optimizeRefusing; 0 = no check). The robust kernel alone
-  // discounts such an edge, it does not drop it: on intel over 20 seeds two
-  // wrong loops (0.31 and 0.32 m off, corrections of 0.50-0.57 m, second
-  // optima at 0.79-0.84 of the best) ended at chi^2 97 and 15 and took seed
-  // 12 from 0.083 to 0.107 m. Right loops there end below 5.5 (seeds 1-5 of
-  // intel, intel with every second scan, with doubled odometry error, MRPT
-  // simul and the simulated corridor loop: 2035 edges); one at 11.0 was 0.25 m
-  // off. 9 is a Mahalanobis distance of 3.
+  // A loop edge just accepted whose chi^2 (its squared Mahalanobis distance)
+  // is still above this after the optimization is refused, and the graph
+  // optimized again without it (PoseGraph::optimizeRefusing; 0 = no check):
+  // the robust kernel alone discounts a wrong edge, it does not drop it. 9 is
+  // a Mahalanobis distance of 3 (Decisions: loop edge chi^2 check).
   double max_loop_chi2 = 9.0;
   // The global map is rebuilt from the submaps when a submap moved farther
   // than this since the last rebuild (m; angles count as the motion of a point
-  // rebuild_radius away). Each rebuild is a pass over every submap (0.2 s on
-  // intel); at 0.1 m the ATE on intel and simul stayed the same over 5 seeds
-  // (0.062 / 0.065 m, against 0.062 / 0.065 at 0.05 m) at 0.6 ms less per
-  // scan. Mapper::finish() rebuilds for any move left at the end.
+  // rebuild_radius away). Each rebuild is a pass over every submap
+  // (Decisions: map rebuilds); Mapper::finish() rebuilds for any move left.
   double rebuild_shift = 0.1;
   double rebuild_radius = 5.0;
 };

@@ -44,8 +44,7 @@ void validate(const LoopClosureOptions& o) {
 namespace {
 // The fewest points a submap is matched with, after thinning to max_points:
 // the wide search also needs this many on cells the older submap has seen;
-// the tracked registration wants more, being accepted on score and overlap
-// alone.
+// a tracked loop, accepted without the ambiguity check, needs more.
 constexpr size_t kMinMatchPoints = 10;
 constexpr size_t kMinTrackPoints = 20;
 
@@ -79,8 +78,8 @@ LoopDetector::LoopDetector(LoopClosureOptions options, RegistrationOptions fine)
   fine_.min_score = 0.0;
   fine_.min_overlap = 0.0;
   // Loop matches are judged on the strict crop (eq. 8 on each point's own
-  // cell): with the mapper's one-cell tolerance the intel run with every
-  // second scan accepted a wrong loop (seed 3 of 5).
+  // cell): the mapper's one-cell tolerance let a wrong loop through
+  // (Decisions: loop crop, in bench/RESULTS.md).
   fine_.crop_tolerance = 0.0;
 }
 
@@ -142,9 +141,8 @@ LoopMatch LoopDetector::match(const std::vector<WeightedPoint>& points, const Fu
     m.reason = "score " + std::to_string(m.score) + " below min_score";
     return m;
   }
-  // Within the outer fifth of the wide window lay 4 of the 4214 loops the
-  // intel runs accepted with the mean registration layer (30 runs) before
-  // this check: all 4 wrong, corrections of 0.9-1.2 m.
+  // An optimum in the outer fifth of the wide window is refused: the loops
+  // accepted there were wrong (Decisions: loop optimum at the window's edge).
   if (nearWindowEdge(predicted.between(m.pose), wide.window_xy, wide.window_theta)) {
     m.reason = "optimum at the edge of the search window";
     return m;
