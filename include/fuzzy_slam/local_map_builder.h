@@ -23,16 +23,11 @@ struct LocalMapOptions {
   // A reading at or beyond the maximum range makes no obstacle; it clears
   // free space up to this distance along its beam (m). 0 = it clears nothing.
   double max_range_clear_distance = 0.0;
-  // Free space is drawn up to this range (m); 0 = no limit. Bounds the cost
-  // of long-range sensors. It also decides which cells count as seen, and so
-  // which points registration keeps (eq. 8). No limit by default: the map
-  // would show nothing free beyond it, and intel does worse. With the crop
-  // tolerance of one cell, 12 m takes MRPT simul from 0.097 (0.167) to 0.081
-  // (0.088) m and 2.5 to 1.9 ms per scan, but intel from 0.068 (0.105) to
-  // 0.072 (0.114) m (20 seeds) and intel with doubled odometry error from
-  // 0.089 (0.104) to 0.099 (0.142) m (10 seeds). Those numbers predate the
-  // mean registration layer (fuzzy_grid.h) and the range-scaled map updates, which
-  // brought simul to 0.035 m and 1.7 ms per scan without a limit.
+  // Free space is drawn up to this range (m); 0 = no limit, the default.
+  // Bounds the cost of long-range sensors, but also decides which cells count
+  // as seen, and so which points registration keeps (eq. 8), and the map shows
+  // nothing free beyond it (Decisions: free-space range limit, in
+  // bench/RESULTS.md).
   double space_max_range = 0.0;
 };
 

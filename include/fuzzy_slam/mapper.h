@@ -22,8 +22,10 @@
 namespace fuzzy_slam {
 
 // What a new scan is registered against: the developing global fuzzy map
-// (scan-to-map, the default: measured 3-8x better ATE on intel) or the
-// previous scan's local map (the paper's flowchart, Figure 8).
+// (scan-to-map, the default: each scan is tied to all the earlier ones, so
+// errors do not add up scan after scan; Decisions: registration reference,
+// in bench/RESULTS.md) or the previous scan's local map (the paper's
+// flowchart, Figure 8).
 enum class RegistrationReferenceKind { GlobalMap, PreviousScan };
 
 struct MapperOptions {
@@ -37,33 +39,20 @@ struct MapperOptions {
   RegistrationReferenceKind reference = RegistrationReferenceKind::GlobalMap;
   double unknown_level = 0.3;  // u of eq. (7)
   // The map is updated when the robot moved this far since the last update
-  // (like GMapping's linearUpdate / angularUpdate). Integrating every scan of
-  // a 10-20 Hz log costs more than it brings: on MRPT's simul.rawlog 0.1 m /
-  // 0.05 rad cut the CPU time 2.7x at the same accuracy. Thinned logs (intel)
-  // move farther than this between scans anyway.
+  // (like GMapping's linearUpdate / angularUpdate): integrating every scan of
+  // a 10-20 Hz log costs more than it brings (Decisions: map updates).
   double map_update_distance = 0.1;  // m (0: every scan)
   double map_update_angle = 0.05;    // rad (0: every scan)
   // ... and at least this fraction of the median range of the last scan
-  // integrated (0: off). Moving a given fraction of what the sensor sees
+  // integrated (0: off): moving a given fraction of what the sensor sees
   // renews about that fraction of its view, and a far-seeing scan costs the
-  // most to draw (its long free cones). 0.03: MRPT simul.rawlog (median range
-  // about 10 m) integrates 532 of 1733 scans instead of 972 (2.5 -> about 1.8
-  // ms per scan) at 0.034 -> 0.039 (0.047) m; the 10 Hz URG-04LX log (median
-  // 1-3 m) keeps 0.1 m, where a flat 0.3 m put its runs without odometry
-  // 0.46 (1.69) m from those with it against 0.20 (0.76) m, and 0.4 m lost
-  // two of ten (10 seeds each).
+  // most to draw (its long free cones).
   double map_update_range_fraction = 0.03;
   uint64_t seed = 1;  // registration of scan i uses seed + i
   // Search windows used when the motion is not measured: motion models
   // constant_velocity, commanded_velocity and none (and odometry missing for
   // a scan). A velocity model misses a turn that speeds up by more than the
-  // 4 deg registration window: the URG-04LX log turns up to 13 deg per scan
-  // and its rate changes by 7 deg from one scan to the next. With the 4 deg
-  // window the runs without odometry ended 1.09 (1.31) m from those with it,
-  // with these 0.47 (2.12) m (10 seeds; 0.39-0.40 with 12.03 deg or a 0.15 m
-  // window: the runs are chaotic), where the runs with odometry are 0.25
-  // (0.90) m apart among themselves. Motion model none with the same window:
-  // 0.98 m.
+  // 4 deg registration window (Decisions: unmeasured-motion window).
   double unmeasured_window_xy = 0.25;
   double unmeasured_window_theta = 12.0 * M_PI / 180.0;
   // After this many scans in a row failed to register, the next one is

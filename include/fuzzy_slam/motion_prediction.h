@@ -39,10 +39,8 @@ class MotionPredictor {
   Pose2D last_estimate_;
   std::optional<Pose2D> last_odom_;
   // Per second, base frame (constant-velocity model), from the last interval
-  // alone. Averaged over the last 3 / 5 intervals (to damp the URG-04LX log's
-  // stamp jitter and one scan's registration noise), the URG runs without
-  // odometry ended 0.271 (0.523) / 0.424 (1.057) m from those with it,
-  // against 0.195 (0.760) (10 seeds): the average lags the log's sudden turns.
+  // alone: an average over several lags sudden turns (Decisions:
+  // constant-velocity model, in bench/RESULTS.md).
   Pose2D velocity_;
   double cmd_v_ = 0.0, cmd_w_ = 0.0;
 };

@@ -15,12 +15,9 @@ namespace fuzzy_slam {
 // angle_increment change, the ranges do not, and time_increment becomes 0
 // (every beam as if measured at the stamp).
 //
-// The translation during the sweep is left alone, measured: on the URG-04LX
-// log (up to 1.5 m/s, so up to 5 cm over half a sweep) moving each point by
-// it as well turned the runs' total heading from the odometry's 79 deg to
-// 119-149 deg, and folding its along-beam part into the ranges to 41-65 deg,
-// where the turn alone gives 70-86 deg (10 seeds each). The cause is not
-// known; the turn alone is what the data supports.
+// The translation during the sweep is left alone: on the URG-04LX log,
+// folding it in as well took the runs' total heading away from the odometry's
+// (Decisions: deskewing, in bench/RESULTS.md).
 void deskewScan(Scan& scan, double turn_rate);
 
 }  // namespace fuzzy_slam

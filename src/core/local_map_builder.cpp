@@ -119,12 +119,12 @@ void LocalMapBuilder::build(const Scan& scan, const Pose2D& pose, LocalFuzzyMap&
       addObstacle(scan.ranges[k], scan.angle(k), dt, pose, out);
 }
 
-// Eq. (2) over the reading's support (and eq. (3) where it overlaps it) |r - rho| <= dr, |theta -
-// phi| <= dtheta, sampled on a polar lattice symmetric about the peak, so that the peak (rho, phi)
-// itself is a sample: its cell receives exactly K(rho). Samples are at most a third of a cell
-// apart: at half a cell the cells under-sample the supremum and intel's ATE went 0.072 -> 0.12 m
-// (5 seeds), at a fifth it was unchanged (0.075 m) and simul 40 % slower (3.3 against 2.3 ms
-// per scan).
+// Eq. (2) over the reading's support (and eq. (3) where it overlaps it)
+// |r - rho| <= dr, |theta - phi| <= dtheta, sampled on a polar lattice
+// symmetric about the peak, so that the peak (rho, phi) itself is a sample:
+// its cell receives exactly K(rho). Samples are at most a third of a cell
+// apart: coarser under-samples the supremum, finer only costs time
+// (Decisions: obstacle lattice spacing, in bench/RESULTS.md).
 void LocalMapBuilder::addObstacle(double rho, double phi, double dt, const Pose2D& pose,
                                   LocalFuzzyMap& out) const {
   const double k_rho = model_.kOfRange(rho);

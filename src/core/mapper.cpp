@@ -90,11 +90,8 @@ Pose2D Mapper::startSubmap(const Pose2D& base, double stamp) {
     PoseGraphEdge e;
     e.from = prev.node;
     e.to = node;
-    // The motion the scan-to-map poses give. Measuring it instead by
-    // registering the anchor scan against the previous submap alone, so that
-    // a snap back onto older map parts would show as a conflict for the
-    // optimizer, made no difference: intel with loop closure 0.059 (0.078) m
-    // against 0.060 (0.075) (10 seeds).
+    // The motion the scan-to-map poses give (Decisions: sequential edges, in
+    // bench/RESULTS.md).
     e.measurement = prev.anchor().between(base);
     e.information = sequentialInformation(e.measurement, lc);
     graph_.addEdge(e);
@@ -309,10 +306,9 @@ MapperResult Mapper::addScan(const Scan& input, const std::optional<Pose2D>& odo
   const Pose2D predicted = predictor_.predict(scan.stamp, odom);
   res.predicted_base_pose = predicted;
   Pose2D base = predicted;
-  // One deskewed scan for both the registration points and the local map.
-  // With the map drawn from the raw scan and only the points deskewed, the
-  // URG-04LX runs without odometry ended 1.07 m (median of 10 seeds) from
-  // those with it, against 0.66 m with both from the same scan.
+  // One deskewed scan for both the registration points and the local map:
+  // a map drawn from the raw scan disagrees with points that were deskewed
+  // (Decisions: deskewing, in bench/RESULTS.md).
   if (options_.deskew) deskewScan(scan, sweepTurnRate(scan, predicted));
   const std::vector<WeightedPoint> points = builder_.hitPoints(scan);
 
@@ -323,29 +319,16 @@ MapperResult Mapper::addScan(const Scan& input, const std::optional<Pose2D>& odo
         options_.reference == RegistrationReferenceKind::PreviousScan ? previous_ : grid_;
     // Only measured motion (odometry) earns the small window; a velocity
     // model's guess, or none, searches the wide one (MapperOptions). An
-    // optimum at the window's edge is kept as it is. Searching again around
-    // it (beyond 0.95 of the window) made the URG-04LX runs with odometry
-    // agree far better among themselves (0.110 (0.153) m pairwise against
-    // 0.194 (0.388)), but not those without odometry with them (0.228), and
-    // it lost a run on intel with every second scan (0.51 m) and one with
-    // the doubled odometry error (0.53 m) of 10 each: a wider effective
-    // window finds false optima in corridors. Refusing such optima instead
-    // loses the URG runs (2-46 m).
+    // optimum at the window's edge is kept as it is: searching again around
+    // it finds false optima in corridors, refusing it loses runs (Decisions:
+    // optimum at the window's edge).
     const bool measured = predictor_.model() == MotionModel::Odometry && odom;
     const ScanRegistration& reg = measured ? registration_ : unmeasured_registration_;
     res.registration = reg.registerScan(points, reference, predicted.compose(scan.sensor_pose),
                                         options_.seed + index);
-    // A registered scan takes the registration's pose as it is. Fusing it
-    // with the odometry by information (the registration's covariance
-    // against an odometry error growing with the motion) was tried on intel:
-    // 0.081 / 0.063 / 0.46 m with that covariance times 1 / 10 / 100, against
-    // 0.062 unfused (10 seeds): its scale is not calibrated enough to weigh.
-    // Keeping the prediction only along a flat direction of the registration
-    // (the xy covariance's major axis, where its sigmas differ more than 3
-    // times and the major one exceeds 0.01 m: a corridor) made intel with
-    // loop closure 0.064 (0.077) against 0.060 (0.075) m (10 seeds); the
-    // slow 0.2 m slide of seed 5 in intel's central rooms runs through scans
-    // whose sigmas are all 3-8 mm.
+    // A registered scan takes the registration's pose as it is, not fused
+    // with the odometry: the covariance's scale is not calibrated enough to
+    // weigh the two (Decisions: no odometry fusion).
     if (res.registration.ok) {
       res.status = MapperResult::Status::Registered;
       base = res.registration.pose.compose(scan.sensor_pose.inverse());
