@@ -58,11 +58,10 @@ bool UrgDatReader::next(LogRecord& record) {
   // Differential-drive odometry. Sign conventions, checked against exp2:
   // both counts grow while the robot drives forward (they rise together, by
   // about equal amounts, along the straight corridors), and the robot turns
-  // counter-clockwise when the right count grows faster. With that sign,
-  // scans a few apart overlay (median nearest-hit distance 0.08 m over the
-  // log) far better than with the turn sign flipped (0.17 m), and the scale
-  // of the README (2000 ticks per revolution, r = 77 mm, half axle 165 mm)
-  // fits better than half or twice it. test_io_readers checks the sign
+  // counter-clockwise when the right count grows faster: with that sign, and
+  // the datasets README's scale (2000 ticks per revolution, r = 77 mm, half
+  // axle 165 mm), scans a few apart overlay best (Decisions: URG log encoder
+  // sign, in bench/RESULTS.md). test_io_readers checks the sign
   // (UrgDatReader.EncoderTurnMatchesScans).
   if (has_ticks_) {
     const double m_per_tick = 2.0 * M_PI * geometry_.wheel_radius / geometry_.ticks_per_revolution;

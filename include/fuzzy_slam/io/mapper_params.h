@@ -1,8 +1,8 @@
 // The one table of the mapper's tunable parameters: name -> field of
 // MapperOptions, with unit and description. The offline runner's --param
 // name=value, the ROS layer's private parameters (same names, e.g.
-// ~registration/window_xy) and the README table all come from this list, so
-// a parameter is added in one place. Defaults are MapperOptions' own.
+// ~registration/window_xy) and the documented table (docs/parameters.md) all
+// come from this list, so a parameter is added in one place. Defaults are MapperOptions' own.
 #pragma once
 
 #include <functional>
