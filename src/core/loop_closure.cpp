@@ -42,6 +42,26 @@ void validate(const LoopClosureOptions& o) {
 }
 
 namespace {
+// The fewest points a submap is matched with, after thinning to max_points:
+// the wide search also needs this many on cells the older submap has seen;
+// a tracked loop, accepted without the ambiguity check, needs more.
+constexpr size_t kMinMatchPoints = 10;
+constexpr size_t kMinTrackPoints = 20;
+
+// The opening match() and track() share: `m` starts, not accepted, at the
+// prediction; returns the submap's points thinned to `max_points`, or none
+// (m.reason set) when fewer than `min_points` are left.
+std::vector<WeightedPoint> openMatch(const std::vector<WeightedPoint>& points, int max_points,
+                                     size_t min_points, const Pose2D& predicted, LoopMatch& m) {
+  m.pose = predicted;
+  std::vector<WeightedPoint> pts = uniformSubsample(points, static_cast<size_t>(max_points));
+  if (pts.size() < min_points) {
+    m.reason = "too few points in the submap";
+    pts.clear();
+  }
+  return pts;
+}
+
 // An optimum this close to the edge of its search window (as a fraction of the
 // half-widths) may be the flank of a better one beyond it, or a lookalike the
 // window only just reaches.
@@ -58,21 +78,16 @@ LoopDetector::LoopDetector(LoopClosureOptions options, RegistrationOptions fine)
   fine_.min_score = 0.0;
   fine_.min_overlap = 0.0;
   // Loop matches are judged on the strict crop (eq. 8 on each point's own
-  // cell): with the mapper's one-cell tolerance the intel run with every
-  // second scan accepted a wrong loop (seed 3 of 5).
+  // cell): the mapper's one-cell tolerance let a wrong loop through
+  // (Decisions: loop crop, in bench/RESULTS.md).
   fine_.crop_tolerance = 0.0;
 }
 
 LoopMatch LoopDetector::match(const std::vector<WeightedPoint>& points, const FuzzyGrid& reference,
                               const Pose2D& predicted, uint64_t seed) const {
   LoopMatch m;
-  m.pose = predicted;
-  const std::vector<WeightedPoint> pts =
-      uniformSubsample(points, static_cast<size_t>(options_.max_points));
-  if (pts.size() < 10) {
-    m.reason = "too few points in the submap";
-    return m;
-  }
+  const auto pts = openMatch(points, options_.max_points, kMinMatchPoints, predicted, m);
+  if (pts.empty()) return m;
   // Eq. (8)-(9) for the wide window: the points that land on cells the older
   // submap has seen, and one (smoothed) crop of it for both searches below.
   RegistrationOptions wide = fine_;
@@ -83,7 +98,7 @@ LoopMatch LoopDetector::match(const std::vector<WeightedPoint>& points, const Fu
   const GridWindow sharp = wide_reg.referenceWindow(pts, reference, predicted);
   const std::vector<WeightedPoint> kept = wide_reg.cropPoints(pts, sharp, predicted);
   m.overlap = static_cast<double>(kept.size()) / pts.size();
-  if (m.overlap < options_.min_overlap || kept.size() < 10) {
+  if (m.overlap < options_.min_overlap || kept.size() < kMinMatchPoints) {
     m.reason = "overlap " + std::to_string(m.overlap) + " below min_overlap";
     return m;
   }
@@ -126,9 +141,8 @@ LoopMatch LoopDetector::match(const std::vector<WeightedPoint>& points, const Fu
     m.reason = "score " + std::to_string(m.score) + " below min_score";
     return m;
   }
-  // Within the outer fifth of the wide window lay 4 of the 4214 loops the
-  // intel runs accepted with the mean registration layer (30 runs) before
-  // this check: all 4 wrong, corrections of 0.9-1.2 m.
+  // An optimum in the outer fifth of the wide window is refused: the loops
+  // accepted there were wrong (Decisions: loop optimum at the window's edge).
   if (nearWindowEdge(predicted.between(m.pose), wide.window_xy, wide.window_theta)) {
     m.reason = "optimum at the edge of the search window";
     return m;
@@ -172,13 +186,8 @@ LoopMatch LoopDetector::match(const std::vector<WeightedPoint>& points, const Fu
 LoopMatch LoopDetector::track(const std::vector<WeightedPoint>& points, const FuzzyGrid& reference,
                               const Pose2D& predicted, uint64_t seed) const {
   LoopMatch m;
-  m.pose = predicted;
-  const std::vector<WeightedPoint> pts =
-      uniformSubsample(points, static_cast<size_t>(options_.max_points));
-  if (pts.size() < 20) {
-    m.reason = "too few points in the submap";
-    return m;
-  }
+  const auto pts = openMatch(points, options_.max_points, kMinTrackPoints, predicted, m);
+  if (pts.empty()) return m;
   const RegistrationResult r =
       ScanRegistration(fine_).registerScan(pts, reference, predicted, seed);
   // An optimum at the edge of the small window may lie beyond it: the wide
