@@ -14,10 +14,12 @@
 #include "fuzzy_slam/local_map_builder.h"
 #include "fuzzy_slam/loop_closure.h"
 #include "fuzzy_slam/motion_prediction.h"
+#include "fuzzy_slam/odometry_error.h"
 #include "fuzzy_slam/pose_graph.h"
 #include "fuzzy_slam/scan.h"
 #include "fuzzy_slam/scan_registration.h"
 #include "fuzzy_slam/submap.h"
+#include "fuzzy_slam/tracking_quality.h"
 
 namespace fuzzy_slam {
 
@@ -58,8 +60,32 @@ struct MapperOptions {
   // After this many scans in a row failed to register, the next one is
   // written into the map at its predicted pose: a robot that left the mapped
   // area during a gap (a reconnect, a kidnapping) maps on from there instead of
-  // staying lost. 0 = never write a failed scan.
+  // staying lost. 0 = never write a failed scan. Rejected scans (too few
+  // readings, time backwards) are not failed registrations and do not count.
   size_t max_consecutive_failures = 10;
+  // With measured odometry, a scan that fails to register because fewer than
+  // this fraction of its points land on known cells at the predicted pose is
+  // beyond the map: written there at once (waiting only adds dead reckoning
+  // while the robot drives on into the unmapped part). After a gap a scan
+  // registers when this fraction overlaps (registration/min_overlap
+  // otherwise). 0 = off (Decisions: gaps, in bench/RESULTS.md).
+  double beyond_map_overlap = 0.1;
+  // What measured odometry can drift (odometry_error.h). After a gap (scans
+  // since the last placed one rejected or failed, and the drift since then
+  // beyond the registration window; unmeasured motion: more than
+  // max_prediction_gap) the scan is re-acquired by wider searches before
+  // anything is written (Mapper::reacquire). A registration that takes the
+  // estimate further from the odometry than it can drift over the last
+  // odometry_error.stretch is refused unless the loop detector's wide search
+  // with its ambiguity check finds the same pose.
+  OdometryErrorModel odometry_error;
+  // The self-check of the registrations (tracking_quality.h).
+  QualityOptions quality;
+  // With measured odometry, while the self-check's verdict on the recent
+  // registrations is failing, scans are placed by the odometry alone (and
+  // mapped there): a run that goes wrong is no worse than dead reckoning.
+  // Registration still runs and is judged; a good verdict ends it.
+  bool odometry_fallback = true;
   // Velocity-based predictions (constant_velocity, cmd_vel) extrapolate over
   // at most this long (s): after a gap of seconds the last velocity says little.
   double max_prediction_gap = 1.0;
@@ -72,7 +98,10 @@ struct MapperOptions {
 void validate(const MapperOptions& o);
 
 struct MapperResult {
-  enum class Status { Initialized, Registered, RegistrationFailed, Rejected };
+  // DeadReckoned: placed at the odometry prediction because tracking is
+  // failing (MapperOptions::odometry_fallback); the registration was still
+  // run and judged.
+  enum class Status { Initialized, Registered, RegistrationFailed, Rejected, DeadReckoned };
   Status status = Status::Rejected;
   std::string message;  // why, when not Registered/Initialized
   Pose2D base_pose;     // base in the map frame
@@ -82,6 +111,12 @@ struct MapperResult {
   bool map_updated = false;
   // A failed scan written at its predicted pose after max_consecutive_failures.
   bool reanchored = false;
+  // Placed by the wide search after a gap (MapperOptions::odometry_error).
+  bool reacquired = false;
+  // The registration corrected the odometry prediction by more than the
+  // odometry can drift; `refused`: and the ambiguity check refused it.
+  bool implausible = false;
+  bool refused = false;
   double processing_ms = 0.0;
 };
 
@@ -136,6 +171,11 @@ class Mapper {
   std::optional<Pose2D> lastPose() const;
   size_t scansIntegrated() const { return integrated_; }
   size_t registrationFailures() const { return failures_; }
+  // The self-check of the registrations so far.
+  const TrackingQuality& quality() const { return quality_; }
+  // Whether scans are being placed by odometry alone (odometry_fallback).
+  bool deadReckoning() const { return dead_reckoning_; }
+  size_t scansDeadReckoned() const { return dead_reckoned_; }
   // Increments whenever the map changes (for publishers).
   uint64_t mapVersion() const { return map_version_; }
 
@@ -150,6 +190,19 @@ class Mapper {
   // The base's turn rate (rad/s) during the scan's sweep (0 for a scan with
   // no time_increment or no motion to go by).
   double sweepTurnRate(const Scan& scan, const Pose2D& predicted) const;
+  // The odometry's motion since the last placed scan, rejected scans included.
+  void trackMotion(const std::optional<Pose2D>& odom);
+  // After a gap: `near_reg` in three times its window with the loop
+  // detector's budget; when that fails or its optimum is at the window's
+  // edge, confirm() in a window that holds `bound` (the odometry's plausible
+  // error).
+  RegistrationResult reacquire(const std::vector<WeightedPoint>& points, const FuzzyGrid& reference,
+                               const Pose2D& predicted_laser, const DriftBound& bound,
+                               const ScanRegistration& near_reg, uint64_t seed) const;
+  // The loop detector's wide search with its ambiguity check for one scan,
+  // in its window or one holding `bound`.
+  LoopMatch confirm(const std::vector<WeightedPoint>& points, const FuzzyGrid& reference,
+                    const Pose2D& predicted_laser, const DriftBound& bound, uint64_t seed) const;
   MapperOptions options_;
   LocalMapBuilder builder_;
   ScanRegistration registration_;
@@ -166,6 +219,16 @@ class Mapper {
   size_t integrated_ = 0;
   size_t failures_ = 0;
   size_t consecutive_failures_ = 0;
+  MotionSince since_placed_;       // odometry since the last placed scan
+  size_t scans_since_placed_ = 0;  // rejected or failed since then
+  MotionSince odometry_so_far_;    // ... and since the start
+  OdometryStretch stretch_;
+  std::optional<Pose2D> motion_odom_;
+  std::optional<double> last_placed_stamp_;
+  TrackingQuality quality_;
+  bool dead_reckoning_ = false;
+  size_t dead_reckoned_since_ = 0;  // registrations judged since the last failing verdict
+  size_t dead_reckoned_ = 0;
   uint64_t scan_count_ = 0;
   uint64_t map_version_ = 0;
 

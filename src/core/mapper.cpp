@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 namespace fuzzy_slam {
@@ -32,11 +33,15 @@ void validate(const MapperOptions& o) {
   if (!(r.smoothing_sigma_cells >= 0)) fail("smoothing_sigma_cells must be >= 0");
   if (!(o.unmeasured_window_xy > 0)) fail("unmeasured_window_xy must be > 0 m");
   if (!(o.max_prediction_gap > 0)) fail("max_prediction_gap must be > 0 s");
+  if (!(o.beyond_map_overlap >= 0 && o.beyond_map_overlap < 1))
+    fail("beyond_map_overlap must be in [0, 1)");
   if (!(o.unmeasured_window_theta > 0 && o.unmeasured_window_theta < M_PI))
     fail("unmeasured_window_theta must be in (0, pi) rad");
   CuckooSearch check(r.cuckoo);  // throws on bad Cuckoo options
   (void)check;
   validate(o.loop_closure);
+  validate(o.odometry_error);
+  validate(o.quality);
 }
 
 namespace {
@@ -57,7 +62,9 @@ Mapper::Mapper(MapperOptions options)
       unmeasured_registration_(unmeasuredOptions(options_)),
       predictor_(options_.motion_model, options_.max_prediction_gap),
       grid_(options_.local_map.resolution, options_.unknown_level),
-      previous_(options_.local_map.resolution, options_.unknown_level) {}
+      previous_(options_.local_map.resolution, options_.unknown_level),
+      stretch_(options_.odometry_error.stretch),
+      quality_(options_.quality) {}
 
 void Mapper::reset() {
   grid_.clear();
@@ -67,6 +74,15 @@ void Mapper::reset() {
   last_update_pose_.reset();
   update_distance_ = 0.0;
   integrated_ = failures_ = consecutive_failures_ = 0;
+  since_placed_.clear();
+  scans_since_placed_ = 0;
+  odometry_so_far_.clear();
+  stretch_.clear();
+  motion_odom_.reset();
+  last_placed_stamp_.reset();
+  quality_.reset();
+  dead_reckoning_ = false;
+  dead_reckoned_since_ = dead_reckoned_ = 0;
   scan_count_ = 0;
   last_stamp_.reset();
   submaps_.clear();
@@ -279,6 +295,68 @@ double Mapper::sweepTurnRate(const Scan& scan, const Pose2D& predicted) const {
   return turn / dt;
 }
 
+void Mapper::trackMotion(const std::optional<Pose2D>& odom) {
+  if (!odom) return;
+  if (motion_odom_) {
+    const Pose2D step = motion_odom_->between(*odom);
+    since_placed_.add(step);
+    odometry_so_far_.add(step);
+  }
+  motion_odom_ = odom;
+}
+
+RegistrationResult Mapper::reacquire(const std::vector<WeightedPoint>& points,
+                                     const FuzzyGrid& reference, const Pose2D& predicted_laser,
+                                     const DriftBound& bound, const ScanRegistration& near_reg,
+                                     uint64_t seed) const {
+  // First the registration in three times its window, with the loop
+  // detector's search budget: the odometry is usually far better than its
+  // bound. When that fails or its optimum lies at the window's edge, the
+  // loop detector's wide search with its ambiguity check in a window that
+  // holds the plausible error: a wide window admits lookalikes.
+  const LoopClosureOptions& lc = options_.loop_closure;
+  constexpr double kNear = 3.0, kInner = 0.8;  // kInner: as the loop detector's edge
+  const RegistrationOptions& base = near_reg.options();
+  RegistrationOptions w = base;
+  w.cuckoo.max_evaluations = std::max(base.cuckoo.max_evaluations, lc.evaluations);
+  w.cuckoo.nests = std::max(base.cuckoo.nests, lc.nests);
+  w.window_xy = kNear * base.window_xy;
+  w.window_theta = std::min(kNear * base.window_theta, 0.99 * M_PI);
+  // A scan seen partly beyond the map registers on the part that overlaps.
+  if (options_.beyond_map_overlap > 0)
+    w.min_overlap = std::min(w.min_overlap, options_.beyond_map_overlap);
+  RegistrationResult r = ScanRegistration(w).registerScan(points, reference, predicted_laser, seed);
+  const Pose2D shift = predicted_laser.between(r.pose);
+  const bool inside = std::abs(shift.x) <= kInner * w.window_xy &&
+                      std::abs(shift.y) <= kInner * w.window_xy &&
+                      std::abs(shift.theta) <= kInner * w.window_theta;
+  if (r.ok && inside) return r;
+  const LoopMatch m = confirm(points, reference, predicted_laser, bound, seed + 1);
+  RegistrationResult out;
+  out.ok = m.accepted;
+  out.failure = m.accepted ? std::string() : "wide search: " + m.reason;
+  out.pose = m.pose;
+  out.score = m.score;
+  out.overlap = r.overlap;  // at the prediction, as the registration counts it
+  std::copy(m.cov, m.cov + 9, out.cov);
+  out.evaluations = r.evaluations + m.evaluations;
+  return out;
+}
+
+LoopMatch Mapper::confirm(const std::vector<WeightedPoint>& points, const FuzzyGrid& reference,
+                          const Pose2D& predicted_laser, const DriftBound& bound,
+                          uint64_t seed) const {
+  // The loop detector's wide search with its ambiguity check, in its own
+  // window or one that holds `bound` in its inner 80 % (it refuses an optimum
+  // in the outer fifth).
+  constexpr double kInner = 0.8;
+  LoopClosureOptions wide = options_.loop_closure;
+  wide.window_xy = std::max(wide.window_xy, bound.xy / kInner);
+  wide.window_theta = std::min(std::max(wide.window_theta, bound.theta / kInner), 0.99 * M_PI);
+  wide.min_overlap = options_.registration.min_overlap;
+  return LoopDetector(wide, options_.registration).match(points, reference, predicted_laser, seed);
+}
+
 MapperResult Mapper::addScan(const Scan& input, const std::optional<Pose2D>& odom) {
   const auto t0 = std::chrono::steady_clock::now();
   Scan scan = input;
@@ -295,7 +373,10 @@ MapperResult Mapper::addScan(const Scan& input, const std::optional<Pose2D>& odo
                   std::to_string(*last_stamp_) + ")";
     return finish();
   }
+  // A rejected scan is no registration, but the robot moved meanwhile.
+  trackMotion(odom);
   if (scan.countValid() < options_.min_valid_readings) {
+    ++scans_since_placed_;
     res.message = "too few valid readings (" + std::to_string(scan.countValid()) + " < " +
                   std::to_string(options_.min_valid_readings) + ")";
     return finish();
@@ -323,9 +404,65 @@ MapperResult Mapper::addScan(const Scan& input, const std::optional<Pose2D>& odo
     // it finds false optima in corridors, refusing it loses runs (Decisions:
     // optimum at the window's edge).
     const bool measured = predictor_.model() == MotionModel::Odometry && odom;
+    const Pose2D predicted_laser = predicted.compose(scan.sensor_pose);
+    const uint64_t seed = options_.seed + index;
+    const OdometryErrorModel& model = options_.odometry_error;
+    // A gap: scans since the last placed one were rejected or failed, and
+    // meanwhile the odometry may have drifted beyond the registration window
+    // (unmeasured: the velocity prediction ran out). The scan is then
+    // re-acquired by the wider searches, not written at a pose the small
+    // window may have got wrong.
+    const DriftBound drift = plausibleDrift(model, since_placed_);
+    const bool gap = scans_since_placed_ > 0 &&
+                     (measured ? drift.xy > options_.registration.window_xy ||
+                                     drift.theta > options_.registration.window_theta
+                               : last_placed_stamp_ && scan.stamp - *last_placed_stamp_ >
+                                                           options_.max_prediction_gap);
     const ScanRegistration& reg = measured ? registration_ : unmeasured_registration_;
-    res.registration = reg.registerScan(points, reference, predicted.compose(scan.sensor_pose),
-                                        options_.seed + index);
+    if (gap) {
+      const DriftBound window = measured ? plausibleCorrection(model, since_placed_)
+                                         : DriftBound{options_.loop_closure.window_xy,
+                                                      options_.loop_closure.window_theta};
+      res.registration = reacquire(points, reference, predicted_laser, window, reg, seed);
+      res.reacquired = res.registration.ok;
+      if (!res.registration.ok)
+        res.registration.failure = "not re-acquired after a gap: " + res.registration.failure;
+    } else {
+      res.registration = reg.registerScan(points, reference, predicted_laser, seed);
+      // The estimate against the odometry over the last stretch of path: a
+      // registration that takes it further than the odometry can drift is
+      // kept only when the loop detector's wide search with its ambiguity
+      // check finds the same pose.
+      const auto check =
+          res.registration.ok && measured
+              ? stretch_.check(odometry_so_far_,
+                               res.registration.pose.compose(scan.sensor_pose.inverse()), *odom)
+              : std::nullopt;
+      const DriftBound allowed = check ? plausibleCorrection(model, check->motion) : DriftBound();
+      if (check && !within(check->disagreement, allowed)) {
+        res.implausible = true;
+        const LoopMatch m = confirm(points, reference, predicted_laser, DriftBound(), seed + 7919);
+        res.registration.evaluations += m.evaluations;
+        const LoopClosureOptions& lc = options_.loop_closure;
+        const bool same =
+            std::hypot(m.pose.x - res.registration.pose.x, m.pose.y - res.registration.pose.y) <=
+                lc.ambiguity_distance &&
+            std::abs(normalizeAngleDiff(m.pose.theta - res.registration.pose.theta)) <=
+                lc.ambiguity_angle;
+        if (!m.accepted || !same) {
+          char buf[200];
+          std::snprintf(buf, sizeof(buf),
+                        "refused: %.3f m / %.2f deg off the odometry over %.1f m, more than its "
+                        "plausible %.3f m / %.2f deg, and ",
+                        check->disagreement.norm(), check->disagreement.theta * 180 / M_PI,
+                        check->motion.path, allowed.xy, allowed.theta * 180 / M_PI);
+          res.registration.ok = false;
+          res.registration.failure =
+              buf + (m.accepted ? std::string("the wide search found another pose") : m.reason);
+          res.refused = true;
+        }
+      }
+    }
     // A registered scan takes the registration's pose as it is, not fused
     // with the odometry: the covariance's scale is not calibrated enough to
     // weigh the two (Decisions: no odometry fusion).
@@ -341,14 +478,55 @@ MapperResult Mapper::addScan(const Scan& input, const std::optional<Pose2D>& odo
       res.message = res.registration.failure;
       ++failures_;
       ++consecutive_failures_;
-      if (options_.max_consecutive_failures > 0 &&
-          consecutive_failures_ >= options_.max_consecutive_failures) {
+      // Nothing of the map where the odometry puts the scan: the robot is
+      // beyond it, and waiting only adds dead reckoning.
+      const bool beyond = measured && res.registration.overlap < options_.beyond_map_overlap;
+      if (beyond || (options_.max_consecutive_failures > 0 &&
+                     consecutive_failures_ >= options_.max_consecutive_failures)) {
         res.reanchored = true;
-        res.message += "; written at the predicted pose after " +
-                       std::to_string(consecutive_failures_) + " failures in a row";
+        res.message += beyond ? "; beyond the map: written at the predicted pose"
+                              : "; written at the predicted pose after " +
+                                    std::to_string(consecutive_failures_) + " failures in a row";
         consecutive_failures_ = 0;
       }
     }
+    RegistrationOutcome outcome;
+    outcome.registered = res.status == MapperResult::Status::Registered;
+    outcome.score = res.registration.score;
+    outcome.implausible = res.implausible;
+    outcome.refused = res.refused;
+    outcome.reacquired = res.reacquired;
+    outcome.reanchored = res.reanchored;
+    quality_.record(outcome);
+    // Tracking that fails falls back to the odometry, until it is good again.
+    if (options_.odometry_fallback && measured) {
+      // It ends once a whole window of registrations since it began is good.
+      const QualityReport recent = quality_.recent();
+      if (recent.verdict == QualityVerdict::Failing) {
+        dead_reckoning_ = true;
+        dead_reckoned_since_ = 0;
+      }
+      if (dead_reckoning_ && ++dead_reckoned_since_ >= options_.quality.window &&
+          recent.verdict == QualityVerdict::Good)
+        dead_reckoning_ = false;
+      if (dead_reckoning_) {
+        res.status = MapperResult::Status::DeadReckoned;
+        ++dead_reckoned_;
+        res.reanchored = false;
+        consecutive_failures_ = 0;
+        res.message = "tracking failing (" + recent.reason +
+                      "): placed by odometry; registration: " +
+                      (res.registration.ok ? "ok" : res.registration.failure);
+        base = predicted;
+      }
+    }
+  }
+  if (res.status != MapperResult::Status::RegistrationFailed || res.reanchored) {
+    since_placed_.clear();
+    scans_since_placed_ = 0;
+    last_placed_stamp_ = scan.stamp;
+  } else {
+    ++scans_since_placed_;
   }
   bool new_submap = false;
   if (options_.loop_closure.enabled) {
@@ -361,6 +539,7 @@ MapperResult Mapper::addScan(const Scan& input, const std::optional<Pose2D>& odo
     // A dead-reckoned pose (failed registration) does not anchor a submap.
     new_submap =
         submaps_.empty() || (res.status != MapperResult::Status::RegistrationFailed &&
+                             res.status != MapperResult::Status::DeadReckoned &&
                              (path_length_ - submaps_.back().path_start >= lc.submap_distance ||
                               submaps_.back().turned >= lc.submap_angle));
     if (new_submap) {
@@ -369,6 +548,7 @@ MapperResult Mapper::addScan(const Scan& input, const std::optional<Pose2D>& odo
       // mapper's other poses along.
       const Pose2D delta = corrected.compose(base.inverse());
       if (last_update_pose_) last_update_pose_ = delta.compose(*last_update_pose_);
+      if (delta.norm() > 0 || delta.theta != 0) stretch_.clear();  // the estimate jumped
       base = corrected;
     }
   }
@@ -410,6 +590,8 @@ MapperResult Mapper::addScan(const Scan& input, const std::optional<Pose2D>& odo
     previous_.integrate(scratch_);
   }
   predictor_.update(scan.stamp, base, odom);
+  if (odom && (res.status != MapperResult::Status::RegistrationFailed || res.reanchored))
+    stretch_.add(odometry_so_far_, base, *odom);
   trajectory_.push_back({scan.stamp, res.laser_pose, base, res.registration.score});
   if (options_.loop_closure.enabled) {
     grid_frame_base_.push_back(base);

@@ -282,6 +282,60 @@ std::vector<MapperParam> buildTable() {
       "After this many failed registrations in a row the next scan is mapped at its predicted pose "
       "(0: never)",
       [](MapperOptions& o) -> size_t& { return o.max_consecutive_failures; }, 0, kIntMax));
+  t.push_back(real("mapper/beyond_map_overlap", "",
+                   "With odometry, a scan failing with less than this fraction of its points on "
+                   "known cells is beyond the map and written at once; after a gap it registers "
+                   "from this overlap on; [0, 1), 0: off",
+                   [](MapperOptions& o) -> double& { return o.beyond_map_overlap; }));
+  t.push_back(boolean("mapper/odometry_fallback",
+                      "With odometry, place scans by odometry alone while the tracking quality "
+                      "verdict is failing (registration still judged)",
+                      [](MapperOptions& o) -> bool& { return o.odometry_fallback; }));
+  // --- odometry error model (gaps, implausible corrections)
+  t.push_back(real("odometry_error/xy_per_m", "m/m",
+                   "Most position error the odometry makes per metre travelled; [0, 1]",
+                   [](MapperOptions& o) -> double& { return o.odometry_error.xy_per_m; }));
+  t.push_back(real("odometry_error/theta_per_rad", "rad/rad",
+                   "Most heading error per radian turned; [0, 1]",
+                   [](MapperOptions& o) -> double& { return o.odometry_error.theta_per_rad; }));
+  t.push_back(real("odometry_error/theta_per_m", "rad/m",
+                   "Most heading error per metre travelled; [0, pi]",
+                   [](MapperOptions& o) -> double& { return o.odometry_error.theta_per_m; }));
+  t.push_back(real("odometry_error/slack_xy", "m",
+                   "Position error of the last placed pose allowed on top; >= 0",
+                   [](MapperOptions& o) -> double& { return o.odometry_error.slack_xy; }));
+  t.push_back(real("odometry_error/slack_theta", "rad",
+                   "Heading error of the last placed pose allowed on top; [0, pi)",
+                   [](MapperOptions& o) -> double& { return o.odometry_error.slack_theta; }));
+  t.push_back(real("odometry_error/stretch", "m",
+                   "Path over which the estimate is held against the odometry; > 0",
+                   [](MapperOptions& o) -> double& { return o.odometry_error.stretch; }));
+  // --- tracking quality self-check
+  t.push_back(integer<size_t>(
+      "quality/window", "", "Registrations judged together (the last this many); >= 1",
+      [](MapperOptions& o) -> size_t& { return o.quality.window; }, 1, kIntMax));
+  t.push_back(integer<size_t>(
+      "quality/min_registrations", "", "Fewer in the window are not judged; <= quality/window",
+      [](MapperOptions& o) -> size_t& { return o.quality.min_attempts; }, 0, kIntMax));
+  t.push_back(real("quality/weak_score", "",
+                   "A registration scoring below this counts as weak; [0, 1]",
+                   [](MapperOptions& o) -> double& { return o.quality.weak_score; }));
+  t.push_back(real("quality/warn_failed", "",
+                   "Share of failed registrations that makes the verdict degraded; (0, fail]",
+                   [](MapperOptions& o) -> double& { return o.quality.warn_failed; }));
+  t.push_back(real("quality/fail_failed", "", "... and failing; [warn, 1]",
+                   [](MapperOptions& o) -> double& { return o.quality.fail_failed; }));
+  t.push_back(real("quality/warn_weak", "",
+                   "Share of weak registrations that makes it degraded; (0, fail]",
+                   [](MapperOptions& o) -> double& { return o.quality.warn_weak; }));
+  t.push_back(real("quality/fail_weak", "", "... and failing; [warn, 1]",
+                   [](MapperOptions& o) -> double& { return o.quality.fail_weak; }));
+  t.push_back(real("quality/warn_implausible", "",
+                   "Share of corrections beyond the odometry error model that makes it degraded; "
+                   "(0, fail]",
+                   [](MapperOptions& o) -> double& { return o.quality.warn_implausible; }));
+  t.push_back(real("quality/fail_implausible", "", "... and failing; [warn, 1]",
+                   [](MapperOptions& o) -> double& { return o.quality.fail_implausible; }));
   t.push_back(real("mapper/max_prediction_gap", "s",
                    "Velocity-based predictions extrapolate over at most this long",
                    [](MapperOptions& o) -> double& { return o.max_prediction_gap; }));

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <sstream>
 #include <stdexcept>
 
 namespace fuzzy_slam {
@@ -41,6 +42,36 @@ std::string number(double v) {
   return buf;
 }
 
+std::string figuresJson(const QualityFigures& f) {
+  std::ostringstream o;
+  o << "{\"registrations\": " << f.registrations << ", \"failed\": " << f.failed
+    << ", \"weak\": " << f.weak << ", \"implausible\": " << f.implausible
+    << ", \"refused\": " << f.refused << ", \"reacquired\": " << f.reacquired
+    << ", \"reanchored\": " << f.reanchored << "}";
+  return o.str();
+}
+
+// "quality": the verdict, what it rests on, the figures and the limits.
+std::string qualityJson(const RunSummary& s) {
+  const QualityOptions& l = s.quality_limits;
+  std::ostringstream o;
+  o << "  \"quality\": {\n"
+    << "    \"verdict\": " << quoted(toString(s.quality.verdict)) << ",\n"
+    << "    \"reason\": " << quoted(s.quality.reason) << ",\n"
+    << "    \"worst_window\": " << figuresJson(s.quality.figures) << ",\n"
+    << "    \"run\": " << figuresJson(s.quality_total) << ",\n"
+    << "    \"scans_dead_reckoned\": " << s.scans_dead_reckoned << ",\n"
+    << "    \"limits\": {\"window\": " << l.window << ", \"min_registrations\": " << l.min_attempts
+    << ", \"weak_score\": " << number(l.weak_score)
+    << ", \"warn_failed\": " << number(l.warn_failed)
+    << ", \"fail_failed\": " << number(l.fail_failed) << ", \"warn_weak\": " << number(l.warn_weak)
+    << ", \"fail_weak\": " << number(l.fail_weak)
+    << ", \"warn_implausible\": " << number(l.warn_implausible)
+    << ", \"fail_implausible\": " << number(l.fail_implausible) << "}\n"
+    << "  }";
+  return o.str();
+}
+
 }  // namespace
 
 void writeSummaryJson(const std::string& path, const RunSummary& s) {
@@ -68,7 +99,8 @@ void writeSummaryJson(const std::string& path, const RunSummary& s) {
     << "  \"loop_candidates\": " << s.loop_candidates << ",\n"
     << "  \"loops_accepted\": " << s.loops_accepted << ",\n"
     << "  \"optimizations\": " << s.optimizations << ",\n"
-    << "  \"map_rebuilds\": " << s.map_rebuilds << "\n"
+    << "  \"map_rebuilds\": " << s.map_rebuilds << ",\n"
+    << qualityJson(s) << "\n"
     << "}\n";
   if (!o.flush()) throw std::runtime_error(path + ": write failed");
 }

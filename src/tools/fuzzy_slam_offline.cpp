@@ -225,6 +225,8 @@ int main(int argc, char** argv) {
   // The log's own odometry as a laser trajectory: the no-SLAM baseline.
   std::vector<io::StampedPose2D> odometry;
   size_t rejected_shown = 0;
+  QualityVerdict shown_verdict = QualityVerdict::Good;
+  size_t quality_shown = 0;
   size_t fed = 0;  // scans given to the mapper (all but those --keep-every skips)
   const bool progress = !args.quiet && isatty(STDERR_FILENO);
   const auto wall0 = std::chrono::steady_clock::now();
@@ -241,6 +243,14 @@ int main(int argc, char** argv) {
       if (!use_odometry) record.odom.reset();
       const MapperResult r = mapper.addScan(record.scan, record.odom);
       ms.push_back(r.processing_ms);
+      // Say when the self-check's verdict on the recent registrations worsens.
+      const QualityReport recent = mapper.quality().recent();
+      if (recent.verdict > shown_verdict && ++quality_shown <= 10)
+        std::cerr << "fuzzy_slam_offline: " << args.input << ":" << record.line
+                  << ": warning: tracking quality " << toString(recent.verdict) << ": "
+                  << recent.reason << (mapper.deadReckoning() ? "; placing scans by odometry" : "")
+                  << "\n";
+      shown_verdict = recent.verdict;
       if (r.status == MapperResult::Status::Rejected) {
         ++summary.scans_rejected;
         // Say why for the first few, count the rest (a log of bad scans must
@@ -287,6 +297,10 @@ int main(int argc, char** argv) {
   summary.loops_accepted = mapper.poseGraph().loopEdgeCount();
   summary.optimizations = mapper.optimizations();
   summary.map_rebuilds = mapper.mapRebuilds();
+  summary.quality_limits = options.quality;
+  summary.quality = mapper.quality().worst();
+  summary.quality_total = mapper.quality().total();
+  summary.scans_dead_reckoned = mapper.scansDeadReckoned();
 
   try {
     std::vector<io::StampedPose2D> laser;
@@ -308,6 +322,14 @@ int main(int argc, char** argv) {
   } catch (const std::exception& e) {
     std::cerr << "fuzzy_slam_offline: " << e.what() << "\n";
     return kExitUsage;
+  }
+  // Said even with --quiet: a run that went wrong must not pass unnoticed.
+  if (summary.quality.verdict != QualityVerdict::Good) {
+    std::fprintf(stderr, "fuzzy_slam_offline: warning: tracking quality %s: %s",
+                 toString(summary.quality.verdict).c_str(), summary.quality.reason.c_str());
+    if (summary.scans_dead_reckoned > 0)
+      std::fprintf(stderr, "; %zu scans placed by odometry alone", summary.scans_dead_reckoned);
+    std::fprintf(stderr, " (summary.json: quality)\n");
   }
   if (!args.quiet) {
     std::fprintf(stderr,

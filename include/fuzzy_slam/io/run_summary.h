@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "fuzzy_slam/tracking_quality.h"
+
 namespace fuzzy_slam {
 namespace io {
 
@@ -32,6 +34,11 @@ struct RunSummary {
   size_t loops_accepted = 0;
   size_t optimizations = 0;
   size_t map_rebuilds = 0;
+  // The mapper's self-check: the run's verdict is its worst window's.
+  QualityOptions quality_limits;
+  QualityReport quality;         // the worst window of the run
+  QualityFigures quality_total;  // the whole run
+  size_t scans_dead_reckoned = 0;
 };
 
 // Median and 95th percentile of `values` (0 for none); nearest-rank.

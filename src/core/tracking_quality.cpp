@@ -1,0 +1,125 @@
+#include "fuzzy_slam/tracking_quality.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <stdexcept>
+
+namespace fuzzy_slam {
+
+void validate(const QualityOptions& o) {
+  auto fail = [](const std::string& what) { throw std::invalid_argument("quality: " + what); };
+  if (o.window < 1) fail("window must be >= 1 registrations");
+  if (o.min_attempts > o.window) fail("min_attempts must be <= window");
+  if (!(o.weak_score >= 0 && o.weak_score <= 1)) fail("weak_score must be in [0, 1]");
+  auto pair = [&](double warn, double bad, const std::string& name) {
+    if (!(warn > 0 && warn <= bad && bad <= 1))
+      fail("warn_" + name + " and fail_" + name + " must satisfy 0 < warn <= fail <= 1");
+  };
+  pair(o.warn_failed, o.fail_failed, "failed");
+  pair(o.warn_weak, o.fail_weak, "weak");
+  pair(o.warn_implausible, o.fail_implausible, "implausible");
+}
+
+std::string toString(QualityVerdict v) {
+  switch (v) {
+    case QualityVerdict::Good:
+      return "good";
+    case QualityVerdict::Degraded:
+      return "degraded";
+    case QualityVerdict::Failing:
+      return "failing";
+  }
+  return "?";
+}
+
+TrackingQuality::TrackingQuality(QualityOptions options) : options_(options) {
+  validate(options_);
+  reset();
+}
+
+void TrackingQuality::reset() {
+  window_.clear();
+  recent_ = total_ = QualityFigures();
+  worst_ = judge(recent_);
+  worst_severity_ = -1.0;
+}
+
+void TrackingQuality::count(QualityFigures& f, const RegistrationOutcome& o, int sign) const {
+  auto add = [sign](size_t& n, bool yes) {
+    if (yes) n = static_cast<size_t>(static_cast<long long>(n) + sign);
+  };
+  add(f.registrations, true);
+  add(f.failed, !o.registered);
+  add(f.weak, o.registered && o.score < options_.weak_score);
+  add(f.implausible, o.implausible);
+  add(f.refused, o.refused);
+  add(f.reacquired, o.reacquired);
+  add(f.reanchored, o.reanchored);
+}
+
+void TrackingQuality::record(const RegistrationOutcome& o) {
+  count(total_, o, +1);
+  count(recent_, o, +1);
+  window_.push_back(o);
+  if (window_.size() > options_.window) {
+    count(recent_, window_.front(), -1);
+    window_.pop_front();
+  }
+  if (recent_.registrations < options_.min_attempts) return;
+  const double s = severity(recent_);
+  const QualityReport now = judge(recent_);
+  if (now.verdict > worst_.verdict || (now.verdict == worst_.verdict && s > worst_severity_)) {
+    worst_ = now;
+    worst_severity_ = s;
+  }
+}
+
+double TrackingQuality::severity(const QualityFigures& f) const {
+  return std::max({f.failedShare() / options_.fail_failed, f.weakShare() / options_.fail_weak,
+                   f.implausibleShare() / options_.fail_implausible});
+}
+
+QualityReport TrackingQuality::judge(const QualityFigures& f) const {
+  QualityReport r;
+  r.figures = f;
+  char buf[160];
+  if (f.registrations < options_.min_attempts) {
+    std::snprintf(buf, sizeof(buf), "%zu registrations, too few to judge (%zu needed)",
+                  f.registrations, options_.min_attempts);
+    r.reason = buf;
+    return r;
+  }
+  struct Check {
+    double share, warn, fail;
+    const char* what;
+  };
+  const Check checks[] = {
+      {f.failedShare(), options_.warn_failed, options_.fail_failed, "failed"},
+      {f.weakShare(), options_.warn_weak, options_.fail_weak, "scored below weak_score"},
+      {f.implausibleShare(), options_.warn_implausible, options_.fail_implausible,
+       "corrected the odometry by more than it can drift"},
+  };
+  std::string over;
+  for (const Check& c : checks) {
+    const QualityVerdict v = c.share >= c.fail   ? QualityVerdict::Failing
+                             : c.share >= c.warn ? QualityVerdict::Degraded
+                                                 : QualityVerdict::Good;
+    if (v == QualityVerdict::Good) continue;
+    r.verdict = std::max(r.verdict, v);
+    std::snprintf(buf, sizeof(buf), "%.0f %% %s (limit %.0f %%)", 100 * c.share, c.what,
+                  100 * (v == QualityVerdict::Failing ? c.fail : c.warn));
+    over += (over.empty() ? "" : ", ") + std::string(buf);
+  }
+  std::snprintf(buf, sizeof(buf), "of %zu registrations: ", f.registrations);
+  if (over.empty()) {
+    std::snprintf(
+        buf, sizeof(buf), "of %zu registrations %.0f %% failed, %.0f %% weak, %.0f %% implausible",
+        f.registrations, 100 * f.failedShare(), 100 * f.weakShare(), 100 * f.implausibleShare());
+    r.reason = buf;
+  } else {
+    r.reason = buf + over;
+  }
+  return r;
+}
+
+}  // namespace fuzzy_slam
