@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <random>
 
 #include "fuzzy_slam/mapper.h"
@@ -215,4 +216,138 @@ TEST(Mapper, FarSeeingScansUpdateTheMapLessOften) {
   MapperOptions bad;
   bad.map_update_range_fraction = -0.1;
   EXPECT_THROW(Mapper{bad}, std::invalid_argument);
+}
+
+namespace {
+// Odometry of a route: translation 2 % long, turns `turn_gain` of the truth.
+std::vector<Pose2D> odometryOf(const std::vector<Pose2D>& truth, double turn_gain) {
+  std::vector<Pose2D> odom{Pose2D()};
+  for (size_t i = 1; i < truth.size(); ++i) {
+    const Pose2D d = truth[i - 1].between(truth[i]);
+    odom.push_back(odom.back().compose(Pose2D(1.02 * d.x, 1.02 * d.y, turn_gain * d.theta)));
+  }
+  return odom;
+}
+}  // namespace
+
+TEST(Mapper, AGapOfUnreadableScansIsReacquiredNotWrittenBlind) {
+  // Issue 18 item 3. The robot drives, then turns 100 deg while ten scans come
+  // back unreadable (all NaN); the odometry turns 12 % short, so after the gap
+  // it is 12 deg off: three times the registration window (4 deg), which left
+  // the map forked by 2.8 deg. The rejected scans are no failed
+  // registrations; the next good scan is re-acquired by the wider searches,
+  // not registered in the small window nor written at its predicted pose.
+  const World w = officeWorld();
+  std::vector<Pose2D> truth{Pose2D(-1.5, 0, 0)};
+  for (int i = 1; i < 60; ++i) {
+    const bool turning = i >= 20 && i < 30;
+    truth.push_back(
+        truth.back().compose(turning ? Pose2D(0.01, 0, 10 * M_PI / 180) : Pose2D(0.04, 0, 0)));
+  }
+  const auto odom = odometryOf(truth, 0.88);
+  Mapper m;
+  size_t rejected = 0;
+  std::optional<MapperResult> after_gap;
+  for (size_t i = 0; i < truth.size(); ++i) {
+    Scan s = makeScan(w, truth[i], LaserSpec(), 0.01, static_cast<uint32_t>(i), 0.1 * i);
+    if (i >= 20 && i < 30)
+      for (float& r : s.ranges) r = std::nanf("");
+    const MapperResult r = m.addScan(s, odom[i]);
+    rejected += r.status == MapperResult::Status::Rejected;
+    if (i == 30) after_gap = r;
+    EXPECT_FALSE(r.reanchored) << "scan " << i << ": " << r.message;
+  }
+  EXPECT_EQ(rejected, 10u);
+  EXPECT_EQ(m.registrationFailures(), 0u);
+  ASSERT_TRUE(after_gap);
+  EXPECT_EQ(after_gap->status, MapperResult::Status::Registered) << after_gap->message;
+  EXPECT_TRUE(after_gap->reacquired);
+  // The gap's first scan where it is, and the rest of the path after it.
+  const Pose2D at = truth[0].between(truth[30]);
+  EXPECT_NEAR(normalizeAngleDiff(after_gap->base_pose.theta - at.theta), 0.0, 1.0 * M_PI / 180);
+  EXPECT_LT(std::hypot(after_gap->base_pose.x - at.x, after_gap->base_pose.y - at.y), 0.05);
+  EXPECT_LT(worstError(m,
+                       [&] {
+                         std::vector<Pose2D> placed;
+                         for (size_t i = 0; i < truth.size(); ++i)
+                           if (i < 20 || i >= 30) placed.push_back(truth[i]);
+                         return placed;
+                       }()),
+            0.05);
+}
+
+TEST(Mapper, ACorrectionBeyondTheOdometrysDriftIsKeptOnlyWhenUnambiguous) {
+  // Issue 18 item 6. The odometry says the robot stands still, the scans see
+  // it drive 8 cm per scan. In the office the registration is unambiguous:
+  // questioned (more than the odometry can drift), kept, and the self-check
+  // warns that scans and odometry disagree. In a corridor whose walls carry a
+  // post every 0.5 m, a match 0.5 m further scores as well: the correction is
+  // refused there and the estimate stays with the odometry.
+  World posts;
+  posts.segments.push_back({-30, -1.0, 30, -1.0});
+  posts.segments.push_back({-30, 1.0, 30, 1.0});
+  for (int k = -60; k <= 60; ++k) {
+    posts.addBox(0.5 * k - 0.05, -1.0, 0.5 * k + 0.05, -0.9);
+    posts.addBox(0.5 * k - 0.05, 0.9, 0.5 * k + 0.05, 1.0);
+  }
+  for (const bool office : {true, false}) {
+    const World w = office ? officeWorld() : posts;
+    Mapper m;
+    size_t implausible = 0, refused = 0;
+    Pose2D truth(office ? -1.5 : 0.0, 0, 0);
+    for (int i = 0; i < 25; ++i) {
+      if (i > 0) truth = truth.compose(Pose2D(0.08, 0, 0));
+      const MapperResult r = m.addScan(
+          makeScan(w, truth, LaserSpec(), 0.01, static_cast<uint32_t>(i), 0.1 * i), Pose2D());
+      implausible += r.implausible;
+      refused += r.refused;
+    }
+    const Pose2D end = m.trajectory().back().base_pose;
+    if (office) {
+      EXPECT_GT(implausible, 0u);
+      EXPECT_EQ(refused, 0u);
+      EXPECT_NEAR(end.x, 24 * 0.08, 0.05);  // followed the scans
+      EXPECT_EQ(m.quality().recent().verdict, QualityVerdict::Degraded);
+      EXPECT_NE(m.quality().recent().reason.find("more than it can drift"), std::string::npos);
+    } else {
+      EXPECT_GT(refused, 0u);
+      EXPECT_LT(std::abs(end.x), 0.5);  // not the 1.9 m the scans would say
+    }
+  }
+}
+
+TEST(Mapper, FailingTrackingFallsBackToOdometryAndSaysSo) {
+  // Issue 18 item 6. The laser's field of view was read in the wrong unit
+  // (issue 18 item 1): every beam is squeezed 57 times closer to the middle.
+  // Registrations fail or score low, the self-check's verdict becomes failing,
+  // and from then on scans are placed by the odometry alone: the path moves
+  // as the odometry does, and ends about as far from the truth.
+  const World w = officeWorld();
+  const auto truth = route(120, 0.04, 0.05);
+  const auto odom = odometryOf(truth, 0.97);
+  Mapper m;
+  std::optional<size_t> first_dead_reckoned;
+  for (size_t i = 0; i < truth.size(); ++i) {
+    Scan s = makeScan(w, truth[i], LaserSpec(), 0.01, static_cast<uint32_t>(i), 0.1 * i);
+    s.angle_min /= 180 / M_PI;
+    s.angle_increment /= 180 / M_PI;
+    const MapperResult r = m.addScan(s, odom[i]);
+    if (r.status == MapperResult::Status::DeadReckoned && !first_dead_reckoned)
+      first_dead_reckoned = i;
+    if (first_dead_reckoned) EXPECT_EQ(r.status, MapperResult::Status::DeadReckoned) << i;
+  }
+  EXPECT_EQ(m.quality().worst().verdict, QualityVerdict::Failing) << m.quality().worst().reason;
+  ASSERT_TRUE(first_dead_reckoned);
+  EXPECT_LE(*first_dead_reckoned, 30u);
+  EXPECT_EQ(m.scansDeadReckoned(), truth.size() - *first_dead_reckoned);
+  const auto& traj = m.trajectory();
+  const Pose2D moved = traj[*first_dead_reckoned].base_pose.between(traj.back().base_pose);
+  const Pose2D by_odom = odom[*first_dead_reckoned].between(odom.back());
+  EXPECT_NEAR(moved.x, by_odom.x, 1e-6);
+  EXPECT_NEAR(moved.y, by_odom.y, 1e-6);
+  EXPECT_NEAR(moved.theta, by_odom.theta, 1e-6);
+  const Pose2D ref = truth[0].between(truth.back()), est = traj.back().base_pose;
+  const Pose2D odom_end = odom.front().between(odom.back());
+  EXPECT_LT(std::hypot(est.x - ref.x, est.y - ref.y),
+            std::hypot(odom_end.x - ref.x, odom_end.y - ref.y) + 0.2);
 }

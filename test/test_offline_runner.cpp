@@ -281,3 +281,157 @@ TEST(OfflineRunner, ReadmeParameterTableMatchesTheCode) {
   ASSERT_GT(want.size(), 20u);
   EXPECT_EQ(have, want) << "regenerate the README table with fuzzy_slam_offline --list-params";
 }
+
+// --- Issue 18: real logs with faults (skip without the data sets).
+namespace {
+
+std::string readFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+int runScript(const std::string& cmd) {
+  const int rc = std::system(cmd.c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+// ATE RMSE (m) of `est` against `ref` by bench/score.py; -1 when it fails.
+double ate(const ScratchDir& dir, const std::string& est, const std::string& ref,
+           const std::string& ref_compose = "") {
+  const std::string out = dir.file("score.json");
+  const std::string cmd = "/usr/bin/python3 " + std::string(FUZZY_SLAM_SOURCE_DIR) +
+                          "/bench/score.py --json '" + est + "' '" + ref + "'" +
+                          (ref_compose.empty() ? "" : " --ref-compose " + ref_compose) + " > '" +
+                          out + "'";
+  if (runScript(cmd) != 0) return -1;
+  const std::string j = readFile(out);
+  const size_t k = j.find("\"ate_rmse\":");
+  return k == std::string::npos ? -1 : std::atof(j.c_str() + k + 11);
+}
+
+// A faulty copy of a log by bench/faulty_logs.py ("gap FIRST COUNT", "rotate DEG").
+std::string faultyLog(const ScratchDir& dir, const std::string& src, const std::string& name,
+                      const std::string& mode, const std::string& args) {
+  const std::string dst = dir.file(name);
+  EXPECT_EQ(runScript("/usr/bin/python3 " + std::string(FUZZY_SLAM_SOURCE_DIR) +
+                      "/bench/faulty_logs.py " + mode + " '" + src + "' '" + dst + "' " + args),
+            0);
+  return dst;
+}
+
+std::string verdictOf(const std::string& summary_json) {
+  const std::string j = readFile(summary_json);
+  const size_t k = j.find("\"verdict\": \"");
+  return k == std::string::npos ? "" : j.substr(k + 12, j.find('"', k + 12) - k - 12);
+}
+
+}  // namespace
+
+TEST(OfflineRunner, AGapOfUnreadableScansDoesNotForkTheMap) {
+  // Issue 18 item 3: ten unreadable scans (every range 0) at scans 50-59 of
+  // intel's first 150 ended 1.02 / 1.06 m (seeds 1 / 2) from the reference,
+  // against 0.06 / 0.10 m with nine; the same at 80-88 (nine) with seed 1,
+  // 1.33 m. The rejected scans are no failed registrations and the scans
+  // after the gap are re-acquired: each run ends near the nine-scan one.
+  const std::string data = fuzzy_slam::test::datasetsDir();
+  const std::string log = data + "/intel.raw.log.gz", ref = data + "/intel.gt.tum";
+  if (!fuzzy_slam::test::fileExists(log) || !fuzzy_slam::test::fileExists(ref))
+    GTEST_SKIP() << log << " not found (set FUZZY_SLAM_DATASETS)";
+  ScratchDir dir;
+  auto run = [&](int first, int count, int seed) {
+    const std::string name = "gap" + std::to_string(first) + "_" + std::to_string(count);
+    const std::string in = faultyLog(dir, log, name + ".log", "gap",
+                                     std::to_string(first) + " " + std::to_string(count));
+    const std::string out = dir.file(name + "_seed" + std::to_string(seed));
+    const RunResult r = runOffline(dir, "--input '" + in + "' --output '" + out +
+                                            "' --max-scans 150 --seed " + std::to_string(seed));
+    EXPECT_EQ(r.code, 0) << r.err;
+    const std::string j = readFile(out + "/summary.json");
+    EXPECT_NE(j.find("\"scans_rejected\": " + std::to_string(count) + ","), std::string::npos) << j;
+    EXPECT_EQ(r.err.find("failures in a row"), std::string::npos) << r.err;
+    return ate(dir, out + "/trajectory.tum", ref);
+  };
+  for (int seed : {1, 2}) {
+    const double nine = run(50, 9, seed), ten = run(50, 10, seed);
+    EXPECT_GT(nine, 0.0);
+    EXPECT_LT(ten, 0.25) << "seed " << seed;
+    EXPECT_LT(ten, nine + 0.15) << "seed " << seed;
+  }
+  const double late = run(80, 9, 1);
+  EXPECT_GT(late, 0.0);
+  EXPECT_LT(late, 0.25);
+}
+
+TEST(OfflineRunner, ScanRotatedIntelWarnsAndStaysWithinTheOdometrysError) {
+  // Issue 18 item 6: intel with every beam turned by 88 deg (a misread laser
+  // geometry) ran with exit 0 and no word. The self-check finds the run
+  // failing, says so on stderr and in summary.json, and places scans by the
+  // odometry from then on: the trajectory is no further from the reference
+  // than the odometry's.
+  const std::string data = fuzzy_slam::test::datasetsDir();
+  const std::string log = data + "/intel.raw.log.gz", ref = data + "/intel.gt.tum";
+  if (!fuzzy_slam::test::fileExists(log) || !fuzzy_slam::test::fileExists(ref))
+    GTEST_SKIP() << log << " not found (set FUZZY_SLAM_DATASETS)";
+  ScratchDir dir;
+  const std::string in = faultyLog(dir, log, "rot88.log", "rotate", "88");
+  const std::string out = dir.file("rot88");
+  const RunResult r = runOffline(dir, "--input '" + in + "' --output '" + out + "' --seed 1");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("warning: tracking quality failing"), std::string::npos) << r.err;
+  EXPECT_EQ(verdictOf(out + "/summary.json"), "failing");
+  const std::string j = readFile(out + "/summary.json");
+  EXPECT_NE(j.find("\"quality\": {"), std::string::npos) << j;
+  EXPECT_EQ(j.find("\"scans_dead_reckoned\": 0,"), std::string::npos) << j;
+  const double est = ate(dir, out + "/trajectory.tum", ref);
+  const double odom = ate(dir, out + "/odometry.tum", ref);
+  EXPECT_GT(est, 0.0);
+  EXPECT_GT(odom, 1.0);  // metres: the odometry alone drifts
+  EXPECT_LE(est, odom);
+}
+
+TEST(OfflineRunner, SharedLogsAreJudgedGoodAndBeatTheirOdometry) {
+  // Issue 18: on the shared logs, run as their headers and data need, the
+  // self-check's verdict is good and no trajectory is further from its
+  // reference than the log's own odometry (bench/run_quality.py has the
+  // figures).
+  const std::string data = fuzzy_slam::test::datasetsDir();
+  const std::string simul =
+      "/usr/share/mrpt/datasets/graphslam-engine-demos/action_observations_map/simul.rawlog";
+  struct Case {
+    std::string name, input, args, ref, ref_compose;
+  };
+  const std::vector<Case> cases = {
+      {"intel", data + "/intel.raw.log.gz", "", data + "/intel.gt.tum", ""},
+      {"infinite-corridor", data + "/infinite-corridor.raw.log.gz", "--param sensor/range_max=50.9",
+       data + "/infinite-corridor.gt.tum", ""},
+      {"belgioioso", data + "/belgioioso.raw.log.gz", "--sensor sick_lms",
+       data + "/belgioioso.gt.tum", ""},
+      {"freiburg-101", data + "/freiburg-101.raw.log.gz", "--sensor sick_lms",
+       data + "/freiburg-101.gt.tum", ""},
+      {"orebro", data + "/orebro.raw.log.gz", "--sensor sick_lms", data + "/orebro.gt.tum", ""},
+      {"seattle", data + "/seattle.raw.log.gz", "--sensor sick_lms", data + "/seattle.gt.tum", ""},
+      {"exp2", data + "/urg04lx-mines-exp2.dat.gz", "--sensor urg04lx", "", ""},
+      // The reference holds the robot base; the laser is 0.2 m ahead of it.
+      {"simul", simul, "", simul + ".GT.txt", "0.2,0,0"},
+  };
+  ScratchDir dir;
+  size_t ran = 0;
+  for (const Case& c : cases) {
+    if (!fuzzy_slam::test::fileExists(c.input)) continue;
+    ++ran;
+    const std::string out = dir.file(c.name);
+    const RunResult r =
+        runOffline(dir, "--input '" + c.input + "' --output '" + out + "' " + c.args);
+    ASSERT_EQ(r.code, 0) << c.name << ": " << r.err;
+    EXPECT_EQ(verdictOf(out + "/summary.json"), "good") << c.name << ": " << r.err;
+    EXPECT_EQ(r.err.find("warning: tracking quality"), std::string::npos) << c.name << r.err;
+    if (c.ref.empty()) continue;
+    const double est = ate(dir, out + "/trajectory.tum", c.ref, c.ref_compose);
+    const double odom = ate(dir, out + "/odometry.tum", c.ref, c.ref_compose);
+    EXPECT_GT(est, 0.0) << c.name;
+    EXPECT_LT(est, odom) << c.name;
+  }
+  if (ran == 0) GTEST_SKIP() << "no shared log found (set FUZZY_SLAM_DATASETS)";
+}

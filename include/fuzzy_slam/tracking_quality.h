@@ -1,10 +1,12 @@
 // TrackingQuality: the mapper's self-check (issue 18). It watches the outcome
 // of every registration and judges the last `window` of them: a high share of
-// failed registrations, of weak ones (low fuzzy overlap score) or of
-// corrections beyond what the odometry can drift (odometry_error.h) means the
-// run is going wrong, whatever the map looks like. The Mapper keeps one; the
-// offline runner writes its report into summary.json and stderr, the nodelet
-// into /diagnostics.
+// failed registrations or of weak ones (low fuzzy overlap score) means the run
+// is going wrong (degraded, then failing), whatever the map looks like; a high
+// share of corrections beyond what the odometry can drift (odometry_error.h)
+// means scans and odometry disagree (degraded: one of them, or the laser
+// mount, is wrong; scans that match unambiguously are kept). The Mapper keeps
+// one; the offline runner writes its report into summary.json and stderr, the
+// nodelet into /diagnostics.
 #pragma once
 
 #include <cstddef>
@@ -23,7 +25,7 @@ struct QualityOptions {
   // quality limits, in bench/RESULTS.md.
   double warn_failed = 0.1, fail_failed = 0.3;
   double warn_weak = 0.3, fail_weak = 0.6;
-  double warn_implausible = 0.1, fail_implausible = 0.25;
+  double warn_implausible = 0.1;  // degraded at most
 };
 // Throws std::invalid_argument naming the bad field.
 void validate(const QualityOptions& o);
@@ -85,8 +87,9 @@ class TrackingQuality {
 
  private:
   QualityReport judge(const QualityFigures& f) const;
-  // How far past its limits a window is (the largest share / fail limit);
-  // orders windows of the same verdict.
+  // How far past its limits a window is (the largest share over its fail
+  // limit, twice the warn limit for implausible corrections); orders windows
+  // of the same verdict.
   double severity(const QualityFigures& f) const;
   void count(QualityFigures& f, const RegistrationOutcome& o, int sign) const;
 

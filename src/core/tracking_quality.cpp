@@ -17,7 +17,8 @@ void validate(const QualityOptions& o) {
   };
   pair(o.warn_failed, o.fail_failed, "failed");
   pair(o.warn_weak, o.fail_weak, "weak");
-  pair(o.warn_implausible, o.fail_implausible, "implausible");
+  if (!(o.warn_implausible > 0 && o.warn_implausible <= 1))
+    fail("warn_implausible must be in (0, 1]");
 }
 
 std::string toString(QualityVerdict v) {
@@ -76,7 +77,7 @@ void TrackingQuality::record(const RegistrationOutcome& o) {
 
 double TrackingQuality::severity(const QualityFigures& f) const {
   return std::max({f.failedShare() / options_.fail_failed, f.weakShare() / options_.fail_weak,
-                   f.implausibleShare() / options_.fail_implausible});
+                   f.implausibleShare() / (2 * options_.warn_implausible)});
 }
 
 QualityReport TrackingQuality::judge(const QualityFigures& f) const {
@@ -96,8 +97,9 @@ QualityReport TrackingQuality::judge(const QualityFigures& f) const {
   const Check checks[] = {
       {f.failedShare(), options_.warn_failed, options_.fail_failed, "failed"},
       {f.weakShare(), options_.warn_weak, options_.fail_weak, "scored below weak_score"},
-      {f.implausibleShare(), options_.warn_implausible, options_.fail_implausible,
-       "corrected the odometry by more than it can drift"},
+      {f.implausibleShare(), options_.warn_implausible, 2.0,  // never failing
+       "corrected the odometry by more than it can drift (check the odometry and the laser "
+       "mount)"},
   };
   std::string over;
   for (const Check& c : checks) {

@@ -331,11 +331,9 @@ std::vector<MapperParam> buildTable() {
   t.push_back(real("quality/fail_weak", "", "... and failing; [warn, 1]",
                    [](MapperOptions& o) -> double& { return o.quality.fail_weak; }));
   t.push_back(real("quality/warn_implausible", "",
-                   "Share of corrections beyond the odometry error model that makes it degraded; "
-                   "(0, fail]",
+                   "Share of corrections beyond the odometry error model that makes it degraded "
+                   "(never failing: unambiguous scans are kept); (0, 1]",
                    [](MapperOptions& o) -> double& { return o.quality.warn_implausible; }));
-  t.push_back(real("quality/fail_implausible", "", "... and failing; [warn, 1]",
-                   [](MapperOptions& o) -> double& { return o.quality.fail_implausible; }));
   t.push_back(real("mapper/max_prediction_gap", "s",
                    "Velocity-based predictions extrapolate over at most this long",
                    [](MapperOptions& o) -> double& { return o.max_prediction_gap; }));

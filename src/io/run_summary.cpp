@@ -66,8 +66,7 @@ std::string qualityJson(const RunSummary& s) {
     << ", \"warn_failed\": " << number(l.warn_failed)
     << ", \"fail_failed\": " << number(l.fail_failed) << ", \"warn_weak\": " << number(l.warn_weak)
     << ", \"fail_weak\": " << number(l.fail_weak)
-    << ", \"warn_implausible\": " << number(l.warn_implausible)
-    << ", \"fail_implausible\": " << number(l.fail_implausible) << "}\n"
+    << ", \"warn_implausible\": " << number(l.warn_implausible) << "}\n"
     << "  }";
   return o.str();
 }
