@@ -262,22 +262,90 @@ TEST(OfflineRunner, BadScansAreCountedAndNamed) {
   EXPECT_EQ(io::readTum(out + "/trajectory.tum").size(), 10u);
 }
 
-// The README's parameter table is the one --list-params prints: every
-// parameter documented with its unit and default, none stale.
-TEST(OfflineRunner, ReadmeParameterTableMatchesTheCode) {
-  ScratchDir dir;
-  const std::string out = dir.file("params.md");
-  ASSERT_EQ(std::system((offlineBinary() + " --list-params > '" + out + "'").c_str()), 0);
-  std::ifstream printed(out), readme(std::string(FUZZY_SLAM_SOURCE_DIR) + "/README.md");
-  ASSERT_TRUE(readme.good());
-  std::vector<std::string> want, have;
-  for (std::string line; std::getline(printed, line);) want.push_back(line);
+namespace {
+
+// The parameter table of docs/parameters.md: from the header line
+// --list-params prints up to the first line that is not a table row.
+const char* kParamsHeader = "| parameter | unit | default | description |";
+const std::string kParamsDoc = std::string(FUZZY_SLAM_SOURCE_DIR) + "/docs/parameters.md";
+
+std::vector<std::string> readLines(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+// The lines before the table (`before`) and the table itself.
+std::vector<std::string> paramsTable(const std::vector<std::string>& doc,
+                                     std::vector<std::string>* before = nullptr) {
+  std::vector<std::string> table;
   bool in_table = false;
-  for (std::string line; std::getline(readme, line);) {
-    if (line == "| parameter | unit | default | description |") in_table = true;
+  for (const std::string& line : doc) {
+    if (line == kParamsHeader) in_table = true;
     if (in_table && line.rfind("|", 0) != 0) break;
-    if (in_table) have.push_back(line);
+    if (in_table)
+      table.push_back(line);
+    else if (before)
+      before->push_back(line);
   }
+  return table;
+}
+
+std::vector<std::string> listedParams(const ScratchDir& dir) {
+  const std::string out = dir.file("params.md");
+  EXPECT_EQ(std::system((offlineBinary() + " --list-params > '" + out + "'").c_str()), 0);
+  return readLines(out);
+}
+
+}  // namespace
+
+// The documented parameter table is the one --list-params prints: every
+// parameter documented with its unit and default, none stale.
+TEST(OfflineRunner, ParametersDocMatchesTheCode) {
+  ScratchDir dir;
+  const std::vector<std::string> want = listedParams(dir);
   ASSERT_GT(want.size(), 20u);
-  EXPECT_EQ(have, want) << "regenerate the README table with fuzzy_slam_offline --list-params";
+  ASSERT_EQ(want.front(), kParamsHeader);
+  const std::vector<std::string> doc = readLines(kParamsDoc);
+  ASSERT_FALSE(doc.empty()) << kParamsDoc;
+  EXPECT_EQ(paramsTable(doc), want)
+      << "regenerate docs/parameters.md with bash scripts/update_parameters_doc.sh";
+}
+
+// The documented regeneration command finds a stale table (--check: exit 1,
+// file untouched) and rewrites it to --list-params, keeping the text around it.
+TEST(OfflineRunner, ParametersDocScriptRewritesAStaleTable) {
+  ScratchDir dir;
+  const std::vector<std::string> want = listedParams(dir);
+  std::vector<std::string> prose;
+  const std::vector<std::string> doc = readLines(kParamsDoc);
+  ASSERT_GT(paramsTable(doc, &prose).size(), 20u);
+  // A stale copy: one default changed, the last row missing, text after it.
+  const std::string copy = dir.file("parameters.md");
+  {
+    std::ofstream out(copy);
+    for (const std::string& line : prose) out << line << "\n";
+    for (size_t i = 0; i + 1 < want.size(); ++i)
+      out << (i == 2 ? "| `sensor/profile` |  | sick_lms | stale |" : want[i]) << "\n";
+    out << "\nText after the table.\n";
+  }
+  const std::string script = "FUZZY_SLAM_OFFLINE='" + offlineBinary() +
+                             "' FUZZY_SLAM_PARAMETERS_DOC='" + copy + "' bash '" +
+                             FUZZY_SLAM_SOURCE_DIR + "/scripts/update_parameters_doc.sh'";
+  const std::vector<std::string> stale = readLines(copy);
+  int rc = std::system((script + " --check > /dev/null 2>&1").c_str());
+  EXPECT_EQ(WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, 1);
+  EXPECT_EQ(readLines(copy), stale);
+  rc = std::system((script + " > /dev/null").c_str());
+  EXPECT_EQ(WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, 0);
+  std::vector<std::string> kept;
+  const std::vector<std::string> fixed = readLines(copy);
+  EXPECT_EQ(paramsTable(fixed, &kept), want);
+  EXPECT_EQ(kept, prose);
+  ASSERT_GE(fixed.size(), 2u);
+  EXPECT_EQ(fixed.back(), "Text after the table.");
+  EXPECT_EQ(fixed[fixed.size() - 2], "");
+  rc = std::system((script + " --check > /dev/null").c_str());
+  EXPECT_EQ(WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, 0);
 }
