@@ -2,6 +2,7 @@
 #pragma once
 
 #include <gtest/gtest.h>
+#include <limits.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -21,6 +22,14 @@ inline std::string datasetsDir() {
 inline bool fileExists(const std::string& path) {
   struct stat st;
   return stat(path.c_str(), &st) == 0;
+}
+
+// A tool built next to the running test binary (devel/lib/fuzzy_slam/NAME).
+inline std::string toolBinary(const std::string& name) {
+  char buf[PATH_MAX];
+  const ssize_t n = readlink("/proc/self/exe", buf, sizeof(buf) - 1);
+  const std::string self(buf, n > 0 ? n : 0);
+  return self.substr(0, self.rfind('/')) + "/" + name;
 }
 
 // A fresh directory under the test temp dir, removed with its files at the end.

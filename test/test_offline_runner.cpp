@@ -2,7 +2,6 @@
 // (known truth) is mapped by the real binary; its outputs are read back.
 // Bad input and unwritable outputs give the documented messages and codes.
 #include <gtest/gtest.h>
-#include <limits.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -21,10 +20,7 @@ using fuzzy_slam::test::ScratchDir;
 namespace {
 
 std::string offlineBinary() {
-  char buf[PATH_MAX];
-  const ssize_t n = readlink("/proc/self/exe", buf, sizeof(buf) - 1);
-  std::string self(buf, n > 0 ? n : 0);
-  return self.substr(0, self.rfind('/')) + "/fuzzy_slam_offline";
+  return fuzzy_slam::test::toolBinary("fuzzy_slam_offline");
 }
 
 struct RunResult {

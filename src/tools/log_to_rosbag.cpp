@@ -3,7 +3,7 @@
 // as if it came from a robot:
 //   /scan       sensor_msgs/LaserScan in the laser frame, stamped with the log time
 //   /tf         odom -> base_link at every scan stamp (when the log has odometry)
-//   /tf_static  base_link -> laser (the log's laser mount)
+//   /tf_static  base_link -> laser (the log's laser mount), latched
 //
 //   log_to_rosbag INPUT OUTPUT.bag [--max-scans N] [--laser-frame F]
 //                 [--odom-frame F] [--base-frame F] [--scan-topic T]
@@ -14,6 +14,8 @@
 #include <rosbag/bag.h>
 #include <sensor_msgs/LaserScan.h>
 #include <tf2_msgs/TFMessage.h>
+
+#include <boost/make_shared.hpp>
 
 #include <cmath>
 #include <cstdlib>
@@ -84,6 +86,19 @@ Args parse(int argc, char** argv) {
   return a;
 }
 
+// The connection of /tf_static, latched as tf2's static broadcaster publishes
+// it: rosbag play then hands the one mount message to a nodelet that
+// subscribes after it was played (a slow start under bag.launch).
+boost::shared_ptr<ros::M_string> latchedConnection() {
+  auto h = boost::make_shared<ros::M_string>();
+  (*h)["type"] = ros::message_traits::datatype<tf2_msgs::TFMessage>();
+  (*h)["md5sum"] = ros::message_traits::md5sum<tf2_msgs::TFMessage>();
+  (*h)["message_definition"] = ros::message_traits::definition<tf2_msgs::TFMessage>();
+  (*h)["callerid"] = "/log_to_rosbag";
+  (*h)["latching"] = "1";
+  return h;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -123,7 +138,7 @@ int main(int argc, char** argv) {
         tf2_msgs::TFMessage mount;
         mount.transforms.push_back(
             toTransformStamped(s.sensor_pose, args.base_frame, args.laser_frame, stamp));
-        bag.write("/tf_static", stamp, mount);
+        bag.write("/tf_static", stamp, mount, latchedConnection());
       }
       if (rec.odom) {
         tf2_msgs::TFMessage odom;
