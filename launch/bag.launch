@@ -2,18 +2,18 @@
      Make one from a log with:  rosrun fuzzy_slam log_to_rosbag LOG OUT.bag
      roslaunch fuzzy_slam bag.launch bag:=/tmp/intel.bag sensor_profile:=sick_lms rviz:=true -->
 <launch>
-  <arg name="bag"/>
-  <arg name="rate" default="1.0"/>
-  <arg name="start_delay" default="1.0"/>           <!-- s, lets the nodelet subscribe first -->
-  <arg name="rviz" default="false"/>
-  <arg name="scan" default="scan"/>
-  <arg name="map_frame" default="map"/>
-  <arg name="odom_frame" default="odom"/>
-  <arg name="base_frame" default="base_link"/>
-  <arg name="sensor_profile" default="urg04lx"/>
-  <arg name="motion_model" default="odometry"/>
-  <arg name="params_file" default=""/>
-  <arg name="standalone" default="false"/>
+  <arg name="bag" doc="bag file to play (required)"/>
+  <arg name="rate" default="1.0" doc="playback rate factor"/>
+  <arg name="start_delay" default="1.0" doc="seconds before playing, so that the nodelet subscribes first"/>
+  <arg name="rviz" default="false" doc="open rviz with rviz/fuzzy_slam.rviz"/>
+  <arg name="scan" default="scan" doc="topic of the LaserScans to map"/>
+  <arg name="map_frame" default="map" doc="frame of the map, pose and trajectory"/>
+  <arg name="odom_frame" default="odom" doc="odometry frame; empty: no odometry (map -> base_frame is broadcast, motion_model must not be odometry)"/>
+  <arg name="base_frame" default="base_link" doc="robot base frame"/>
+  <arg name="sensor_profile" default="urg04lx" doc="urg04lx, utm30lx, sick_lms or custom"/>
+  <arg name="motion_model" default="odometry" doc="odometry, cmd_vel, constant_velocity or none"/>
+  <arg name="params_file" default="" doc="optional YAML file of further parameters (any ~name, e.g. registration: {window_xy: 0.2})"/>
+  <arg name="standalone" default="false" doc="true: run fuzzy_slam_node instead of a nodelet in its own manager"/>
 
   <param name="use_sim_time" value="true"/>
   <include file="$(find fuzzy_slam)/launch/fuzzy_slam.launch.xml">

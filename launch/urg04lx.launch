@@ -5,23 +5,23 @@
      Without odometry (the default: a hand-held or unknown robot) the nodelet
      broadcasts map -> base_link and predicts motion at constant velocity. -->
 <launch>
-  <arg name="port" default="/dev/ttyACM0"/>
-  <arg name="ip_address" default=""/>
-  <arg name="ip_port" default="10940"/>
-  <arg name="rviz" default="false"/>
-  <arg name="map_frame" default="map"/>
-  <arg name="odom_frame" default=""/>
-  <arg name="base_frame" default="base_link"/>
-  <arg name="laser_frame" default="laser"/>
+  <arg name="port" default="/dev/ttyACM0" doc="serial device of the Hokuyo (used when ip_address is empty)"/>
+  <arg name="ip_address" default="" doc="Ethernet / TCP address of the Hokuyo; empty: serial port"/>
+  <arg name="ip_port" default="10940" doc="TCP port of the Hokuyo"/>
+  <arg name="rviz" default="false" doc="open rviz with rviz/fuzzy_slam.rviz"/>
+  <arg name="map_frame" default="map" doc="frame of the map, pose and trajectory"/>
+  <arg name="odom_frame" default="" doc="odometry frame; empty: no odometry (map -> base_frame is broadcast, motion_model must not be odometry)"/>
+  <arg name="base_frame" default="base_link" doc="robot base frame"/>
+  <arg name="laser_frame" default="laser" doc="frame of the scans the driver publishes"/>
   <!-- Laser mount on the base, used (and broadcast) unless laser_pose_from_tf. -->
-  <arg name="laser_pose_from_tf" default="false"/>
-  <arg name="laser_x" default="0.0"/>
-  <arg name="laser_y" default="0.0"/>
-  <arg name="laser_yaw" default="0.0"/>
-  <arg name="sensor_profile" default="urg04lx"/>
-  <arg name="motion_model" default="constant_velocity"/>
-  <arg name="params_file" default=""/>
-  <arg name="standalone" default="false"/>
+  <arg name="laser_pose_from_tf" default="false" doc="take the laser mount from tf (base_frame -> laser_frame) instead of laser_x/y/yaw"/>
+  <arg name="laser_x" default="0.0" doc="laser mount on the base (m), broadcast on /tf_static unless laser_pose_from_tf"/>
+  <arg name="laser_y" default="0.0" doc="laser mount on the base (m)"/>
+  <arg name="laser_yaw" default="0.0" doc="laser mount on the base (rad)"/>
+  <arg name="sensor_profile" default="urg04lx" doc="urg04lx, utm30lx, sick_lms or custom"/>
+  <arg name="motion_model" default="constant_velocity" doc="odometry, cmd_vel, constant_velocity or none"/>
+  <arg name="params_file" default="" doc="optional YAML file of further parameters (any ~name, e.g. registration: {window_xy: 0.2})"/>
+  <arg name="standalone" default="false" doc="true: run fuzzy_slam_node instead of a nodelet in its own manager"/>
 
   <include file="$(find fuzzy_slam)/launch/fuzzy_slam.launch.xml">
     <arg name="input_mode" value="driver"/>
