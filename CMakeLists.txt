@@ -17,6 +17,9 @@ find_package(catkin REQUIRED COMPONENTS ${ROS_DEPS} message_generation)
 find_package(Eigen3 REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(ZLIB REQUIRED)
+# Bag chunks are bz2 or lz4: the bag structure check decompresses them.
+find_package(BZip2 REQUIRED)
+find_library(ROSLZ4_LIBRARY roslz4 REQUIRED)
 find_package(mrpt-poses REQUIRED)
 find_package(mrpt-obs REQUIRED)
 find_package(mrpt-hwdrivers REQUIRED)
@@ -50,7 +53,7 @@ file(GLOB IO_SOURCES CONFIGURE_DEPENDS src/io/*.cpp)
 if(IO_SOURCES)
   add_library(fuzzy_slam_io ${IO_SOURCES})
   target_link_libraries(fuzzy_slam_io fuzzy_slam_core mrpt::obs mrpt::poses
-    ${OpenCV_LIBS} ZLIB::ZLIB ${catkin_LIBRARIES})
+    ${OpenCV_LIBS} ZLIB::ZLIB BZip2::BZip2 ${ROSLZ4_LIBRARY} ${catkin_LIBRARIES})
   target_include_directories(fuzzy_slam_io PRIVATE ${OpenCV_INCLUDE_DIRS})
 endif()
 

@@ -10,9 +10,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <map>
 #include <stdexcept>
 #include <vector>
+
+#include "fuzzy_slam/io/bag_structure.h"
 
 namespace fuzzy_slam {
 namespace io {
@@ -35,6 +38,83 @@ struct StampedPose {
   double t;
   Pose2D pose;
 };
+
+// Walks a serialized message and checks each array and string length against
+// the bytes left before roscpp deserializes it: roscpp resizes a vector to the
+// length in the data before it checks the data is there, so one corrupt
+// length would allocate gigabytes.
+class WireCheck {
+ public:
+  WireCheck(const std::vector<uint8_t>& bytes) : left_(bytes.size()) {}
+  void skip(uint64_t n, const char* what) {
+    if (n > left_)
+      throw std::runtime_error(std::string(what) + " needs " + std::to_string(n) + " bytes, " +
+                               std::to_string(left_) + " are left in the message");
+    left_ -= n;
+  }
+  uint32_t count(const std::vector<uint8_t>& bytes, const char* what) {
+    const size_t at = bytes.size() - left_;
+    skip(4, what);
+    uint32_t n;
+    std::memcpy(&n, bytes.data() + at, 4);
+    return n;
+  }
+  void header(const std::vector<uint8_t>& b) {
+    skip(12, "header seq and stamp");
+    skip(count(b, "header frame_id"), "header frame_id");
+  }
+  size_t left() const { return left_; }
+
+ private:
+  uint64_t left_;
+};
+
+void checkWire(const std::vector<uint8_t>& b, const sensor_msgs::LaserScan*) {
+  WireCheck w(b);
+  w.header(b);
+  w.skip(7 * 4, "angle and range fields");
+  w.skip(4ull * w.count(b, "ranges"), "ranges");
+  w.skip(4ull * w.count(b, "intensities"), "intensities");
+}
+
+void checkWire(const std::vector<uint8_t>& b, const tf2_msgs::TFMessage*) {
+  WireCheck w(b);
+  const uint32_t n = w.count(b, "transforms");
+  // Each transform takes at least 76 bytes (header, child frame, 7 doubles).
+  if (uint64_t(n) * 76 > w.left())
+    throw std::runtime_error(std::to_string(n) + " transforms cannot fit in " +
+                             std::to_string(w.left()) + " bytes");
+  for (uint32_t i = 0; i < n; ++i) {
+    w.header(b);
+    w.skip(w.count(b, "child_frame_id"), "child_frame_id");
+    w.skip(7 * 8, "transform");
+  }
+}
+
+void checkWire(const std::vector<uint8_t>& b, const nav_msgs::Odometry*) {
+  WireCheck w(b);
+  w.header(b);
+  w.skip(w.count(b, "child_frame_id"), "child_frame_id");
+  w.skip((7 + 36) * 8, "pose with covariance");
+  w.skip((6 + 36) * 8, "twist with covariance");
+}
+
+// The message as T, or null when it is of another type (like
+// MessageInstance::instantiate); throws when its bytes do not hold a T.
+template <class T>
+boost::shared_ptr<T> decode(const rosbag::MessageInstance& mi) {
+  if (mi.getDataType() != ros::message_traits::DataType<T>::value() ||
+      (mi.getMD5Sum() != "*" && mi.getMD5Sum() != ros::message_traits::MD5Sum<T>::value()))
+    return nullptr;
+  std::vector<uint8_t> bytes(mi.size());
+  ros::serialization::OStream out(bytes.data(), static_cast<uint32_t>(bytes.size()));
+  mi.write(out);
+  checkWire(bytes, static_cast<const T*>(nullptr));
+  auto msg = boost::make_shared<T>();
+  ros::serialization::IStream in(bytes.data(), static_cast<uint32_t>(bytes.size()));
+  ros::serialization::deserialize(in, *msg);
+  return msg;
+}
 
 }  // namespace
 
@@ -101,6 +181,7 @@ RosbagReader::RosbagReader(const std::string& path, const LogReaderOptions& opti
   m.options.odom_frame = stripSlash(options.odom_frame);
   m.options.base_frame = stripSlash(options.base_frame);
   try {
+    checkBagStructure(path);
     m.bag.open(path, rosbag::bagmode::Read);
     rosbag::View all(m.bag);
     std::string scan_topic = options.scan_topic;
@@ -116,8 +197,16 @@ RosbagReader::RosbagReader(const std::string& path, const LogReaderOptions& opti
     const double span = (all.getEndTime() - all.getBeginTime()).toSec();
     m.tf = std::make_unique<tf2::BufferCore>(ros::Duration(std::max(10.0, span + 10.0)));
     rosbag::View tf_view(m.bag, rosbag::TopicQuery(std::vector<std::string>{"/tf", "/tf_static"}));
+    size_t tf_message = 0;
     for (const rosbag::MessageInstance& mi : tf_view) {
-      auto msg = mi.instantiate<tf2_msgs::TFMessage>();
+      ++tf_message;
+      boost::shared_ptr<tf2_msgs::TFMessage> msg;
+      try {
+        msg = decode<tf2_msgs::TFMessage>(mi);
+      } catch (const std::exception& e) {
+        throw std::runtime_error(path + ": " + mi.getTopic() + " message " +
+                                 std::to_string(tf_message) + ": " + e.what());
+      }
       if (!msg) continue;
       const bool is_static = mi.getTopic() == "/tf_static";
       for (auto t : msg->transforms) {
@@ -128,8 +217,16 @@ RosbagReader::RosbagReader(const std::string& path, const LogReaderOptions& opti
     }
     if (has_odom_topic) {
       rosbag::View odom_view(m.bag, rosbag::TopicQuery(options.odom_topic));
+      size_t odom_message = 0;
       for (const rosbag::MessageInstance& mi : odom_view) {
-        auto msg = mi.instantiate<nav_msgs::Odometry>();
+        ++odom_message;
+        boost::shared_ptr<nav_msgs::Odometry> msg;
+        try {
+          msg = decode<nav_msgs::Odometry>(mi);
+        } catch (const std::exception& e) {
+          throw std::runtime_error(path + ": " + options.odom_topic + " message " +
+                                   std::to_string(odom_message) + ": " + e.what());
+        }
         if (!msg) continue;
         const auto& p = msg->pose.pose;
         m.odom.push_back(
@@ -148,6 +245,11 @@ RosbagReader::RosbagReader(const std::string& path, const LogReaderOptions& opti
     m.it = m.scans->begin();
   } catch (const rosbag::BagException& e) {
     throw std::runtime_error(path + ": cannot read bag: " + e.what());
+  } catch (const std::exception& e) {
+    // Ours name the file already; others (ros::Time ranges, roscpp
+    // serialization) do not.
+    if (std::string(e.what()).rfind(path + ":", 0) == 0) throw;
+    throw std::runtime_error(path + ": cannot read bag: " + e.what());
   }
 }
 
@@ -163,7 +265,7 @@ bool RosbagReader::next(LogRecord& record) {
     while (m.it != m.scans->end()) {
       const rosbag::MessageInstance& mi = *m.it;
       ++m.message;
-      auto msg = mi.instantiate<sensor_msgs::LaserScan>();
+      auto msg = decode<sensor_msgs::LaserScan>(mi);
       ++m.it;
       if (!msg) continue;
       Scan& s = record.scan;
@@ -189,6 +291,8 @@ bool RosbagReader::next(LogRecord& record) {
     throw std::runtime_error(m.where(std::string("corrupt bag: ") + e.what()));
   } catch (const ros::Exception& e) {
     throw std::runtime_error(m.where(std::string("cannot decode message: ") + e.what()));
+  } catch (const std::exception& e) {
+    throw std::runtime_error(m.where(std::string("corrupt message: ") + e.what()));
   }
   return false;
 }
