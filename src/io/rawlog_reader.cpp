@@ -8,9 +8,13 @@
 #include <mrpt/obs/CSensoryFrame.h>
 #include <mrpt/serialization/CArchive.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
+
+#include "rawlog_entry_check.h"
 
 namespace fuzzy_slam {
 namespace io {
@@ -19,10 +23,40 @@ using namespace mrpt::obs;
 
 struct RawlogReader::Impl {
   mrpt::io::CFileGZInputStream file;
-  mrpt::serialization::CArchive::UniquePtr archive;
+  std::vector<uint8_t> ahead;  // bytes of the next entries, read by the check
 };
 
 namespace {
+
+// What MRPT decodes an entry from: the checked bytes, then, for an entry the
+// check does not know to its end, the rest of the file.
+class EntryStream : public mrpt::io::CStream {
+ public:
+  EntryStream(const std::vector<uint8_t>& bytes, uint64_t size, mrpt::io::CStream* rest)
+      : bytes_(bytes), size_(size), rest_(rest) {}
+  size_t Read(void* buf, size_t n) override {
+    const size_t from_bytes = std::min<uint64_t>(n, size_ - pos_);
+    std::memcpy(buf, bytes_.data() + pos_, from_bytes);
+    pos_ += from_bytes;
+    if (from_bytes == n || !rest_) return from_bytes;
+    const size_t got = rest_->Read(static_cast<uint8_t*>(buf) + from_bytes, n - from_bytes);
+    if (got > n - from_bytes) return from_bytes;  // gzread's -1: a corrupt stream
+    pos_ += got;
+    return from_bytes + got;
+  }
+  size_t Write(const void*, size_t) override { return 0; }
+  uint64_t Seek(int64_t, CStream::TSeekOrigin) override {
+    throw std::runtime_error("rawlog entries are read forward only");
+  }
+  uint64_t getTotalBytesCount() const override { return size_; }
+  uint64_t getPosition() const override { return pos_; }
+
+ private:
+  const std::vector<uint8_t>& bytes_;
+  uint64_t size_;
+  mrpt::io::CStream* rest_;
+  uint64_t pos_ = 0;
+};
 
 Pose2D toPose(const mrpt::poses::CPose2D& p) {
   return Pose2D(p.x(), p.y(), p.phi());
@@ -60,7 +94,6 @@ Scan toScan(const CObservation2DRangeScan& o) {
 
 RawlogReader::RawlogReader(const std::string& path) : LogReader(path), impl_(new Impl) {
   if (!impl_->file.open(path)) throw std::runtime_error(path + ": cannot open");
-  impl_->archive = mrpt::serialization::archiveUniquePtrFrom(impl_->file);
   // Peek until the first odometry (or a few scans) so hasOdometry() is
   // known before the run.
   while (!has_odometry_ && pending_.size() < 8 && readEntry()) {
@@ -79,22 +112,38 @@ bool RawlogReader::readEntry() {
   // Objects are read one by one here rather than with CRawlog's pair
   // helpers: those print and swallow a decoding error as if it were the end
   // of the file, and a corrupt log must stop the run with its position.
-  mrpt::serialization::CSerializable::Ptr object;
-  const uint64_t start = impl_->file.getPosition();
+  const std::string where = path() + ":entry " + std::to_string(entry_ + 1) + ": ";
+  RawlogEntryScan scan;
   try {
-    *impl_->archive >> object;
-  } catch (const mrpt::serialization::CExceptionEOF&) {
-    // The end between two objects is the end of the log; inside one, the
-    // file was cut short.
-    if (impl_->file.getPosition() == start) return false;
-    throw std::runtime_error(path() + ":entry " + std::to_string(entry_ + 1) +
-                             ": truncated rawlog (the file ends inside this entry)");
+    scan = scanRawlogEntry(impl_->file, impl_->ahead);
   } catch (const std::exception& e) {
+    throw std::runtime_error(where + e.what());
+  }
+  if (scan.result == RawlogEntryScan::Result::End) return false;
+  const bool checked = scan.result == RawlogEntryScan::Result::Complete;
+  EntryStream stream(impl_->ahead, scan.size, checked ? nullptr : &impl_->file);
+  auto archive = mrpt::serialization::archiveFrom(stream);
+  mrpt::serialization::CSerializable::Ptr object;
+  try {
+    archive >> object;
+  } catch (const std::exception& e) {
+    // MRPT reports any failure inside an object as an end of file; it is
+    // one only when the file is at its end.
+    if (!checked && impl_->file.checkEOF())
+      throw std::runtime_error(where + "truncated rawlog (the file ends inside this entry)");
     // MRPT's message is long (a stack trace); its first line says what.
     std::string what = e.what();
     what = what.substr(0, what.find('\n'));
-    throw std::runtime_error(path() + ":entry " + std::to_string(entry_ + 1) +
-                             ": corrupt rawlog entry: " + what);
+    throw std::runtime_error(where + "corrupt rawlog entry: " + what);
+  }
+  if (checked) {
+    if (stream.getPosition() != scan.size)
+      throw std::runtime_error(where + "corrupt rawlog entry: MRPT decoded " +
+                               std::to_string(stream.getPosition()) + " of its " +
+                               std::to_string(scan.size) + " bytes");
+    impl_->ahead.erase(impl_->ahead.begin(), impl_->ahead.begin() + scan.size);
+  } else {
+    impl_->ahead.clear();
   }
   ++entry_;
 
