@@ -124,6 +124,7 @@ struct RosbagReader::Impl {
   rosbag::Bag bag;
   std::unique_ptr<rosbag::View> scans;
   rosbag::View::iterator it;
+  std::string scan_topic;
   size_t message = 0;
   std::vector<StampedPose> odom;  // from the odometry topic, by time
   std::unique_ptr<tf2::BufferCore> tf;
@@ -131,7 +132,7 @@ struct RosbagReader::Impl {
   std::map<std::string, Pose2D> laser_in_base;
 
   std::string where(const std::string& what) const {
-    return path + ":message " + std::to_string(message) + ": " + what;
+    return path + ":message " + std::to_string(message) + " of " + scan_topic + ": " + what;
   }
 
   std::optional<Pose2D> odomAt(double t) const {
@@ -186,13 +187,16 @@ RosbagReader::RosbagReader(const std::string& path, const LogReaderOptions& opti
     rosbag::View all(m.bag);
     std::string scan_topic = options.scan_topic;
     bool has_odom_topic = false;
+    std::string topics;  // for the message when there is no scan topic
     for (const rosbag::ConnectionInfo* c : all.getConnections()) {
+      topics += (topics.empty() ? "" : ", ") + c->topic + " (" + c->datatype + ")";
       if (scan_topic.empty() && c->datatype == "sensor_msgs/LaserScan") scan_topic = c->topic;
       if (c->topic == options.odom_topic && c->datatype == "nav_msgs/Odometry")
         has_odom_topic = true;
     }
     if (scan_topic.empty())
-      throw std::runtime_error(path + ": no sensor_msgs/LaserScan topic in the bag");
+      throw std::runtime_error(path + ": no sensor_msgs/LaserScan topic in the bag (it has: " +
+                               (topics.empty() ? "nothing" : topics) + ")");
 
     const double span = (all.getEndTime() - all.getBeginTime()).toSec();
     m.tf = std::make_unique<tf2::BufferCore>(ros::Duration(std::max(10.0, span + 10.0)));
@@ -204,8 +208,8 @@ RosbagReader::RosbagReader(const std::string& path, const LogReaderOptions& opti
       try {
         msg = decode<tf2_msgs::TFMessage>(mi);
       } catch (const std::exception& e) {
-        throw std::runtime_error(path + ": " + mi.getTopic() + " message " +
-                                 std::to_string(tf_message) + ": " + e.what());
+        throw std::runtime_error(path + ":message " + std::to_string(tf_message) + " of " +
+                                 mi.getTopic() + ": " + e.what());
       }
       if (!msg) continue;
       const bool is_static = mi.getTopic() == "/tf_static";
@@ -224,8 +228,8 @@ RosbagReader::RosbagReader(const std::string& path, const LogReaderOptions& opti
         try {
           msg = decode<nav_msgs::Odometry>(mi);
         } catch (const std::exception& e) {
-          throw std::runtime_error(path + ": " + options.odom_topic + " message " +
-                                   std::to_string(odom_message) + ": " + e.what());
+          throw std::runtime_error(path + ":message " + std::to_string(odom_message) + " of " +
+                                   options.odom_topic + ": " + e.what());
         }
         if (!msg) continue;
         const auto& p = msg->pose.pose;
@@ -241,6 +245,7 @@ RosbagReader::RosbagReader(const std::string& path, const LogReaderOptions& opti
           m.tf->_frameExists(m.options.odom_frame) && m.tf->_frameExists(m.options.base_frame) &&
           m.tf->canTransform(m.options.odom_frame, m.options.base_frame, ros::Time(0), &err);
     }
+    m.scan_topic = scan_topic;
     m.scans = std::make_unique<rosbag::View>(m.bag, rosbag::TopicQuery(scan_topic));
     m.it = m.scans->begin();
   } catch (const rosbag::BagException& e) {

@@ -4,7 +4,8 @@
 // runner and the tests never see a format.
 //
 // Errors: a corrupt input throws std::runtime_error "file:line: what" (for
-// binary formats "file:entry N: what"), so the user can find the spot.
+// rawlogs "file:entry N: what", for bags "file:message N of TOPIC: what" or
+// "file: corrupt bag: ... at offset N"), so the user can find the spot.
 #pragma once
 
 #include <cstddef>
