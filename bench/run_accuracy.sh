@@ -5,7 +5,7 @@
 # simul.rawlog and the URG-04LX exp2 log (with and without odometry) for 5
 # seeds, scores the trajectories (bench/score.py) and writes the section
 # "## Accuracy (bench/run_accuracy.sh)" of bench/RESULTS.md.
-# Env: FUZZY_SLAM_WS (workspace, default .build/ws), FUZZY_SLAM_DATASETS
+# Env: FUZZY_SLAM_WS (workspace, default: scripts/workspace.sh), FUZZY_SLAM_DATASETS
 #      (default ../shared/datasets next to the checkout), SEEDS ("1 2 3 4 5"),
 #      BENCH_JOBS (runs in parallel, default 1: CPU times stay clean),
 #      CASES (case names, default all), SECTION (the heading of the section
@@ -15,8 +15,8 @@
 #          SECTION="## Seed study (bench/run_accuracy.sh, 20 seeds)" bash bench/run_accuracy.sh
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-WS="${FUZZY_SLAM_WS:-$ROOT/.build/ws}"
-export FUZZY_SLAM_WS="$WS"
+source "$ROOT/scripts/workspace.sh"
+WS="$FUZZY_SLAM_WS"
 DATA="${FUZZY_SLAM_DATASETS:-$ROOT/../shared/datasets}"
 export PATH="/usr/bin:$PATH"
 

@@ -5,7 +5,8 @@
 # replaces the "## Fuzzy map building" section of bench/RESULTS.md.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-WS="${FUZZY_SLAM_WS:-$ROOT/.build/ws}"
+source "$ROOT/scripts/workspace.sh"
+WS="$FUZZY_SLAM_WS"
 bash "$ROOT/scripts/install_deps.sh" >/dev/null
 bash "$ROOT/scripts/build.sh" >/dev/null
 BIN="$WS/devel/lib/fuzzy_slam/bench_fuzzy_map"

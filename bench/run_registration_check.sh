@@ -8,11 +8,11 @@
 # Unlike the SLAM runs this has no feedback: the error of one registration
 # does not change the map, so small changes to registration show up here
 # without the seed-to-seed chaos of a whole run.
-# Env: FUZZY_SLAM_WS (workspace, default .build/ws), FUZZY_SLAM_DATASETS.
+# Env: FUZZY_SLAM_WS (workspace, default: scripts/workspace.sh), FUZZY_SLAM_DATASETS.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-WS="${FUZZY_SLAM_WS:-$ROOT/.build/ws}"
-export FUZZY_SLAM_WS="$WS"
+source "$ROOT/scripts/workspace.sh"
+WS="$FUZZY_SLAM_WS"
 DATA="${FUZZY_SLAM_DATASETS:-$ROOT/../shared/datasets}"
 MRPT=/usr/share/mrpt/datasets/graphslam-engine-demos/action_observations_map
 DERIVED="$ROOT/bench/out/accuracy/derived"

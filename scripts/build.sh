@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
-# Build fuzzy_slam in a catkin workspace outside the tracked tree:
-#   .build/ws/src/fuzzy_slam -> the checkout. Release flags by default.
-# Env: FUZZY_SLAM_WS (workspace dir, default .build/ws), BUILD_TYPE (Release),
-#      JOBS (parallel jobs, default: number of cores).
+# Build fuzzy_slam in a catkin workspace outside the checkout:
+#   WS/src/fuzzy_slam -> the checkout. Release flags by default.
+# Env: FUZZY_SLAM_WS (workspace dir, default ../.fuzzy_slam_ws/NAME, see
+#      scripts/workspace.sh), BUILD_TYPE (Release), JOBS (parallel jobs,
+#      default: number of cores).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-WS="${FUZZY_SLAM_WS:-$ROOT/.build/ws}"
+source "$ROOT/scripts/workspace.sh"
+WS="$FUZZY_SLAM_WS"
 BUILD_TYPE="${BUILD_TYPE:-Release}"
 JOBS="${JOBS:-$(nproc)}"
 

@@ -1,7 +1,9 @@
 # Source this to use the built package from a shell:
 #   source scripts/env.sh   (after scripts/build.sh)
 _fs_root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-_fs_ws="${FUZZY_SLAM_WS:-$_fs_root/.build/ws}"
+# shellcheck disable=SC1091
+source "$_fs_root/scripts/workspace.sh"
+_fs_ws="$FUZZY_SLAM_WS"
 export PATH="/usr/bin:$PATH"
 # shellcheck disable=SC1091
 source "$_fs_ws/devel/setup.bash"

@@ -11,6 +11,8 @@ PACKAGES=(
   ros-core-dev libroscpp-dev librosconsole-dev libstd-msgs-dev python3-rospy
   python3-roslaunch python3-rostopic python3-rosnode python3-rosservice python3-rosparam
   python3-rosgraph python3-rosunit librostest-dev python3-rostest
+  # rosrun, roscd; tf's command-line tools (tf_echo, view_frames, tf_monitor)
+  rosbash tf-tools
   librosbag-dev python3-rosbag libroslz4-dev libbz2-dev
   # nodelet and pluginlib (Debian's ROS 1 uses ROS 2's pluginlib headers)
   libnodeletlib-dev libnodeletlib-tools libnodelet-dev python3-nodelet pluginlib-dev

@@ -4,8 +4,8 @@
 # `N passed, N failed` counted from the result XML files.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-WS="${FUZZY_SLAM_WS:-$ROOT/.build/ws}"
-export FUZZY_SLAM_WS="$WS"
+source "$ROOT/scripts/workspace.sh"
+WS="$FUZZY_SLAM_WS"
 
 bash "$ROOT/scripts/install_deps.sh"
 bash "$ROOT/scripts/build.sh"

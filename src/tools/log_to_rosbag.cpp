@@ -105,6 +105,10 @@ int main(int argc, char** argv) {
 
   size_t scans = 0;
   double last_stamp = -1.0;
+  // Say where for the first few skipped scans, count the rest: a log whose
+  // clock stalls must not flood the terminal.
+  constexpr size_t kSkipsShown = 10;
+  size_t skipped = 0;
   try {
     io::LogRecord rec;
     while ((args.max_scans == 0 || scans < args.max_scans) && reader->next(rec)) {
@@ -112,8 +116,10 @@ int main(int argc, char** argv) {
       if (s.stamp <= 0.0 || s.stamp <= last_stamp) {
         // ros::Time cannot be negative, and the nodelet treats time going
         // backwards as a new run: say where instead of writing such a bag.
-        std::cerr << "log_to_rosbag: " << args.input << ":" << rec.line << ": stamp " << s.stamp
-                  << " is not after the previous one (" << last_stamp << "); scan skipped\n";
+        if (++skipped <= kSkipsShown)
+          std::cerr << "log_to_rosbag: " << args.input << ":" << rec.line << ": stamp " << s.stamp
+                    << " is not after the previous one (" << last_stamp << "); scan skipped"
+                    << (skipped == kSkipsShown ? " (further skips are only counted)" : "") << "\n";
         continue;
       }
       last_stamp = s.stamp;
@@ -142,6 +148,9 @@ int main(int argc, char** argv) {
     return 1;
   }
   bag.close();
+  if (skipped > 0)
+    std::cerr << "log_to_rosbag: " << args.input << ": " << skipped
+              << " scans skipped in all (stamp not after the previous one)\n";
   std::cout << "log_to_rosbag: wrote " << scans << " scans (" << reader->format() << ", "
             << (reader->hasOdometry() ? "with" : "without") << " odometry) to " << args.output
             << "\n";
