@@ -18,6 +18,13 @@ inline std::string datasetsDir() {
   return std::string(FUZZY_SLAM_SOURCE_DIR) + "/../shared/datasets";
 }
 
+// ../shared/fuzz-cases next to the checkout (hostile inputs), or
+// $FUZZY_SLAM_FUZZ_CASES.
+inline std::string fuzzCasesDir() {
+  if (const char* env = std::getenv("FUZZY_SLAM_FUZZ_CASES")) return env;
+  return std::string(FUZZY_SLAM_SOURCE_DIR) + "/../shared/fuzz-cases";
+}
+
 inline bool fileExists(const std::string& path) {
   struct stat st;
   return stat(path.c_str(), &st) == 0;

@@ -32,9 +32,12 @@ struct RunResult {
   std::string err;
 };
 
-RunResult runOffline(const ScratchDir& dir, const std::string& args) {
+// `limits`: shell commands before the run (ulimit, timeout prefix).
+RunResult runOffline(const ScratchDir& dir, const std::string& args,
+                     const std::string& limits = "") {
   const std::string err = dir.file("stderr.txt");
-  const int rc = std::system((offlineBinary() + " " + args + " --quiet 2> '" + err + "'").c_str());
+  const int rc =
+      std::system((limits + offlineBinary() + " " + args + " --quiet 2> '" + err + "'").c_str());
   std::ifstream in(err);
   std::stringstream s;
   s << in.rdbuf();
@@ -280,4 +283,24 @@ TEST(OfflineRunner, ReadmeParameterTableMatchesTheCode) {
   }
   ASSERT_GT(want.size(), 20u);
   EXPECT_EQ(have, want) << "regenerate the README table with fuzzy_slam_offline --list-params";
+}
+
+// The two fuzz finds of ../shared/fuzz-cases: a clear error, exit 1, within
+// 2 GB of address space (the rawlog grew to 17 GB; the bag crashed).
+TEST(OfflineRunner, FuzzCasesEndInAClearError) {
+  const std::string cases = test::fuzzCasesDir();
+  ScratchDir dir;
+  int found = 0;
+  for (const char* name : {"segfault.bag", "runaway-memory.rawlog"}) {
+    const std::string input = cases + "/" + name;
+    if (!test::fileExists(input)) continue;
+    ++found;
+    const RunResult r = runOffline(
+        dir,
+        "--input " + input + " --output " + dir.file("o") + " --sensor sick_lms --max-scans 60",
+        "ulimit -v 2000000; timeout 60 ");
+    EXPECT_EQ(r.code, 1) << name << ": " << r.err;
+    EXPECT_NE(r.err.find("fuzzy_slam_offline: " + input + ":"), std::string::npos) << r.err;
+  }
+  if (!found) GTEST_SKIP() << cases << " not found";
 }

@@ -44,7 +44,7 @@ namespace {
 
 const std::string kSimulRawlog =
     "/usr/share/mrpt/datasets/graphslam-engine-demos/action_observations_map/simul.rawlog";
-const std::string kFuzzCases = std::string(FUZZY_SLAM_SOURCE_DIR) + "/../shared/fuzz-cases";
+const std::string kFuzzCases = test::fuzzCasesDir();
 
 uint32_t fuzzSeed() {
   const char* s = std::getenv("FUZZY_SLAM_FUZZ_SEED");
