@@ -10,7 +10,9 @@
 # override the defaults below.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-offline="${FUZZY_SLAM_OFFLINE:-$root/.build/ws/devel/lib/fuzzy_slam/fuzzy_slam_offline}"
+# shellcheck disable=SC1091
+source "$root/scripts/workspace.sh"
+offline="${FUZZY_SLAM_OFFLINE:-$FUZZY_SLAM_WS/devel/lib/fuzzy_slam/fuzzy_slam_offline}"
 doc="${FUZZY_SLAM_PARAMETERS_DOC:-$root/docs/parameters.md}"
 check=false
 case "${1:-}" in

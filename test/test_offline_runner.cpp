@@ -28,9 +28,12 @@ struct RunResult {
   std::string err;
 };
 
-RunResult runOffline(const ScratchDir& dir, const std::string& args) {
+// `limits`: shell commands before the run (ulimit, timeout prefix).
+RunResult runOffline(const ScratchDir& dir, const std::string& args,
+                     const std::string& limits = "") {
   const std::string err = dir.file("stderr.txt");
-  const int rc = std::system((offlineBinary() + " " + args + " --quiet 2> '" + err + "'").c_str());
+  const int rc =
+      std::system((limits + offlineBinary() + " " + args + " --quiet 2> '" + err + "'").c_str());
   std::ifstream in(err);
   std::stringstream s;
   s << in.rdbuf();
@@ -344,4 +347,24 @@ TEST(OfflineRunner, ParametersDocScriptRewritesAStaleTable) {
   EXPECT_EQ(fixed[fixed.size() - 2], "");
   rc = std::system((script + " --check > /dev/null").c_str());
   EXPECT_EQ(WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, 0);
+}
+
+// The two fuzz finds of ../shared/fuzz-cases: a clear error, exit 1, within
+// 2 GB of address space (the rawlog grew to 17 GB; the bag crashed).
+TEST(OfflineRunner, FuzzCasesEndInAClearError) {
+  const std::string cases = test::fuzzCasesDir();
+  ScratchDir dir;
+  int found = 0;
+  for (const char* name : {"segfault.bag", "runaway-memory.rawlog"}) {
+    const std::string input = cases + "/" + name;
+    if (!test::fileExists(input)) continue;
+    ++found;
+    const RunResult r = runOffline(
+        dir,
+        "--input " + input + " --output " + dir.file("o") + " --sensor sick_lms --max-scans 60",
+        "ulimit -v 2000000; timeout 60 ");
+    EXPECT_EQ(r.code, 1) << name << ": " << r.err;
+    EXPECT_NE(r.err.find("fuzzy_slam_offline: " + input + ":"), std::string::npos) << r.err;
+  }
+  if (!found) GTEST_SKIP() << cases << " not found";
 }
