@@ -397,6 +397,20 @@ TEST(RawlogReader, SimulRawlog) {
   EXPECT_LT(step_error[step_error.size() / 2], 0.03);  // robot steps are ~0.08 m
 }
 
+// An old-format rawlog: its scans' sensor poses are CPose3D objects of a version the entry
+// check leaves to MRPT, which then reads on from the file past the checked bytes.
+TEST(RawlogReader, OldFormatEntriesAreDecodedToTheEnd) {
+  const std::string path =
+      "/usr/share/mrpt/datasets/2006-01ENE-21-SENA_Telecom Faculty_one_loop_only.rawlog";
+  if (!test::fileExists(path)) GTEST_SKIP() << path << " not found (mrpt-common)";
+  const auto recs = readAll(path);
+  ASSERT_EQ(recs.size(), 225u);
+  for (const LogRecord& r : recs) {
+    EXPECT_GT(r.scan.ranges.size(), 100u);
+    EXPECT_TRUE(r.odom);
+  }
+}
+
 TEST(RawlogReader, ObservationsOnlyLayout) {
   // Written here with MRPT: odometry observations (absolute poses) and
   // scans, the layout of newer rawlogs; one scan is left to right.

@@ -35,8 +35,9 @@ class EntryStream : public mrpt::io::CStream {
   EntryStream(const std::vector<uint8_t>& bytes, uint64_t size, mrpt::io::CStream* rest)
       : bytes_(bytes), size_(size), rest_(rest) {}
   size_t Read(void* buf, size_t n) override {
-    const size_t from_bytes = std::min<uint64_t>(n, size_ - pos_);
-    std::memcpy(buf, bytes_.data() + pos_, from_bytes);
+    // Past the checked bytes everything comes from the file.
+    const size_t from_bytes = pos_ < size_ ? std::min<uint64_t>(n, size_ - pos_) : 0;
+    if (from_bytes > 0) std::memcpy(buf, bytes_.data() + pos_, from_bytes);
     pos_ += from_bytes;
     if (from_bytes == n || !rest_) return from_bytes;
     const size_t got = rest_->Read(static_cast<uint8_t*>(buf) + from_bytes, n - from_bytes);
