@@ -240,6 +240,10 @@ TEST(MapperParams, SetsFieldsAndRejectsBadInput) {
   EXPECT_NE(message({{"cuckoo/nests", "2.5"}}).find("cuckoo/nests"), std::string::npos);
   EXPECT_NE(message({{"cuckoo/nests", "1"}}).find("cuckoo/nests"), std::string::npos);
   EXPECT_NE(message({{"mapper/motion_model", "teleport"}}).find("teleport"), std::string::npos);
+  // One spelling per motion model: cmd_vel, as the topic it reads.
+  EXPECT_NE(message({{"mapper/motion_model", "commanded_velocity"}}).find("cmd_vel"),
+            std::string::npos);
+  EXPECT_EQ(message({{"mapper/motion_model", "cmd_vel"}}), "");
   EXPECT_NE(message({{"sensor/profile", "lidar9000"}}).find("lidar9000"), std::string::npos);
   // Out of range values are caught by the core's validate().
   EXPECT_FALSE(message({{"mapper/unknown_level", "1.5"}}).empty());

@@ -55,7 +55,7 @@ struct MapperOptions {
   double map_update_range_fraction = 0.03;
   uint64_t seed = 1;  // registration of scan i uses seed + i
   // Search windows used when the motion is not measured: motion models
-  // constant_velocity, commanded_velocity and none (and odometry missing for
+  // constant_velocity, cmd_vel and none (and odometry missing for
   // a scan). A velocity model misses a turn that speeds up by more than the
   // 4 deg registration window: the URG-04LX log turns up to 13 deg per scan
   // and its rate changes by 7 deg from one scan to the next. With the 4 deg

@@ -4,14 +4,19 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "fuzzy_slam/pose2d.h"
 
 namespace fuzzy_slam {
 
-enum class MotionModel { Odometry, CommandedVelocity, ConstantVelocity, None };
+// Parameter mapper/motion_model; CmdVel predicts from the velocity commanded
+// on cmd_vel (geometry_msgs/Twist), the paper's "current moving command".
+enum class MotionModel { Odometry, CmdVel, ConstantVelocity, None };
 MotionModel motionModelFromString(const std::string& name);  // throws std::invalid_argument
 std::string toString(MotionModel m);
+// "odometry", "cmd_vel", "constant_velocity", "none": the names toString() gives.
+std::vector<std::string> motionModelNames();
 
 // Predicts the robot (base) pose at a new scan from the last estimate.
 class MotionPredictor {
@@ -26,7 +31,7 @@ class MotionPredictor {
   Pose2D predict(double stamp, const std::optional<Pose2D>& odom) const;
   // After the scan's pose was estimated.
   void update(double stamp, const Pose2D& estimate, const std::optional<Pose2D>& odom);
-  // Commanded velocity (m/s, rad/s) in the base frame, for CommandedVelocity.
+  // Commanded velocity (m/s, rad/s) in the base frame, for CmdVel.
   void setCommand(double v, double w) { cmd_v_ = v, cmd_w_ = w; }
   void reset();
   bool initialized() const { return has_last_; }

@@ -6,23 +6,35 @@
 
 namespace fuzzy_slam {
 
+namespace {
+struct NamedModel {
+  const char* name;
+  MotionModel model;
+};
+constexpr NamedModel kModels[] = {{"odometry", MotionModel::Odometry},
+                                  {"cmd_vel", MotionModel::CmdVel},
+                                  {"constant_velocity", MotionModel::ConstantVelocity},
+                                  {"none", MotionModel::None}};
+}  // namespace
+
 MotionModel motionModelFromString(const std::string& name) {
-  if (name == "odometry") return MotionModel::Odometry;
-  if (name == "cmd_vel" || name == "commanded_velocity") return MotionModel::CommandedVelocity;
-  if (name == "constant_velocity") return MotionModel::ConstantVelocity;
-  if (name == "none") return MotionModel::None;
-  throw std::invalid_argument("unknown motion model '" + name +
-                              "' (known: odometry, cmd_vel, constant_velocity, none)");
+  for (const auto& m : kModels)
+    if (name == m.name) return m.model;
+  std::string known;
+  for (const auto& m : kModels) known += (known.empty() ? "" : ", ") + std::string(m.name);
+  throw std::invalid_argument("unknown motion model '" + name + "' (known: " + known + ")");
 }
 
 std::string toString(MotionModel m) {
-  switch (m) {
-    case MotionModel::Odometry: return "odometry";
-    case MotionModel::CommandedVelocity: return "cmd_vel";
-    case MotionModel::ConstantVelocity: return "constant_velocity";
-    case MotionModel::None: return "none";
-  }
+  for (const auto& k : kModels)
+    if (k.model == m) return k.name;
   return "?";
+}
+
+std::vector<std::string> motionModelNames() {
+  std::vector<std::string> names;
+  for (const auto& m : kModels) names.push_back(m.name);
+  return names;
 }
 
 Pose2D MotionPredictor::predict(double stamp, const std::optional<Pose2D>& odom) const {
@@ -33,8 +45,9 @@ Pose2D MotionPredictor::predict(double stamp, const std::optional<Pose2D>& odom)
       if (odom && last_odom_) return last_estimate_.compose(last_odom_->between(*odom));
       [[fallthrough]];  // no odometry for this scan: keep moving as before
     case MotionModel::ConstantVelocity:
-      return last_estimate_.compose(Pose2D(velocity_.x * dt, velocity_.y * dt, velocity_.theta * dt));
-    case MotionModel::CommandedVelocity:
+      return last_estimate_.compose(
+          Pose2D(velocity_.x * dt, velocity_.y * dt, velocity_.theta * dt));
+    case MotionModel::CmdVel:
       return last_estimate_.compose(Pose2D(cmd_v_ * dt, 0.0, cmd_w_ * dt));
     case MotionModel::None:
       return last_estimate_;
@@ -42,7 +55,8 @@ Pose2D MotionPredictor::predict(double stamp, const std::optional<Pose2D>& odom)
   return last_estimate_;
 }
 
-void MotionPredictor::update(double stamp, const Pose2D& estimate, const std::optional<Pose2D>& odom) {
+void MotionPredictor::update(double stamp, const Pose2D& estimate,
+                             const std::optional<Pose2D>& odom) {
   if (has_last_) {
     const double dt = stamp - last_stamp_;
     if (dt > 1e-6) {

@@ -226,7 +226,7 @@ std::vector<MapperParam> buildTable() {
            [](MapperOptions& o) -> double& { return o.registration.cuckoo.stall_tolerance; }));
   // --- mapper
   t.push_back({"mapper/motion_model", "",
-               "Motion prediction: odometry, commanded_velocity, constant_velocity, none",
+               "Motion prediction: odometry, cmd_vel, constant_velocity, none",
                [](MapperOptions& o, const std::string& v) {
                  try {
                    o.motion_model = motionModelFromString(v);
@@ -269,7 +269,7 @@ std::vector<MapperParam> buildTable() {
       std::numeric_limits<long long>::max()));
   t.push_back(real("mapper/unmeasured_window_xy", "m",
                    "Search half-width when the motion is not measured (motion model "
-                   "constant_velocity, commanded_velocity or none)",
+                   "constant_velocity, cmd_vel or none)",
                    [](MapperOptions& o) -> double& { return o.unmeasured_window_xy; }));
   t.push_back(real("mapper/unmeasured_window_theta", "rad",
                    "Angular search half-width when the motion is not measured",

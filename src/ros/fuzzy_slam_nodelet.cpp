@@ -88,7 +88,7 @@ void FuzzySlamNodelet::onInit() {
         diagnostics_->force_update();
       });
 
-  if (options_.mapper.motion_model == MotionModel::CommandedVelocity)
+  if (options_.mapper.motion_model == MotionModel::CmdVel)
     cmd_vel_sub_ = nh.subscribe("cmd_vel", 10, &FuzzySlamNodelet::cmdVelCallback, this);
 
   // Both modes map what arrives on `scan`: in driver mode the driver thread
@@ -222,7 +222,7 @@ bool FuzzySlamNodelet::processScan(Scan scan, const std::string& laser_frame,
   std::lock_guard<std::mutex> lock(mapper_mutex_);
   if (!checkTime(scan.stamp)) return false;
   last_stamp_ = scan.stamp;
-  if (options_.mapper.motion_model == MotionModel::CommandedVelocity) {
+  if (options_.mapper.motion_model == MotionModel::CmdVel) {
     std::lock_guard<std::mutex> cmd_lock(cmd_mutex_);
     const bool fresh = !last_cmd_time_.isZero() &&
                        (ros::Time::now() - last_cmd_time_).toSec() <= options_.cmd_vel_timeout;
