@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
@@ -199,15 +200,91 @@ TEST(RunSummary, JsonAndPercentiles) {
 
 TEST(MapperParams, EveryParameterRoundTripsItsDefault) {
   MapperOptions o;
-  for (const auto& p : mapperParams()) {
+  for (const auto& p : mapperParameters()) {
     SCOPED_TRACE(p.name);
-    const std::string v = p.get(o);
+    const std::string v = paramText(p, o);
     EXPECT_NO_THROW(applyParam(o, p.name, v));
-    EXPECT_EQ(p.get(o), v);
+    EXPECT_EQ(paramText(p, o), v);
   }
   EXPECT_NO_THROW(validate(o));
   const std::string md = mapperParamsMarkdown();
-  for (const auto& p : mapperParams()) EXPECT_NE(md.find("`" + p.name + "`"), std::string::npos);
+  for (const auto& p : mapperParameters())
+    EXPECT_NE(md.find("| `" + p.name + "` | " + p.unit + " | " + paramText(p, MapperOptions())),
+              std::string::npos);
+  EXPECT_NE(md.find("| `registration/window_xy` | m | 0.15 | (0, inf) | "), std::string::npos);
+  EXPECT_NE(md.find("| `cuckoo/nests` |  | 15 | integer [2, inf) | "), std::string::npos);
+  EXPECT_NE(md.find("| `mapper/motion_model` |  | odometry | odometry, cmd_vel, "
+                    "constant_velocity, none | "),
+            std::string::npos);
+}
+
+// Text just outside a parameter's range is refused when parsed, with the
+// parameter's group/name, range and unit; text at a closed bound is taken.
+TEST(MapperParams, TextOutsideEveryRangeIsRefusedByName) {
+  auto text = [](double v) {
+    char buf[40];
+    std::snprintf(buf, sizeof(buf), "%.17g", v);
+    return std::string(buf);
+  };
+  size_t refused = 0;
+  for (const auto& p : mapperParameters()) {
+    if (p.kind != ParameterKind::Real && p.kind != ParameterKind::Integer &&
+        p.kind != ParameterKind::RealList)
+      continue;
+    SCOPED_TRACE(p.name);
+    const double step = p.kind == ParameterKind::Integer ? 1.0 : 1e-6;
+    struct End {
+      double bound;
+      bool open;
+      double outward;
+    };
+    for (const End e :
+         {End{p.range.min, p.range.min_open, -step}, End{p.range.max, p.range.max_open, step}}) {
+      if (std::isinf(e.bound)) continue;
+      MapperOptions o;
+      if (!e.open) {
+        EXPECT_NO_THROW(applyParam(o, p.name, text(e.bound)));
+      }
+      const std::string outside = text(e.open ? e.bound : e.bound + e.outward);
+      try {
+        applyParam(o, p.name, outside);
+        ADD_FAILURE() << outside << " accepted";
+      } catch (const std::invalid_argument& err) {
+        const std::string m = err.what();
+        EXPECT_EQ(m.rfind("parameter '" + p.name + "': ", 0), 0u) << m;
+        EXPECT_NE(m.find("out of range " + p.range.text() + (p.unit.empty() ? "" : " " + p.unit)),
+                  std::string::npos)
+            << m;
+        ++refused;
+      }
+    }
+  }
+  EXPECT_GT(refused, 60u);
+  // Unsigned fields refuse a negative value, and integers what their type cannot hold.
+  MapperOptions o;
+  EXPECT_THROW(applyParam(o, "mapper/seed", "-1"), std::invalid_argument);
+  EXPECT_THROW(applyParam(o, "mapper/max_consecutive_failures", "-1"), std::invalid_argument);
+  EXPECT_THROW(applyParam(o, "cuckoo/nests", "99999999999"), std::invalid_argument);
+  EXPECT_EQ(o.seed, MapperOptions().seed);
+}
+
+TEST(MapperParams, OneSpellingPerMotionModel) {
+  MapperOptions o;
+  applyParam(o, "mapper/motion_model", "cmd_vel");
+  EXPECT_EQ(o.motion_model, MotionModel::CmdVel);
+  EXPECT_EQ(toString(MotionModel::CmdVel), "cmd_vel");
+  for (const auto& name : motionModelNames()) {
+    applyParam(o, "mapper/motion_model", name);
+    EXPECT_EQ(toString(o.motion_model), name);
+  }
+  try {
+    applyParam(o, "mapper/motion_model", "commanded_velocity");
+    ADD_FAILURE() << "commanded_velocity accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(),
+                 "parameter 'mapper/motion_model': 'commanded_velocity' is not one of odometry, "
+                 "cmd_vel, constant_velocity, none");
+  }
 }
 
 TEST(MapperParams, SetsFieldsAndRejectsBadInput) {
@@ -240,14 +317,14 @@ TEST(MapperParams, SetsFieldsAndRejectsBadInput) {
   EXPECT_NE(message({{"cuckoo/nests", "2.5"}}).find("cuckoo/nests"), std::string::npos);
   EXPECT_NE(message({{"cuckoo/nests", "1"}}).find("cuckoo/nests"), std::string::npos);
   EXPECT_NE(message({{"mapper/motion_model", "teleport"}}).find("teleport"), std::string::npos);
-  // One spelling per motion model: cmd_vel, as the topic it reads.
-  EXPECT_NE(message({{"mapper/motion_model", "commanded_velocity"}}).find("cmd_vel"),
-            std::string::npos);
-  EXPECT_EQ(message({{"mapper/motion_model", "cmd_vel"}}), "");
   EXPECT_NE(message({{"sensor/profile", "lidar9000"}}).find("lidar9000"), std::string::npos);
-  // Out of range values are caught by the core's validate().
-  EXPECT_FALSE(message({{"mapper/unknown_level", "1.5"}}).empty());
-  EXPECT_FALSE(message({{"registration/window_xy", "nan"}}).empty());
+  EXPECT_EQ(message({{"mapper/unknown_level", "1.5"}}),
+            "parameter 'mapper/unknown_level': 1.5 is out of range (0, 1)");
+  EXPECT_NE(message({{"registration/window_xy", "nan"}}).find("registration/window_xy"),
+            std::string::npos);
+  // What relates two parameters is checked once all are set, whatever the order.
+  EXPECT_EQ(message({{"cuckoo/max_evaluations", "10"}, {"cuckoo/nests", "8"}}), "");
+  EXPECT_NE(message({{"cuckoo/max_evaluations", "10"}}).find("cuckoo/nests"), std::string::npos);
 }
 
 TEST(MapperParams, ProfileFirstWhateverTheOrder) {

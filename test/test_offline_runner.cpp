@@ -274,7 +274,7 @@ TEST(OfflineRunner, ReadmeParameterTableMatchesTheCode) {
   for (std::string line; std::getline(printed, line);) want.push_back(line);
   bool in_table = false;
   for (std::string line; std::getline(readme, line);) {
-    if (line == "| parameter | unit | default | description |") in_table = true;
+    if (line == "| parameter | unit | default | range | description |") in_table = true;
     if (in_table && line.rfind("|", 0) != 0) break;
     if (in_table) have.push_back(line);
   }

@@ -45,7 +45,7 @@ struct SensorProfile {
 // as a starting point for overrides). Throws std::invalid_argument otherwise.
 SensorProfile sensorProfile(const std::string& name);
 std::vector<std::string> sensorProfileNames();
-// Throws std::invalid_argument with a message naming the bad field.
+// Throws std::invalid_argument naming the bad sensor/* parameter.
 void validate(const SensorProfile& p);
 
 // The profile's rated range limits the scan's own: below range_min a reading

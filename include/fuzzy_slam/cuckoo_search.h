@@ -29,6 +29,9 @@ struct CuckooOptions {
   uint64_t seed = 1;
 };
 
+// Throws std::invalid_argument naming the bad cuckoo/* parameter.
+void validate(const CuckooOptions& o);
+
 struct CuckooResult {
   std::vector<double> best;
   double best_cost = 0.0;

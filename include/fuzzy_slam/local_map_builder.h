@@ -35,6 +35,8 @@ struct LocalMapOptions {
   // brought simul to 0.035 m and 1.7 ms per scan without a limit.
   double space_max_range = 0.0;
 };
+// Throws std::invalid_argument naming the bad local_map/* parameter.
+void validate(const LocalMapOptions& o);
 
 // A point of the scan's occupied layer in the sensor frame with its peak
 // confidence: what registration moves around.

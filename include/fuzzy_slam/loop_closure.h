@@ -104,7 +104,7 @@ struct LoopClosureOptions {
   double rebuild_shift = 0.1;
   double rebuild_radius = 5.0;
 };
-// Throws std::invalid_argument naming the bad field.
+// Throws std::invalid_argument naming the bad loop_closure/* parameter.
 void validate(const LoopClosureOptions& o);
 
 struct LoopMatch {

@@ -79,7 +79,7 @@ struct MapperOptions {
   // Submaps, loop detection and the pose graph (off: the incremental mapper).
   LoopClosureOptions loop_closure;
 };
-// Throws std::invalid_argument naming the bad parameter.
+// Throws std::invalid_argument naming the bad parameter (ranges: parameter_table.h).
 void validate(const MapperOptions& o);
 
 struct MapperResult {

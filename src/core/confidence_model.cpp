@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "fuzzy_slam/parameter_table.h"
+
 namespace fuzzy_slam {
 
 namespace {
@@ -58,21 +60,23 @@ std::vector<std::string> sensorProfileNames() {
 }
 
 void validate(const SensorProfile& p) {
-  auto fail = [&](const std::string& what) {
-    throw std::invalid_argument("sensor profile '" + p.name + "': " + what);
-  };
-  if (!(p.delta_r_abs > 0)) fail("delta_r_abs must be > 0 (m)");
-  if (!(p.delta_r_rel >= 0)) fail("delta_r_rel must be >= 0");
-  if (!(p.delta_r_switch >= 0)) fail("delta_r_switch must be >= 0 (m)");
-  if (!(p.delta_theta >= 0 && p.delta_theta < M_PI / 4))
-    fail("delta_theta must be in [0, pi/4) rad (0: the scan's angular step)");
-  if (!(p.range_min >= 0 && p.range_max > p.range_min)) fail("need 0 <= range_min < range_max");
+  checkRanges(sensorParameters(), p);
+  if (!(p.range_max > p.range_min))
+    throwParameterError("sensor/range_max", parameterNumber(p.range_max) +
+                                                " m must exceed sensor/range_min (" +
+                                                parameterNumber(p.range_min) + " m)");
   if (p.k_table_range.size() != p.k_table_value.size())
-    fail("k_table_range and k_table_value differ in length");
-  if (p.k_table_range.empty() && p.k_poly.empty()) fail("K(rho) needs k_poly or k_table");
+    throwParameterError("sensor/k_table_value", std::to_string(p.k_table_value.size()) +
+                                                    " values for the " +
+                                                    std::to_string(p.k_table_range.size()) +
+                                                    " ranges of sensor/k_table_range");
+  if (p.k_table_range.empty() && p.k_poly.empty())
+    throwParameterError("sensor/k_poly", "empty, and so is sensor/k_table_range: K(rho) needs one");
   for (size_t i = 1; i < p.k_table_range.size(); ++i)
-    if (!(p.k_table_range[i] > p.k_table_range[i - 1])) fail("k_table_range must increase");
-  if (!(p.k_poly_unit > 0)) fail("k_poly_unit must be > 0");
+    if (!(p.k_table_range[i] > p.k_table_range[i - 1]))
+      throwParameterError("sensor/k_table_range",
+                          "element " + std::to_string(i) + " does not exceed element " +
+                              std::to_string(i - 1) + ": the ranges must increase");
 }
 
 void applyRatedRange(Scan& scan, const SensorProfile& p) {

@@ -6,17 +6,17 @@
 #include <random>
 #include <stdexcept>
 
+#include "fuzzy_slam/parameter_table.h"
+
 namespace fuzzy_slam {
 
+void validate(const CuckooOptions& o) {
+  checkRanges(cuckooParameters(), o);
+  requireNotBelow("cuckoo/max_evaluations", o.max_evaluations, "cuckoo/nests", o.nests);
+}
+
 CuckooSearch::CuckooSearch(CuckooOptions options) : options_(options) {
-  if (options_.nests < 2) throw std::invalid_argument("cuckoo: nests must be >= 2");
-  if (!(options_.discovery_rate >= 0 && options_.discovery_rate <= 1))
-    throw std::invalid_argument("cuckoo: discovery_rate must be in [0, 1]");
-  if (!(options_.step_scale > 0)) throw std::invalid_argument("cuckoo: step_scale must be > 0");
-  if (!(options_.levy_beta > 0 && options_.levy_beta <= 2))
-    throw std::invalid_argument("cuckoo: levy_beta must be in (0, 2]");
-  if (options_.max_evaluations < options_.nests)
-    throw std::invalid_argument("cuckoo: max_evaluations must be >= nests");
+  validate(options_);
 }
 
 namespace {
@@ -90,7 +90,8 @@ CuckooResult CuckooSearch::minimize(const Cost& cost, const std::vector<double>&
       for (size_t d = 0; d < dim; ++d) {
         const double levy =
             sigma_u * normal() / std::pow(std::abs(normal()) + 1e-300, 1.0 / options_.levy_beta);
-        trial[d] = nests[i][d] + options_.step_scale * levy * (nests[i][d] - nests[best][d]) * normal();
+        trial[d] =
+            nests[i][d] + options_.step_scale * levy * (nests[i][d] - nests[best][d]) * normal();
       }
       clampTo(trial);
       const double c = evaluate(trial);

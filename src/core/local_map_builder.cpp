@@ -5,16 +5,17 @@
 #include <limits>
 #include <stdexcept>
 
+#include "fuzzy_slam/parameter_table.h"
+
 namespace fuzzy_slam {
+
+void validate(const LocalMapOptions& o) {
+  checkRanges(localMapParameters(), o);
+}
 
 LocalMapBuilder::LocalMapBuilder(const ConfidenceModel& model, LocalMapOptions options)
     : model_(model), options_(options) {
-  if (!(options_.resolution > 0))
-    throw std::invalid_argument("local map: resolution must be > 0 (m)");
-  if (!(options_.max_range_clear_distance >= 0))
-    throw std::invalid_argument("local map: max_range_clear_distance must be >= 0 (m)");
-  if (!(options_.space_max_range >= 0))
-    throw std::invalid_argument("local map: space_max_range must be >= 0 (m)");
+  validate(options_);
 }
 
 namespace {

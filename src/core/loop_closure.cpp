@@ -6,39 +6,13 @@
 #include <stdexcept>
 
 #include "fuzzy_slam/cuckoo_search.h"
+#include "fuzzy_slam/parameter_table.h"
 
 namespace fuzzy_slam {
 
 void validate(const LoopClosureOptions& o) {
-  auto fail = [](const std::string& m) { throw std::invalid_argument("loop_closure: " + m); };
-  if (!(o.submap_distance > 0)) fail("submap_distance must be > 0 m");
-  if (!(o.submap_angle > 0)) fail("submap_angle must be > 0 rad");
-  if (!(o.search_radius > 0)) fail("search_radius must be > 0 m");
-  if (!(o.min_path_separation >= 0)) fail("min_path_separation must be >= 0 m");
-  if (o.max_candidates < 1) fail("max_candidates must be >= 1");
-  if (o.track_neighbours < -1) fail("track_neighbours must be >= -1");
-  if (!(o.window_xy > 0)) fail("window_xy must be > 0 m");
-  if (!(o.window_theta > 0 && o.window_theta < M_PI)) fail("window_theta must be in (0, pi) rad");
-  if (o.evaluations < 1) fail("evaluations must be >= 1");
-  if (o.nests < 2) fail("nests must be >= 2");
-  if (!(o.smoothing_sigma_cells >= 0)) fail("smoothing_sigma_cells must be >= 0");
-  if (o.max_points < 10) fail("max_points must be >= 10");
-  if (!(o.min_score > 0 && o.min_score <= 1)) fail("min_score must be in (0, 1]");
-  if (!(o.min_overlap >= 0 && o.min_overlap <= 1)) fail("min_overlap must be in [0, 1]");
-  if (!(o.ambiguity_distance > 0)) fail("ambiguity_distance must be > 0 m");
-  if (!(o.ambiguity_angle > 0)) fail("ambiguity_angle must be > 0 rad");
-  if (!(o.ambiguity_ratio > 0 && o.ambiguity_ratio <= 1)) fail("ambiguity_ratio must be in (0, 1]");
-  if (!(o.max_loop_chi2 >= 0)) fail("max_loop_chi2 must be >= 0 (0: no check)");
-  if (!(o.sequential_sigma_xy > 0) || !(o.sequential_sigma_theta > 0) ||
-      !(o.sequential_sigma_xy_per_m >= 0) || !(o.sequential_sigma_theta_per_m >= 0))
-    fail("sequential sigmas must be > 0 (per-metre parts >= 0)");
-  if (!(o.loop_sigma_xy_min > 0) || !(o.loop_sigma_theta_min > 0))
-    fail("loop sigma floors must be > 0");
-  if (!(o.graph.robust_kernel_width >= 0)) fail("robust_kernel_width must be >= 0");
-  if (o.graph.max_iterations < 1 || o.graph.robust_rounds < 1)
-    fail("graph iterations and robust rounds must be >= 1");
-  if (!(o.rebuild_shift >= 0) || !(o.rebuild_radius >= 0))
-    fail("rebuild_shift and rebuild_radius must be >= 0");
+  checkRanges(loopClosureParameters(), o);
+  requireNotBelow("loop_closure/evaluations", o.evaluations, "loop_closure/nests", o.nests);
 }
 
 namespace {

@@ -1,5 +1,6 @@
 #include "fuzzy_slam/mapper.h"
 
+#include "fuzzy_slam/parameter_table.h"
 #include "fuzzy_slam/scan_deskew.h"
 
 #include <algorithm>
@@ -10,32 +11,10 @@
 namespace fuzzy_slam {
 
 void validate(const MapperOptions& o) {
-  auto fail = [](const std::string& m) { throw std::invalid_argument(m); };
+  checkRanges(mapperParameters(), o);
+  // What relates two parameters of one struct.
   validate(o.sensor);
-  if (!(o.local_map.resolution >= 0.005 && o.local_map.resolution <= 1.0))
-    fail("resolution must be in [0.005, 1] m");
-  if (!(o.unknown_level > 0 && o.unknown_level < 1)) fail("unknown_level must be in (0, 1)");
-  if (!(o.map_update_distance >= 0)) fail("map_update_distance must be >= 0 m");
-  if (!(o.map_update_angle >= 0)) fail("map_update_angle must be >= 0 rad");
-  if (!(o.map_update_range_fraction >= 0 && o.map_update_range_fraction < 1))
-    fail("map_update_range_fraction must be in [0, 1)");
-  const auto& r = o.registration;
-  if (!(r.window_xy > 0)) fail("window_xy must be > 0 m");
-  if (!(r.window_theta > 0 && r.window_theta < M_PI)) fail("window_theta must be in (0, pi) rad");
-  if (!(r.min_score >= 0 && r.min_score <= 1)) fail("min_score must be in [0, 1]");
-  if (!(r.min_overlap >= 0 && r.min_overlap <= 1)) fail("min_overlap must be in [0, 1]");
-  if (!(r.crop_tolerance >= 0 && r.crop_tolerance <= 1)) fail("crop_tolerance must be in [0, 1] m");
-  if (r.max_points < 0) fail("max_points must be >= 0");
-  if (r.refine_evaluations < 0) fail("refine_evaluations must be >= 0");
-  if (r.hit_refine_iterations < 0) fail("hit_refine_iterations must be >= 0");
-  if (!(r.hit_match_distance > 0)) fail("hit_match_distance must be > 0 m");
-  if (!(r.smoothing_sigma_cells >= 0)) fail("smoothing_sigma_cells must be >= 0");
-  if (!(o.unmeasured_window_xy > 0)) fail("unmeasured_window_xy must be > 0 m");
-  if (!(o.max_prediction_gap > 0)) fail("max_prediction_gap must be > 0 s");
-  if (!(o.unmeasured_window_theta > 0 && o.unmeasured_window_theta < M_PI))
-    fail("unmeasured_window_theta must be in (0, pi) rad");
-  CuckooSearch check(r.cuckoo);  // throws on bad Cuckoo options
-  (void)check;
+  validate(o.registration.cuckoo);
   validate(o.loop_closure);
 }
 

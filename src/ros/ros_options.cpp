@@ -43,11 +43,11 @@ void requireFrame(const std::string& f, const char* name, bool may_be_empty) {
 }
 
 // The mapper's parameters come from the one table shared with the offline
-// runner (io::mapperParams), under the same names, so a launch file and a
-// --param line say the same thing.
+// runner (parameter_table.h, parsed by io/mapper_params.h), under the same
+// names, so a launch file and a --param line say the same thing.
 void loadMapperParameters(ParamReader& p, MapperOptions& m) {
   std::vector<std::pair<std::string, std::string>> given;
-  for (const auto& param : io::mapperParams()) {
+  for (const auto& param : mapperParameters()) {
     std::string value;
     if (p.getAsText(param.name, value)) given.emplace_back(param.name, value);
   }

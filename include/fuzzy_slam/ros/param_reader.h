@@ -26,7 +26,7 @@ class ParamReader {
   bool get(const std::string& name, std::string& value);
   bool get(const std::string& name, std::vector<double>& value);
   // Any scalar or list of numbers as text ("0.25", "true", "a", "1,2,3"), for
-  // tables that parse text themselves (io::mapperParams).
+  // tables that parse text themselves (io/mapper_params.h).
   bool getAsText(const std::string& name, std::string& value);
 
   // Private parameters that exist on the server but were never read.

@@ -65,7 +65,7 @@ struct RosOptions {
   // Default directory/prefix of save_map when the request's path is empty.
   std::string map_file_prefix = "fuzzy_map";
 
-  // The mapper's own parameters, by the names of io::mapperParams()
+  // The mapper's own parameters, by the names of mapperParameters()
   // (~sensor/profile, ~registration/window_xy, ~mapper/motion_model, ...).
   MapperOptions mapper;
 };
