@@ -14,6 +14,7 @@ import unittest
 
 import rospy
 import rostest
+from diagnostic_msgs.msg import DiagnosticStatus
 from nav_msgs.msg import Path
 from nav_msgs.srv import GetMap
 from sensor_msgs.msg import LaserScan
@@ -147,6 +148,31 @@ class BadInput(unittest.TestCase):
             self.assertLessEqual(self.path_lengths[0], 3, self.path_lengths)
         # ... and mapping goes on.
         wait_for(lambda: known_cells(self.get_map().map) > 0, 60, "a map after the reset")
+
+    def test_4_lost_after_max_consecutive_failures(self):
+        # The launch file sets mapper/max_consecutive_failures 4: four scans in a row that
+        # cannot be placed make the mapping diagnostics say "lost" (not only from 10 on).
+        self.source.robot_stopped = True
+        self.source.scans_enabled = False
+        rospy.sleep(1.0)
+        self.diag.wait_fresh()
+        c0 = self.counters()
+        for _ in range(4):
+            scan = self.good_scan()
+            scan.ranges = [float("nan")] * len(scan.ranges)
+            self.inject.publish(scan)
+            rospy.sleep(0.1)
+        self.wait_counter(MAPPING, "scans not placed", c0["scans not placed"] + 4)
+        self.diag.wait_fresh()
+        level, message, values = self.diag.status[MAPPING]
+        self.assertEqual(int(values["consecutive scans not placed"]), 4, values)
+        self.assertEqual(level, DiagnosticStatus.WARN, message)
+        self.assertIn("lost", message)
+        # One placed scan and it maps again.
+        self.inject.publish(self.good_scan())
+        self.wait_counter(MAPPING, "scans placed", c0["scans placed"] + 1)
+        self.diag.wait_fresh()
+        self.assertNotIn("lost", self.diag.status[MAPPING][1])
 
 
 if __name__ == "__main__":

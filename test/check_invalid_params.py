@@ -21,7 +21,13 @@ CASES = [
     ({"mapper/motion_model": "teleport"}, "motion_model"),
     ({"map_update_interval": "fast"}, "map_update_interval must be a number"),
     ({"map_update_interval": -1.0}, "map_update_interval"),
-    ({"registration/window_xy": -0.1}, "window_xy"),
+    # A mapper parameter: its group/name, the value, the range with its unit.
+    ({"registration/window_xy": -0.1},
+     "parameter 'registration/window_xy': -0.1 is out of range (0, inf) m"),
+    ({"loop_closure/window_xy": 0}, "parameter 'loop_closure/window_xy'"),
+    ({"cuckoo/nests": 2.5}, "parameter 'cuckoo/nests': '2.5' is not an integer"),
+    ({"mapper/motion_model": "commanded_velocity"}, "is not one of odometry, cmd_vel"),
+    ({"cuckoo/max_evaluations": 10}, "is below cuckoo/nests"),
     ({"sensor/profile": "lidar9000"}, "sensor/profile"),
     ({"odom_frame": ""}, "odom_frame"),  # odometry motion model without an odom frame
     ({"free_threshold": 0.8, "occupied_threshold": 0.6}, "free_threshold"),
@@ -68,8 +74,10 @@ class InvalidParams(unittest.TestCase):
         self.assertTrue(rosnode.rosnode_ping("/manager", max_count=1), "the manager died")
 
     def test_unknown_parameter_is_reported_but_not_fatal(self):
-        # A typo must be visible: the node warns and starts (then we stop it).
+        # A typo must be visible: the node logs an error naming it and starts (then we stop
+        # it); in a mapper group too.
         rospy.set_param("/typo_node/odom_fame", "odom")
+        rospy.set_param("/typo_node/registration/windw_xy", 0.2)
         try:
             p = subprocess.Popen([self.node, "__name:=typo_node"], stdout=subprocess.PIPE,
                                  stderr=subprocess.STDOUT, universal_newlines=True)
@@ -78,8 +86,8 @@ class InvalidParams(unittest.TestCase):
             out, _ = p.communicate(timeout=30)
         finally:
             rospy.delete_param("/typo_node")
-        self.assertIn("odom_fame", out)
-        self.assertIn("typo", out)
+        for name in ("/typo_node/odom_fame", "/typo_node/registration/windw_xy"):
+            self.assertRegex(out, r"ERROR.*parameter %s is not a fuzzy_slam parameter" % name)
 
 
 if __name__ == "__main__":

@@ -430,9 +430,14 @@ void FuzzySlamNodelet::diagnoseInput(diagnostic_updater::DiagnosticStatusWrapper
 void FuzzySlamNodelet::diagnoseMapping(diagnostic_updater::DiagnosticStatusWrapper& stat) {
   std::lock_guard<std::mutex> lock(stats_mutex_);
   const size_t processed = stats_.registered + stats_.failed;
+  // Lost from the count at which the mapper gives up on the map and writes a
+  // scan at its prediction; when it never does (0), from the default count.
+  const size_t lost_after = options_.mapper.max_consecutive_failures > 0
+                                ? options_.mapper.max_consecutive_failures
+                                : MapperOptions().max_consecutive_failures;
   if (paused_)
     stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "paused");
-  else if (stats_.consecutive_failures >= 10)
+  else if (stats_.consecutive_failures >= lost_after)
     // The estimate no longer meets the map (a long gap, a kidnapped robot).
     stat.summaryf(diagnostic_msgs::DiagnosticStatus::WARN,
                   "lost: the last %zu scans were not placed", stats_.consecutive_failures);

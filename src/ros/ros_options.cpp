@@ -140,8 +140,8 @@ RosOptions loadRosOptions(const ros::NodeHandle& private_nh) {
 
   validate(o);
   for (const auto& name : p.unreadParameters())
-    ROS_WARN("fuzzy_slam: parameter %s is not a fuzzy_slam parameter (typo?); ignored",
-             name.c_str());
+    ROS_ERROR("fuzzy_slam: parameter %s is not a fuzzy_slam parameter (typo?); ignored",
+              name.c_str());
   return o;
 }
 

@@ -74,8 +74,8 @@ struct RosOptions {
 void validate(const RosOptions& o);
 
 // Reads all parameters under `private_nh`, checks their types and values, and
-// warns (ROS_WARN) about parameters it does not know (typos). Throws
-// std::invalid_argument on any invalid one.
+// logs an error (ROS_ERROR, not fatal) naming each parameter there it does not
+// know (typos). Throws std::invalid_argument on any invalid value.
 RosOptions loadRosOptions(const ros::NodeHandle& private_nh);
 
 }  // namespace ros_layer
