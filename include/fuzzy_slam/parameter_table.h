@@ -63,10 +63,10 @@ struct Parameter {
 // "parameter 'name': why" as std::invalid_argument, the form of every
 // parameter error.
 [[noreturn]] void throwParameterError(const std::string& name, const std::string& why);
-// For a pair of integer parameters: throws "parameter 'name': V is below
+// For a pair of integer parameters (checked per CuckooSearch, so no string is
+// built unless it throws): throws "parameter 'name': V is below
 // other_name (W)" when value < other.
-void requireNotBelow(const std::string& name, long long value, const std::string& other_name,
-                     long long other);
+void requireNotBelow(const char* name, long long value, const char* other_name, long long other);
 // A value as the messages print it (%.10g).
 std::string parameterNumber(double v);
 

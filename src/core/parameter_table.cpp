@@ -71,8 +71,7 @@ void throwParameterError(const std::string& name, const std::string& why) {
   throw std::invalid_argument("parameter '" + name + "': " + why);
 }
 
-void requireNotBelow(const std::string& name, long long value, const std::string& other_name,
-                     long long other) {
+void requireNotBelow(const char* name, long long value, const char* other_name, long long other) {
   if (value < other)
     throwParameterError(name, std::to_string(value) + " is below " + other_name + " (" +
                                   std::to_string(other) + ")");
