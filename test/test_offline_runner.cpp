@@ -265,7 +265,7 @@ namespace {
 
 // The parameter table of docs/parameters.md: from the header line
 // --list-params prints up to the first line that is not a table row.
-const char* kParamsHeader = "| parameter | unit | default | description |";
+const char* kParamsHeader = "| parameter | unit | default | range | description |";
 const std::string kParamsDoc = std::string(FUZZY_SLAM_SOURCE_DIR) + "/docs/parameters.md";
 
 std::vector<std::string> readLines(const std::string& path) {

@@ -50,7 +50,7 @@ struct MapperOptions {
   double map_update_range_fraction = 0.03;
   uint64_t seed = 1;  // registration of scan i uses seed + i
   // Search windows used when the motion is not measured: motion models
-  // constant_velocity, commanded_velocity and none (and odometry missing for
+  // constant_velocity, cmd_vel and none (and odometry missing for
   // a scan). A velocity model misses a turn that speeds up by more than the
   // 4 deg registration window (Decisions: unmeasured-motion window).
   double unmeasured_window_xy = 0.25;
@@ -68,7 +68,7 @@ struct MapperOptions {
   // Submaps, loop detection and the pose graph (off: the incremental mapper).
   LoopClosureOptions loop_closure;
 };
-// Throws std::invalid_argument naming the bad parameter.
+// Throws std::invalid_argument naming the bad parameter (ranges: parameter_table.h).
 void validate(const MapperOptions& o);
 
 struct MapperResult {

@@ -88,7 +88,7 @@ void FuzzySlamNodelet::onInit() {
         diagnostics_->force_update();
       });
 
-  if (options_.mapper.motion_model == MotionModel::CommandedVelocity)
+  if (options_.mapper.motion_model == MotionModel::CmdVel)
     cmd_vel_sub_ = nh.subscribe("cmd_vel", 10, &FuzzySlamNodelet::cmdVelCallback, this);
 
   // Both modes map what arrives on `scan`: in driver mode the driver thread
@@ -222,7 +222,7 @@ bool FuzzySlamNodelet::processScan(Scan scan, const std::string& laser_frame,
   std::lock_guard<std::mutex> lock(mapper_mutex_);
   if (!checkTime(scan.stamp)) return false;
   last_stamp_ = scan.stamp;
-  if (options_.mapper.motion_model == MotionModel::CommandedVelocity) {
+  if (options_.mapper.motion_model == MotionModel::CmdVel) {
     std::lock_guard<std::mutex> cmd_lock(cmd_mutex_);
     const bool fresh = !last_cmd_time_.isZero() &&
                        (ros::Time::now() - last_cmd_time_).toSec() <= options_.cmd_vel_timeout;
@@ -430,9 +430,14 @@ void FuzzySlamNodelet::diagnoseInput(diagnostic_updater::DiagnosticStatusWrapper
 void FuzzySlamNodelet::diagnoseMapping(diagnostic_updater::DiagnosticStatusWrapper& stat) {
   std::lock_guard<std::mutex> lock(stats_mutex_);
   const size_t processed = stats_.registered + stats_.failed;
+  // Lost from the count at which the mapper gives up on the map and writes a
+  // scan at its prediction; when it never does (0), from the default count.
+  const size_t lost_after = options_.mapper.max_consecutive_failures > 0
+                                ? options_.mapper.max_consecutive_failures
+                                : MapperOptions().max_consecutive_failures;
   if (paused_)
     stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "paused");
-  else if (stats_.consecutive_failures >= 10)
+  else if (stats_.consecutive_failures >= lost_after)
     // The estimate no longer meets the map (a long gap, a kidnapped robot).
     stat.summaryf(diagnostic_msgs::DiagnosticStatus::WARN,
                   "lost: the last %zu scans were not placed", stats_.consecutive_failures);

@@ -65,7 +65,7 @@ struct RosOptions {
   // Default directory/prefix of save_map when the request's path is empty.
   std::string map_file_prefix = "fuzzy_map";
 
-  // The mapper's own parameters, by the names of io::mapperParams()
+  // The mapper's own parameters, by the names of mapperParameters()
   // (~sensor/profile, ~registration/window_xy, ~mapper/motion_model, ...).
   MapperOptions mapper;
 };
@@ -74,8 +74,8 @@ struct RosOptions {
 void validate(const RosOptions& o);
 
 // Reads all parameters under `private_nh`, checks their types and values, and
-// warns (ROS_WARN) about parameters it does not know (typos). Throws
-// std::invalid_argument on any invalid one.
+// logs an error (ROS_ERROR, not fatal) naming each parameter there it does not
+// know (typos). Throws std::invalid_argument on any invalid value.
 RosOptions loadRosOptions(const ros::NodeHandle& private_nh);
 
 }  // namespace ros_layer
