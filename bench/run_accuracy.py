@@ -7,23 +7,16 @@ the build; see there for the environment variables.
 import argparse
 import concurrent.futures
 import datetime
-import json
 import os
-import platform
 import subprocess
 import sys
 
-import numpy as np
-
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import check_loops  # noqa: E402
 import score  # noqa: E402
+from bench_common import (LOOP_ON, MRPT_DATASETS, code_version, fmt, judge_loops, machine,  # noqa: E402
+                          med_worst, median, replace_section, run_one)
 
 SECTION = '## Accuracy (bench/run_accuracy.sh)'
-MRPT_DATASETS = '/usr/share/mrpt/datasets/graphslam-engine-demos/action_observations_map'
-
-
-LOOP_ON = ['--param', 'loop_closure/enabled=true']
 
 
 def cases(data, derived):
@@ -70,44 +63,6 @@ def cases(data, derived):
     ]
 
 
-def run_one(binary, case, seed, out_root):
-    out = os.path.join(out_root, case['name'], 'seed%d' % seed)
-    cmd = [binary, '--input', case['input'], '--output', out, '--seed', str(seed), '--quiet'] + case['args']
-    p = subprocess.run(cmd, capture_output=True, text=True)
-    if p.returncode != 0:
-        raise RuntimeError('%s failed (%d): %s' % (' '.join(cmd), p.returncode, p.stderr.strip()))
-    with open(os.path.join(out, 'summary.json')) as f:
-        summary = json.load(f)
-    return out, summary
-
-
-def fmt(v, digits=3):
-    return '-' if v is None else ('%.*f' % (digits, v))
-
-
-def med_worst(values, digits=3):
-    if not values:
-        return '-'
-    return '%s (%s)' % (fmt(float(np.median(values)), digits), fmt(float(np.max(values)), digits))
-
-
-def median(values):
-    return float(np.median(values)) if values else None
-
-
-def machine():
-    model = platform.processor() or 'unknown CPU'
-    try:
-        with open('/proc/cpuinfo') as f:
-            for line in f:
-                if line.startswith('model name'):
-                    model = line.split(':', 1)[1].strip()
-                    break
-    except OSError:
-        pass
-    return '%s, %d cores (`nproc`)' % (model, os.cpu_count())
-
-
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument('--binary', required=True)
@@ -124,17 +79,7 @@ def main():
     seeds = [int(s) for s in a.seeds.split()]
 
     repo = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-
-    def git(*args):
-        try:
-            return subprocess.run(['git', '-C', repo] + list(args), capture_output=True, text=True).stdout.strip()
-        except OSError:
-            return ''
-
-    # What was built: the commit, and whether the code differed from it.
-    commit = git('rev-parse', '--short', 'HEAD') or '?'
-    if git('status', '--porcelain', '--', 'src', 'include', 'CMakeLists.txt'):
-        commit += ' with uncommitted changes in src/ or include/'
+    commit = code_version()
 
     # Derived logs for the harder cases, made from the datasets (not stored).
     derived = os.path.join(a.out, 'derived')
@@ -179,23 +124,9 @@ def main():
             detail.append('| %s | %d | %d | %d | %d | %.2f | %.2f |' % (
                 c['label'], s, summary['scans_read'], summary['scans_used'], summary['registration_failures'],
                 summary['ms_per_scan_median'], summary['ms_per_scan_p95']))
-            loops_csv = os.path.join(out, 'loops.csv')
-            if c['ref'] and LOOP_ON[1] in ' '.join(c['args']) and os.path.exists(loops_csv):
-                # Loop edges against the reference: the anchors are base poses. The
-                # reference is the laser (intel: at the robot origin; the simulated world's
-                # truth: laser_on_base) or the base itself (simul: ref_offset).
-                ref = score.load(c['ref'])
-                off = np.asarray(c.get('laser_on_base', [0.0, 0.0, 0.0]))
-                base = np.column_stack([ref[:, 0], score.compose(ref[:, 1:4], score.between(off, np.zeros(3)))])
-                acc, wrong, med, mx = check_loops.check(loops_csv, base, verbose=False)
-                # The same edges judged by the submaps' content (check_loops.py): our base
-                # poses are the laser's minus its mount (simul: ref_offset).
-                mount = np.asarray(c.get('laser_on_base') or c.get('ref_offset') or [0.0, 0.0, 0.0])
-                ours = np.column_stack([traj[:, 0], score.compose(traj[:, 1:4], score.between(mount, np.zeros(3)))])
-                frames = check_loops.content_frames(os.path.join(out, 'submaps.csv'), ours, base)
-                _, wrong_c, med_c, mx_c = check_loops.check(loops_csv, base, verbose=False, frames=frames)
-                loop_rows.append('| %s | %d | %d | %d | %.3f | %.3f | %d | %.3f | %.3f |' % (
-                    c['label'], s, acc, wrong, med, mx, wrong_c, med_c, mx_c))
+            loops = judge_loops(c, out, traj)
+            if loops:
+                loop_rows.append('| %s | %d | %d | %d | %.3f | %.3f | %d | %.3f | %.3f |' % ((c['label'], s) + loops))
             if c['ref']:
                 sc = score.score(traj, score.load(c['ref']), ref_offset=c['ref_offset'])
                 ate.append(sc['ate_rmse'])
@@ -250,20 +181,7 @@ def main():
               '| p95 |', '|---|---|---|---|---|---|---|'] + detail + ['']
     section = '\n'.join(lines) + '\n'
 
-    text = ''
-    if os.path.exists(a.results):
-        with open(a.results) as f:
-            text = f.read()
-    if not text:
-        text = '# Benchmark results\n\n'
-    start = text.find(a.section + '\n')
-    if start >= 0:
-        end = text.find('\n## ', start + len(a.section))
-        text = text[:start] + section + (text[end + 1:] if end >= 0 else '')
-    else:
-        text = text.rstrip('\n') + '\n\n' + section
-    with open(a.results, 'w') as f:
-        f.write(text)
+    replace_section(a.results, a.section, section)
     print(section)
 
 
