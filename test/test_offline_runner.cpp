@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 
@@ -158,6 +159,20 @@ TEST(OfflineRunner, SyntheticCarmenLogEndToEnd) {
   }
   EXPECT_GE(rows, 3u);
   EXPECT_EQ(next, truth.size());
+
+  // summary.json: the map memory is the global map's plus every submap's grid.
+  auto summaryNumber = [](const std::string& run, const std::string& key) {
+    std::ifstream in(run + "/summary.json");
+    std::stringstream s;
+    s << in.rdbuf();
+    const std::string text = s.str(), field = "\"" + key + "\": ";
+    const size_t at = text.find(field);
+    return at == std::string::npos ? -1.0 : std::atof(text.c_str() + at + field.size());
+  };
+  EXPECT_GT(summaryNumber(out, "global_map_memory_mb"), 0.0);
+  EXPECT_DOUBLE_EQ(summaryNumber(out, "global_map_memory_mb"), summaryNumber(out, "map_memory_mb"));
+  EXPECT_GT(summaryNumber(lc, "global_map_memory_mb"), 0.0);
+  EXPECT_LT(summaryNumber(lc, "global_map_memory_mb"), summaryNumber(lc, "map_memory_mb"));
 }
 
 TEST(OfflineRunner, IntelLoopClosureAcceptsNoWrongLoop) {

@@ -63,6 +63,7 @@ void writeSummaryJson(const std::string& path, const RunSummary& s) {
     << "  \"total_seconds\": " << number(s.total_seconds) << ",\n"
     << "  \"peak_memory_mb\": " << number(s.peak_memory_mb) << ",\n"
     << "  \"map_memory_mb\": " << number(s.map_memory_mb) << ",\n"
+    << "  \"global_map_memory_mb\": " << number(s.global_map_memory_mb) << ",\n"
     << "  \"loop_closure\": " << (s.loop_closure ? "true" : "false") << ",\n"
     << "  \"submaps\": " << s.submaps << ",\n"
     << "  \"loop_candidates\": " << s.loop_candidates << ",\n"

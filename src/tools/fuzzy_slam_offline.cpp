@@ -278,7 +278,8 @@ int main(int argc, char** argv) {
   summary.scans_integrated = mapper.scansIntegrated();
   summary.ms_per_scan_median = io::percentile(ms, 50);
   summary.ms_per_scan_p95 = io::percentile(ms, 95);
-  summary.map_memory_mb = mapper.map().memoryBytes() / (1024.0 * 1024.0);
+  summary.global_map_memory_mb = mapper.map().memoryBytes() / (1024.0 * 1024.0);
+  summary.map_memory_mb = summary.global_map_memory_mb;
   for (const Submap& sm : mapper.submaps())
     summary.map_memory_mb += sm.grid.memoryBytes() / (1024.0 * 1024.0);
   summary.loop_closure = options.loop_closure.enabled;

@@ -21,10 +21,13 @@ struct RunSummary {
   size_t scans_integrated = 0;
   double ms_per_scan_median = 0.0;
   double ms_per_scan_p95 = 0.0;
-  double cpu_ms_per_scan = 0.0;  // process CPU time / scans read
+  // Process CPU from the first scan to after Mapper::finish() (the last loops, the final
+  // optimization and map rebuild; not the output files) / scans given to the mapper.
+  double cpu_ms_per_scan = 0.0;
   double total_seconds = 0.0;
-  double peak_memory_mb = 0.0;  // getrusage max RSS
-  double map_memory_mb = 0.0;
+  double peak_memory_mb = 0.0;        // getrusage max RSS
+  double map_memory_mb = 0.0;         // the global map and every submap's grid
+  double global_map_memory_mb = 0.0;  // the global map alone
   // Loop closure (zeros when off).
   bool loop_closure = false;
   size_t submaps = 0;
