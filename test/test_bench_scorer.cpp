@@ -1,6 +1,7 @@
 // Runs the unit tests of bench/score.py (self-check against itself and a
-// rigidly moved copy, known errors) inside the gtest suite, and the
-// scorer's own --self-check on the intel reference when the data is there.
+// rigidly moved copy, known errors) and of bench/repeat_log.py inside the
+// gtest suite, and the scorer's own --self-check on the intel reference when
+// the data is there.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -18,6 +19,10 @@ const std::string kSource = FUZZY_SLAM_SOURCE_DIR;
 
 TEST(BenchScorer, PythonUnitTests) {
   EXPECT_EQ(run("/usr/bin/python3 " + kSource + "/bench/test_score.py"), 0);
+}
+
+TEST(BenchScorer, RepeatLogUnitTests) {
+  EXPECT_EQ(run("/usr/bin/python3 " + kSource + "/bench/test_repeat_log.py"), 0);
 }
 
 TEST(BenchScorer, SelfCheckOnIntelReference) {
