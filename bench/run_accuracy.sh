@@ -14,22 +14,12 @@
 #        SEEDS="$(seq -s ' ' 1 20)" CASES="intel intel_lc urg_odom urg_noodom" \
 #          SECTION="## Seed study (bench/run_accuracy.sh, 20 seeds)" bash bench/run_accuracy.sh
 set -euo pipefail
-ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-WS="${FUZZY_SLAM_WS:-$ROOT/.build/ws}"
-export FUZZY_SLAM_WS="$WS"
-DATA="${FUZZY_SLAM_DATASETS:-$ROOT/../shared/datasets}"
-export PATH="/usr/bin:$PATH"
-
-bash "$ROOT/scripts/build.sh" >/dev/null
+source "$(dirname "${BASH_SOURCE[0]}")/bench_setup.sh"
 # The scorer first: a trajectory against itself and a rigidly moved copy is 0.
 if [ -f "$DATA/intel.gt.tum" ]; then
   /usr/bin/python3 "$ROOT/bench/score.py" --self-check "$DATA/intel.gt.tum"
 fi
-# The command as the results file shows it, with the settings that change what it runs.
-CMD="bash bench/run_accuracy.sh"
-for v in BENCH_JOBS SECTION CASES SEEDS; do
-  if [ -n "${!v:-}" ]; then CMD="$v=\"${!v}\" $CMD"; fi
-done
+CMD="$(bench_command run_accuracy.sh)"
 /usr/bin/python3 "$ROOT/bench/run_accuracy.py" \
   --binary "$WS/devel/lib/fuzzy_slam/fuzzy_slam_offline" \
   --data "$DATA" --out "$ROOT/bench/out/accuracy" --results "$ROOT/bench/RESULTS.md" \
