@@ -18,7 +18,9 @@ source "$WS/devel/setup.bash"
 set -u
 export ROS_PACKAGE_PATH="$WS/src:${ROS_PACKAGE_PATH:-}"
 # Tests start their own roscore (rostest) on a port of their own, so a
-# roscore the user has running is not disturbed.
+# roscore the user has running is not disturbed. Two test runs on one machine
+# need their own FUZZY_SLAM_TEST_MASTER and FUZZY_SLAM_TEST_TCP_PORT (the
+# emulated URG's TCP port of driver_sim_tcp.test, default 10947).
 export ROS_MASTER_URI="${FUZZY_SLAM_TEST_MASTER:-http://localhost:11411}"
 export ROS_HOME="${ROS_HOME:-$WS/ros_home}"
 mkdir -p "$ROS_HOME"
