@@ -17,3 +17,14 @@ bench_command() {
   done
   echo "$cmd"
 }
+
+# `bench_run NAME OUT DEFAULT_SEEDS`: bench/NAME.py on the built runner, writing runs under
+# bench/out/OUT and its section of bench/RESULTS.md, with the environment's settings.
+bench_run() {
+  /usr/bin/python3 "$ROOT/bench/$1.py" \
+    --binary "$WS/devel/lib/fuzzy_slam/fuzzy_slam_offline" \
+    --data "$DATA" --out "$ROOT/bench/out/$2" --results "$ROOT/bench/RESULTS.md" \
+    --seeds "${SEEDS:-$3}" --jobs "${BENCH_JOBS:-1}" \
+    --command "$(bench_command "$1.sh")" --cases "${CASES:-}" \
+    ${SECTION:+--section "$SECTION"}
+}

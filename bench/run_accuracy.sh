@@ -19,10 +19,4 @@ source "$(dirname "${BASH_SOURCE[0]}")/bench_setup.sh"
 if [ -f "$DATA/intel.gt.tum" ]; then
   /usr/bin/python3 "$ROOT/bench/score.py" --self-check "$DATA/intel.gt.tum"
 fi
-CMD="$(bench_command run_accuracy.sh)"
-/usr/bin/python3 "$ROOT/bench/run_accuracy.py" \
-  --binary "$WS/devel/lib/fuzzy_slam/fuzzy_slam_offline" \
-  --data "$DATA" --out "$ROOT/bench/out/accuracy" --results "$ROOT/bench/RESULTS.md" \
-  --seeds "${SEEDS:-1 2 3 4 5}" --jobs "${BENCH_JOBS:-1}" \
-  --command "$CMD" --cases "${CASES:-}" \
-  ${SECTION:+--section "$SECTION"}
+bench_run run_accuracy accuracy "1 2 3 4 5"

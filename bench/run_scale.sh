@@ -19,10 +19,4 @@
 #        CASES="orebro orebro_off" SEEDS="1" SECTION="## Scale (orebro)" bash bench/run_scale.sh
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/bench_setup.sh"
-CMD="$(bench_command run_scale.sh)"
-/usr/bin/python3 "$ROOT/bench/run_scale.py" \
-  --binary "$WS/devel/lib/fuzzy_slam/fuzzy_slam_offline" \
-  --data "$DATA" --out "$ROOT/bench/out/scale" --results "$ROOT/bench/RESULTS.md" \
-  --seeds "${SEEDS:-}" --jobs "${BENCH_JOBS:-1}" \
-  --command "$CMD" --cases "${CASES:-}" \
-  ${SECTION:+--section "$SECTION"}
+bench_run run_scale scale ""
