@@ -108,6 +108,20 @@ def machine():
     return '%s, %d cores (`nproc`)' % (model, os.cpu_count())
 
 
+def code_version(repo):
+    """What was built: the commit, and whether the code differed from it."""
+    def git(*args):
+        try:
+            return subprocess.run(['git', '-C', repo] + list(args), capture_output=True, text=True).stdout.strip()
+        except OSError:
+            return ''
+
+    commit = git('rev-parse', '--short', 'HEAD') or '?'
+    if git('status', '--porcelain', '--', 'src', 'include', 'CMakeLists.txt'):
+        commit += ' with uncommitted changes in src/ or include/'
+    return commit
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument('--binary', required=True)
@@ -125,16 +139,7 @@ def main():
 
     repo = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
-    def git(*args):
-        try:
-            return subprocess.run(['git', '-C', repo] + list(args), capture_output=True, text=True).stdout.strip()
-        except OSError:
-            return ''
-
-    # What was built: the commit, and whether the code differed from it.
-    commit = git('rev-parse', '--short', 'HEAD') or '?'
-    if git('status', '--porcelain', '--', 'src', 'include', 'CMakeLists.txt'):
-        commit += ' with uncommitted changes in src/ or include/'
+    commit = code_version(repo)
 
     # Derived logs for the harder cases, made from the datasets (not stored).
     derived = os.path.join(a.out, 'derived')
@@ -249,22 +254,26 @@ def main():
     lines += ['', 'Per run:', '', '| case | seed | scans read | used | registration failures | ms/scan median '
               '| p95 |', '|---|---|---|---|---|---|---|'] + detail + ['']
     section = '\n'.join(lines) + '\n'
+    write_section(a.results, a.section, section)
+    print(section)
 
+
+def write_section(results, title, section):
+    """Replaces the section headed `title` of the results file (or appends it)."""
     text = ''
-    if os.path.exists(a.results):
-        with open(a.results) as f:
+    if os.path.exists(results):
+        with open(results) as f:
             text = f.read()
     if not text:
         text = '# Benchmark results\n\n'
-    start = text.find(a.section + '\n')
+    start = text.find(title + '\n')
     if start >= 0:
-        end = text.find('\n## ', start + len(a.section))
+        end = text.find('\n## ', start + len(title))
         text = text[:start] + section + (text[end + 1:] if end >= 0 else '')
     else:
         text = text.rstrip('\n') + '\n\n' + section
-    with open(a.results, 'w') as f:
+    with open(results, 'w') as f:
         f.write(text)
-    print(section)
 
 
 if __name__ == '__main__':
