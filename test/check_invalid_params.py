@@ -24,7 +24,8 @@ CASES = [
     ({"registration/window_xy": -0.1}, "window_xy"),
     ({"sensor/profile": "lidar9000"}, "sensor/profile"),
     ({"odom_frame": ""}, "odom_frame"),  # odometry motion model without an odom frame
-    ({"free_threshold": 0.8, "occupied_threshold": 0.6}, "free_threshold"),
+    ({"occupancy/free_thresh": 0.8, "occupancy/occupied_thresh": 0.6}, "occupancy/free_thresh"),
+    ({"occupied_threshold": 0.65}, "occupancy/occupied_thresh"),  # the old name says the new one
     ({"base_frame": "/base_link"}, "base_frame"),
     ({"input_mode": "driver", "ip_port": 70000}, "ip_port"),
 ]

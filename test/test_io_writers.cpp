@@ -48,16 +48,6 @@ FuzzyGrid arcGrid() {
 
 }  // namespace
 
-TEST(OccupancyRaster, ThresholdsOnTheCombinedMap) {
-  const OccupancyThresholds t;  // map_server's 0.65 / 0.196
-  EXPECT_EQ(classify(0.9, t), 100);
-  EXPECT_EQ(classify(0.651, t), 100);
-  EXPECT_EQ(classify(0.65, t), -1);
-  EXPECT_EQ(classify(0.3, t), -1);  // u: never seen
-  EXPECT_EQ(classify(0.195, t), 0);
-  EXPECT_EQ(classify(0.0, t), 0);
-}
-
 TEST(MapServerFiles, RoundTripOfAHandMadeRaster) {
   ScratchDir dir;
   OccupancyRaster r;
@@ -96,7 +86,7 @@ TEST(MapServerFiles, RoundTripOfAHandMadeRaster) {
 TEST(MapServerFiles, FuzzyGridRoundTrip) {
   ScratchDir dir;
   const FuzzyGrid grid = arcGrid();
-  const OccupancyRaster r = occupancyFrom(grid);
+  const OccupancyRaster r = occupancyFrom(grid, OccupancyRule());
   ASSERT_GT(r.width, 0);
   auto cellAt = [&](const OccupancyRaster& m, double x, double y) -> int {
     const int cx = static_cast<int>(std::floor((x - m.origin_x) / m.resolution));

@@ -15,10 +15,13 @@ using namespace fuzzy_slam::ros_layer;
 
 namespace {
 
-LocalFuzzyMap oneCell(int ix, int iy, float occ, float spc, double res) {
+LocalFuzzyMap oneCell(int ix, int iy, float occ, float spc, double res, uint16_t hits = 0,
+                      uint16_t passes = 0) {
   LocalFuzzyMap m;
   m.reset(res);
   m.unite(ix, iy, occ, spc);
+  m.at(ix, iy).hits = hits;
+  m.at(ix, iy).passes = passes;
   return m;
 }
 
@@ -30,28 +33,31 @@ int8_t cellOf(const nav_msgs::OccupancyGrid& g, int ix, int iy) {
   return g.data[static_cast<size_t>(cy) * g.info.width + cx];
 }
 
-// A grid with: a strong obstacle at (-3, 2), free space at (4, -1), a weak
-// obstacle (between the thresholds) at (0, 0); everything else unseen.
+// A grid with: a strong obstacle at (-3, 2) (5 hits, 1 pass), free space at
+// (4, -1) (6 passes), a weak obstacle at (0, 0) (1 hit, 1 pass: undecided)
+// and a cell beyond it (1, 0) with one hit but no fuzzy evidence (a reading
+// too far for eq. 4); everything else unseen.
 FuzzyGrid exampleGrid() {
   FuzzyGrid g(0.1, 0.3);
-  g.integrate(oneCell(-3, 2, 0.9f, 0.f, 0.1));
-  g.integrate(oneCell(4, -1, 0.f, 0.95f, 0.1));
-  g.integrate(oneCell(0, 0, 0.4f, 0.f, 0.1));
+  g.integrate(oneCell(-3, 2, 0.9f, 0.f, 0.1, 5, 1));
+  g.integrate(oneCell(4, -1, 0.f, 0.95f, 0.1, 0, 6));
+  g.integrate(oneCell(0, 0, 0.4f, 0.f, 0.1, 1, 1));
+  g.integrate(oneCell(1, 0, 0.f, 0.f, 0.1, 1, 0));
   return g;
 }
 
 }  // namespace
 
-TEST(MsgConversion, TernaryMapFollowsThresholdsOnEq7) {
+TEST(MsgConversion, TernaryMapFollowsTheOccupancyRule) {
   const FuzzyGrid g = exampleGrid();
   const ros::Time stamp(12.5);
-  const io::OccupancyThresholds t{0.65, 0.196};
-  const nav_msgs::OccupancyGrid m = toOccupancyGrid(g, t, "map", stamp);
+  const nav_msgs::OccupancyGrid m =
+      toOccupancyGrid(io::occupancyFrom(g, OccupancyRule()), "map", stamp);
   EXPECT_EQ(m.header.frame_id, "map");
   EXPECT_EQ(m.header.stamp, stamp);
   EXPECT_FLOAT_EQ(m.info.resolution, 0.1f);
   int min_ix, min_iy, max_ix, max_iy;
-  ASSERT_TRUE(g.bounds(min_ix, min_iy, max_ix, max_iy));
+  ASSERT_TRUE(g.readingBounds(min_ix, min_iy, max_ix, max_iy));
   EXPECT_EQ(m.info.width, static_cast<uint32_t>(max_ix - min_ix + 1));
   EXPECT_EQ(m.info.height, static_cast<uint32_t>(max_iy - min_iy + 1));
   ASSERT_EQ(m.data.size(), static_cast<size_t>(m.info.width) * m.info.height);
@@ -60,14 +66,15 @@ TEST(MsgConversion, TernaryMapFollowsThresholdsOnEq7) {
   EXPECT_NEAR(m.info.origin.position.y, min_iy * 0.1, 1e-9);
   EXPECT_DOUBLE_EQ(m.info.origin.orientation.w, 1.0);
 
-  EXPECT_EQ(cellOf(m, -3, 2), 100);          // combined 0.9
-  EXPECT_EQ(cellOf(m, 4, -1), 0);            // combined 1 - 0.95 = 0.05
-  EXPECT_EQ(cellOf(m, 0, 0), kUnknownCell);  // combined 0.4: undecided
+  EXPECT_EQ(cellOf(m, -3, 2), 100);          // p = 5 / 6
+  EXPECT_EQ(cellOf(m, 4, -1), 0);            // p = 0
+  EXPECT_EQ(cellOf(m, 0, 0), kUnknownCell);  // p = 0.5: undecided
+  EXPECT_EQ(cellOf(m, 1, 0), 100);           // a hit without fuzzy evidence
   EXPECT_EQ(cellOf(m, 1, 1), kUnknownCell);  // unseen
-  // Only the two decided cells are not unknown.
+  // Only the three decided cells are not unknown.
   int decided = 0;
   for (int8_t v : m.data) decided += v != kUnknownCell;
-  EXPECT_EQ(decided, 2);
+  EXPECT_EQ(decided, 3);
 }
 
 TEST(MsgConversion, FuzzyLayersScaleTo0To100AndUnseenIsUnknown) {
@@ -99,7 +106,7 @@ TEST(MsgConversion, FuzzyCellClampsAndRounds) {
 
 TEST(MsgConversion, EmptyGridGivesAnEmptyMessage) {
   const FuzzyGrid g(0.05);
-  const auto m = toOccupancyGrid(g, io::OccupancyThresholds(), "map", ros::Time(1));
+  const auto m = toOccupancyGrid(io::occupancyFrom(g, OccupancyRule()), "map", ros::Time(1));
   EXPECT_EQ(m.info.width, 0u);
   EXPECT_EQ(m.info.height, 0u);
   EXPECT_TRUE(m.data.empty());

@@ -10,8 +10,13 @@
 #include <fstream>
 #include <sstream>
 
+#include "fuzzy_slam/io/log_reader.h"
 #include "fuzzy_slam/io/map_server_files.h"
+#include "fuzzy_slam/io/mapper_params.h"
+#include "fuzzy_slam/io/occupancy_raster.h"
 #include "fuzzy_slam/io/tum_trajectory.h"
+#include "fuzzy_slam/ros/map_saver.h"
+#include "fuzzy_slam/ros/msg_conversion.h"
 #include "io_test_support.h"
 #include "synthetic_world.h"
 
@@ -158,6 +163,65 @@ TEST(OfflineRunner, SyntheticCarmenLogEndToEnd) {
   }
   EXPECT_GE(rows, 3u);
   EXPECT_EQ(next, truth.size());
+}
+
+TEST(OfflineRunner, MapPgmSaveMapAndTopicAgree) {
+  // The ternary map three ways, under a rule set by parameters: the runner's
+  // map.pgm, and from a Mapper fed the same log in this process, the /map
+  // message and the save_map files. All three are the same cells.
+  ScratchDir dir;
+  const std::string log = writeCarmenLog(dir, truthPath(40));
+  const std::vector<std::pair<std::string, std::string>> params = {
+      {"sensor/profile", "sick_lms"},
+      {"mapper/motion_model", "odometry"},
+      {"mapper/seed", "2"},
+      {"occupancy/occupied_thresh", "0.4"},
+      {"occupancy/min_readings", "3"}};
+  std::string args = "--input " + log + " --output " + dir.file("out");
+  for (const auto& [name, value] : params) args += " --param " + name + "=" + value;
+  const RunResult r = runOffline(dir, args);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const io::OccupancyRaster pgm = io::readMapServer(dir.file("out/map.yaml"));
+
+  MapperOptions options;
+  io::applyParams(options, params);
+  Mapper mapper(options);
+  auto reader = io::openLog(log);
+  io::LogRecord rec;
+  while (reader->next(rec)) mapper.addScan(rec.scan, rec.odom);
+  mapper.finish();
+  const io::OccupancyRaster raster = io::occupancyFrom(mapper);
+  ASSERT_GT(raster.width, 0);
+  int occupied = 0, free = 0;
+  for (int8_t v : raster.data) occupied += v == 100, free += v == 0;
+  EXPECT_GT(occupied, 100);
+  EXPECT_GT(free, 1000);
+
+  EXPECT_EQ(pgm.width, raster.width);
+  EXPECT_EQ(pgm.height, raster.height);
+  EXPECT_NEAR(pgm.origin_x, raster.origin_x, 1e-6);
+  EXPECT_NEAR(pgm.origin_y, raster.origin_y, 1e-6);
+  EXPECT_EQ(pgm.data, raster.data);
+
+  const nav_msgs::OccupancyGrid msg = ros_layer::toOccupancyGrid(mapper, "map", ros::Time(1));
+  EXPECT_EQ(msg.info.width, static_cast<uint32_t>(raster.width));
+  EXPECT_EQ(msg.info.height, static_cast<uint32_t>(raster.height));
+  EXPECT_NEAR(msg.info.origin.position.x, raster.origin_x, 1e-6);
+  EXPECT_NEAR(msg.info.origin.position.y, raster.origin_y, 1e-6);
+  EXPECT_EQ(msg.data, raster.data);
+
+  ros_layer::saveMapFiles(mapper, dir.file("saved"));
+  const io::OccupancyRaster saved = io::readMapServer(dir.file("saved.yaml"));
+  EXPECT_EQ(saved.width, raster.width);
+  EXPECT_NEAR(saved.origin_x, raster.origin_x, 1e-6);
+  EXPECT_EQ(saved.data, raster.data);
+
+  // The rule set made a difference: under the defaults other cells are occupied.
+  Mapper plain(
+      (io::applyParams(options = MapperOptions(), {params.begin(), params.begin() + 3}), options));
+  reader = io::openLog(log);
+  while (reader->next(rec)) plain.addScan(rec.scan, rec.odom);
+  EXPECT_NE(io::occupancyFrom(plain).data, raster.data);
 }
 
 TEST(OfflineRunner, IntelLoopClosureAcceptsNoWrongLoop) {

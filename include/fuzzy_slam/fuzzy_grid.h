@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "fuzzy_slam/local_fuzzy_map.h"
+#include "fuzzy_slam/occupancy_rule.h"
 #include "fuzzy_slam/pose2d.h"
 
 namespace fuzzy_slam {
@@ -66,6 +67,7 @@ class FuzzyGrid {
     // and their weighted offsets from its lower-left corner (m), so the mean
     // hit is corner + (hit_x, hit_y) / hit_w.
     float hit_w = 0.f, hit_x = 0.f, hit_y = 0.f;
+    uint8_t hits = 0, passes = 0;  // the ternary map's evidence (occupancy_rule.h)
   };
 
   explicit FuzzyGrid(double resolution = 0.05, double unknown_level = 0.3);
@@ -107,6 +109,7 @@ class FuzzyGrid {
   float value(Layer layer, int ix, int iy) const;
   bool known(int ix, int iy) const;
   std::optional<Cell> cell(int ix, int iy) const;  // nullopt where never written
+  ReadingCounts readings(int ix, int iy) const;
 
   // Read a layer at a metric point (map frame).
   double sample(Layer layer, double x, double y, Interpolation interp) const;
@@ -115,6 +118,9 @@ class FuzzyGrid {
 
   // Bounds of the cells seen so far (inclusive). False when empty.
   bool bounds(int& min_ix, int& min_iy, int& max_ix, int& max_iy) const;
+  // ... of the cells with readings (hits or passes); they may lie outside
+  // bounds(): the end cell of a reading too far to make an obstacle (K = 0).
+  bool readingBounds(int& min_ix, int& min_iy, int& max_ix, int& max_iy) const;
   DenseLayer crop(Layer layer, int ix0, int iy0, int width, int height) const;
   DenseLayer cropAll(Layer layer) const;
 
@@ -135,9 +141,17 @@ class FuzzyGrid {
     float occ_peak[kCells], space_peak[kCells], occ_evidence[kCells], space_evidence[kCells];
     float hit_w[kCells], hit_x[kCells], hit_y[kCells];
     float occ_count[kCells], occ_mean[kCells];
+    uint8_t hits[kCells], passes[kCells];
     Cell get(int k) const {
-      return {occ_peak[k], space_peak[k], occ_evidence[k], space_evidence[k], occ_count[k],
-              occ_mean[k], hit_w[k],      hit_x[k],        hit_y[k]};
+      return {occ_peak[k],  space_peak[k], occ_evidence[k], space_evidence[k],
+              occ_count[k], occ_mean[k],   hit_w[k],        hit_x[k],
+              hit_y[k],     hits[k],       passes[k]};
+    }
+    // Adds counts, halving both while either exceeds 8 bits (keeps the ratio).
+    void addReadings(int k, unsigned h, unsigned p) {
+      h += hits[k], p += passes[k];
+      while (h > 255 || p > 255) h = (h + 1) >> 1, p = (p + 1) >> 1;
+      hits[k] = static_cast<uint8_t>(h), passes[k] = static_cast<uint8_t>(p);
     }
     bool known(int k) const { return occ_evidence[k] + space_evidence[k] > 0.f; }
   };
@@ -159,6 +173,8 @@ class FuzzyGrid {
     return lookupTile(key);
   }
   const Tile* lookupTile(int64_t key) const;
+  template <typename Pred>
+  bool boundsWhere(Pred pred, int& min_ix, int& min_iy, int& max_ix, int& max_iy) const;
   void fuseHits(const FuzzyGrid& other, const Pose2D& pose);
   float peakAt(int ix, int iy) const {
     const Tile* t = tileFor(ix, iy);

@@ -24,6 +24,9 @@ struct LocalCell {
   // reading: the weight of the cell's occupied evidence, so that a far wall
   // (small K) counts as often-seen as a near one.
   float occupied_shape = 0.f;
+  // The laser's evidence for the ternary map, per beam: readings ending in
+  // the cell and beams crossing it before their end (see OccupancyRule).
+  uint16_t hits = 0, passes = 0;
 };
 
 class LocalFuzzyMap {

@@ -63,7 +63,16 @@ class LocalMapBuilder {
 
  private:
   void addObstacle(double rho, double phi, double dt, const Pose2D& pose, LocalFuzzyMap& out) const;
+  // A reading counted along its centre line: its end (m; a no-return's
+  // clearing distance), how far it counts passes, and whether it ends in a hit.
+  struct BeamCount {
+    double end, pass_len;
+    bool hit;
+  };
   void traverse(const Pose2D& pose, double a, double len, float value, LocalFuzzyMap& out) const;
+  // len < 0: count only, draw nothing.
+  void traverseCounting(const Pose2D& pose, double a, double len, float value,
+                        const BeamCount& count, LocalFuzzyMap& out) const;
 
   ConfidenceModel model_;
   LocalMapOptions options_;

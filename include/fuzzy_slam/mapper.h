@@ -14,6 +14,7 @@
 #include "fuzzy_slam/local_map_builder.h"
 #include "fuzzy_slam/loop_closure.h"
 #include "fuzzy_slam/motion_prediction.h"
+#include "fuzzy_slam/occupancy_rule.h"
 #include "fuzzy_slam/pose_graph.h"
 #include "fuzzy_slam/scan.h"
 #include "fuzzy_slam/scan_registration.h"
@@ -78,6 +79,8 @@ struct MapperOptions {
   size_t min_valid_readings = 20;
   // Submaps, loop detection and the pose graph (off: the incremental mapper).
   LoopClosureOptions loop_closure;
+  // The ternary OccupancyGrid's rule (occupancy_rule.h).
+  OccupancyRule occupancy;
 };
 // Throws std::invalid_argument naming the bad parameter.
 void validate(const MapperOptions& o);

@@ -76,10 +76,11 @@ void FuzzyGrid::integrate(const LocalFuzzyMap& local) {
     for (int cy = 0; cy < L; ++cy)
       for (int cx = 0; cx < L; ++cx) {
         const LocalCell& l = cells[cy * L + cx];
-        if (l.occupied <= 0.f && l.space <= 0.f) continue;
+        if (l.occupied <= 0.f && l.space <= 0.f && (l.hits | l.passes) == 0) continue;
         const int ix = tx * L + cx, iy = ty * L + cy;
         if (!t) t = tileFor(ix, iy, true);
         const int k = cellOf(ix, iy);
+        t->addReadings(k, l.hits, l.passes);
         if (l.occupied > 0.f) {
           // Obstacle evidence overrides the free cone's sliver in the same cell.
           t->occ_peak[k] = std::max(t->occ_peak[k], l.occupied);
@@ -206,10 +207,14 @@ void FuzzyGrid::fuse(const FuzzyGrid& other, const Pose2D& pose) {
           const double w[4] = {(1 - fx) * (1 - fy), fx * (1 - fy), (1 - fx) * fy, fx * fy};
           // The evidences first: most reads of a submap's tiles fall on cells
           // it never saw, which need nothing else.
-          double oe = 0, se = 0;
+          double oe = 0, se = 0, hc = 0, pc = 0;
           for (int k = 0; k < 4; ++k)
-            if (const Tile* t = n[k].t)
+            if (const Tile* t = n[k].t) {
               oe += w[k] * t->occ_evidence[n[k].k], se += w[k] * t->space_evidence[n[k].k];
+              hc += w[k] * t->hits[n[k].k], pc += w[k] * t->passes[n[k].k];
+            }
+          if (hc + pc > 0)
+            tileFor(ix, iy, true)->addReadings(cellOf(ix, iy), std::lround(hc), std::lround(pc));
           if (oe + se <= 0) continue;
           double op = 0, sp = 0, oc = 0;
           for (int k = 0; k < 4; ++k)
@@ -290,6 +295,13 @@ float FuzzyGrid::value(Layer layer, int ix, int iy) const {
   return 0.f;
 }
 
+ReadingCounts FuzzyGrid::readings(int ix, int iy) const {
+  const Tile* t = tileFor(ix, iy);
+  if (!t) return {};
+  const int k = cellOf(ix, iy);
+  return {t->hits[k], t->passes[k]};
+}
+
 bool FuzzyGrid::known(int ix, int iy) const {
   const Tile* t = tileFor(ix, iy);
   return t && t->known(cellOf(ix, iy));
@@ -311,6 +323,17 @@ double FuzzyGrid::sample(Layer layer, const Pose2D& pose, const Point2D& p,
 }
 
 bool FuzzyGrid::bounds(int& min_ix, int& min_iy, int& max_ix, int& max_iy) const {
+  return boundsWhere([](const Tile& t, int k) { return t.known(k); }, min_ix, min_iy, max_ix,
+                     max_iy);
+}
+
+bool FuzzyGrid::readingBounds(int& min_ix, int& min_iy, int& max_ix, int& max_iy) const {
+  return boundsWhere([](const Tile& t, int k) { return (t.hits[k] | t.passes[k]) != 0; }, min_ix,
+                     min_iy, max_ix, max_iy);
+}
+
+template <typename Pred>
+bool FuzzyGrid::boundsWhere(Pred pred, int& min_ix, int& min_iy, int& max_ix, int& max_iy) const {
   if (tiles_.empty()) return false;
   // Tight bounds: scan the border tiles' cells once (cheap: reads only).
   min_ix = min_iy = INT32_MAX;
@@ -321,7 +344,7 @@ bool FuzzyGrid::bounds(int& min_ix, int& min_iy, int& max_ix, int& max_iy) const
     const Tile& t = *kv.second;
     for (int cy = 0; cy < kTileSize; ++cy)
       for (int cx = 0; cx < kTileSize; ++cx) {
-        if (!t.known(cy * kTileSize + cx)) continue;
+        if (!pred(t, cy * kTileSize + cx)) continue;
         const int ix = tx * kTileSize + cx, iy = ty * kTileSize + cy;
         min_ix = std::min(min_ix, ix), max_ix = std::max(max_ix, ix);
         min_iy = std::min(min_iy, iy), max_iy = std::max(max_iy, iy);

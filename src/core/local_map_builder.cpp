@@ -95,10 +95,19 @@ void LocalMapBuilder::build(const Scan& scan, const Pose2D& pose, LocalFuzzyMap&
       std::abs(scan.angle_increment) > 0 ? 0.5 * std::abs(scan.angle_increment) : 0.5 * dt;
   const bool shared_lines = std::abs(scan.angle_increment) > 0 && half_step < dt;
   const float shared_value = static_cast<float>(ConfidenceModel::angularFactor(half_step, dt));
+  // The ternary map's evidence (LocalCell::hits, passes) is counted along the
+  // centre lines, free space no farther than the cones reach.
+  const double pass_len =
+      options_.space_max_range > 0 ? options_.space_max_range : std::numeric_limits<double>::max();
   for (size_t k = 0; k < n; ++k) {
     const double phi = scan.angle(k);
+    const Reading kind = classify(scan, k);
+    const bool hit = kind == Reading::Hit;
+    if (hit || (kind == Reading::MaxRange && clear_len > 0)) {
+      const BeamCount count{hit ? scan.ranges[k] : clear_len, pass_len, hit};
+      traverseCounting(pose, pose.theta + phi, len[k] > 0 ? len[k] : -1.0, 1.f, count, out);
+    }
     if (len[k] > 0) {
-      traverse(pose, pose.theta + phi, len[k], 1.f, out);
       for (int j = shared_lines ? 2 : 1; j * half_step < dt; ++j) {
         const float value = static_cast<float>(ConfidenceModel::angularFactor(j * half_step, dt));
         traverse(pose, pose.theta + phi + j * half_step, len[k], value, out);
@@ -159,31 +168,78 @@ void LocalMapBuilder::addObstacle(double rho, double phi, double dt, const Pose2
   }
 }
 
+namespace {
+// A grid traversal (Amanatides & Woo) of the line from `pose` at angle a: the
+// current cell and the distances along the line to its next x and y cell
+// boundaries.
+struct GridRay {
+  int ix, iy, sx, sy;
+  double tx, ty, tdx, tdy;
+  GridRay(const Pose2D& pose, double a, double res) {
+    const double inv = 1.0 / res;
+    const double c = std::cos(a), s = std::sin(a);
+    ix = static_cast<int>(std::floor(pose.x * inv)),
+    iy = static_cast<int>(std::floor(pose.y * inv));
+    sx = c > 0 ? 1 : -1, sy = s > 0 ? 1 : -1;
+    const double big = std::numeric_limits<double>::infinity();
+    tdx = c != 0 ? res / std::abs(c) : big, tdy = s != 0 ? res / std::abs(s) : big;
+    tx = c != 0 ? ((sx > 0 ? (ix + 1) * res - pose.x : pose.x - ix * res) / std::abs(c)) : big;
+    ty = s != 0 ? ((sy > 0 ? (iy + 1) * res - pose.y : pose.y - iy * res) / std::abs(s)) : big;
+  }
+  double next() const { return std::min(tx, ty); }  // where the line enters the next cell
+  void step() {
+    if (tx < ty)
+      tx += tdx, ix += sx;
+    else
+      ty += tdy, iy += sy;
+  }
+};
+}  // namespace
+
 // Every cell crossed by the ray from the sensor at angle a up to len gets
-// at least `value` (grid traversal, Amanatides & Woo): no cell the line clips
-// is missed.
+// at least `value`: no cell the line clips is missed.
 void LocalMapBuilder::traverse(const Pose2D& pose, double a, double len, float value,
                                LocalFuzzyMap& out) const {
-  const double res = options_.resolution;
-  const double inv = 1.0 / res;
-  const double c = std::cos(a), s = std::sin(a);
-  int ix = static_cast<int>(std::floor(pose.x * inv)),
-      iy = static_cast<int>(std::floor(pose.y * inv));
-  const int sx = c > 0 ? 1 : -1, sy = s > 0 ? 1 : -1;
-  const double big = std::numeric_limits<double>::infinity();
-  const double tdx = c != 0 ? res / std::abs(c) : big, tdy = s != 0 ? res / std::abs(s) : big;
-  double tx = c != 0 ? ((sx > 0 ? (ix + 1) * res - pose.x : pose.x - ix * res) / std::abs(c)) : big;
-  double ty = s != 0 ? ((sy > 0 ? (iy + 1) * res - pose.y : pose.y - iy * res) / std::abs(s)) : big;
+  GridRay ray(pose, a, options_.resolution);
   while (true) {
-    float& cell = out.at(ix, iy).space;
+    float& cell = out.at(ray.ix, ray.iy).space;
     cell = std::max(cell, value);
-    if (tx < ty) {
-      if (tx > len) break;
-      tx += tdx, ix += sx;
-    } else {
-      if (ty > len) break;
-      ty += tdy, iy += sy;
-    }
+    if (ray.next() > len) break;
+    ray.step();
+  }
+}
+
+// traverse() of a beam's centre line, which also counts the reading: the
+// same traversal goes on to the reading's end cell, with a pass in each cell
+// before it entered within count.pass_len and a hit (a no-return: a pass) in
+// it. The cells drawn are traverse()'s.
+void LocalMapBuilder::traverseCounting(const Pose2D& pose, double a, double len, float value,
+                                       const BeamCount& count, LocalFuzzyMap& out) const {
+  const double inv = 1.0 / options_.resolution;
+  GridRay ray(pose, a, options_.resolution);
+  const int ex = static_cast<int>(std::floor((pose.x + count.end * std::cos(a)) * inv)),
+            ey = static_cast<int>(std::floor((pose.y + count.end * std::sin(a)) * inv));
+  double entered = 0.0;  // where the line entered the current cell (m)
+  // At most the steps between the two ends (rounding near the end cell).
+  for (int left = std::abs(ex - ray.ix) + std::abs(ey - ray.iy);
+       left > 0 && (ray.ix != ex || ray.iy != ey); --left) {
+    LocalCell& cell = out.at(ray.ix, ray.iy);
+    if (entered <= len) cell.space = std::max(cell.space, value);
+    if (entered < count.pass_len) ++cell.passes;
+    entered = ray.next();
+    ray.step();
+  }
+  LocalCell& cell = out.at(ray.ix, ray.iy);
+  if (entered <= len) cell.space = std::max(cell.space, value);
+  LocalCell& end = ray.ix == ex && ray.iy == ey ? cell : out.at(ex, ey);
+  if (count.hit)
+    ++end.hits;
+  else if (entered < count.pass_len)
+    ++end.passes;
+  while (ray.next() <= len) {  // the rest of traverse()'s cells
+    ray.step();
+    float& space = out.at(ray.ix, ray.iy).space;
+    space = std::max(space, value);
   }
 }
 

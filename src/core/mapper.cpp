@@ -37,6 +37,7 @@ void validate(const MapperOptions& o) {
   CuckooSearch check(r.cuckoo);  // throws on bad Cuckoo options
   (void)check;
   validate(o.loop_closure);
+  validate(o.occupancy);
 }
 
 namespace {

@@ -15,6 +15,9 @@ namespace io {
 namespace {
 
 constexpr unsigned char kOccupiedPixel = 0, kFreePixel = 254, kUnknownPixel = 205;
+// map_server's p = (255 - pixel) / 255 is 1, 0.004 and 0.196 for these: these
+// thresholds give back occupied, free and unknown.
+constexpr double kOccupiedThresh = 0.65, kFreeThresh = 0.196;
 
 std::string pgmPathFor(const std::string& yaml_path) {
   const size_t dot = yaml_path.rfind('.');
@@ -35,8 +38,7 @@ std::string dirName(const std::string& p) {
 
 }  // namespace
 
-void writeMapServer(const std::string& yaml_path, const OccupancyRaster& r,
-                    const OccupancyThresholds& t) {
+void writeMapServer(const std::string& yaml_path, const OccupancyRaster& r) {
   const std::string pgm = pgmPathFor(yaml_path);
   FILE* f = std::fopen(pgm.c_str(), "wb");
   if (!f) throw std::runtime_error(pgm + ": cannot write (" + std::strerror(errno) + ")");
@@ -60,7 +62,8 @@ void writeMapServer(const std::string& yaml_path, const OccupancyRaster& r,
   std::snprintf(buf, sizeof(buf),
                 "image: %s\nresolution: %.6f\norigin: [%.6f, %.6f, 0.0]\nnegate: 0\n"
                 "occupied_thresh: %.6g\nfree_thresh: %.6g\n",
-                baseName(pgm).c_str(), r.resolution, r.origin_x, r.origin_y, t.occupied, t.free);
+                baseName(pgm).c_str(), r.resolution, r.origin_x, r.origin_y, kOccupiedThresh,
+                kFreeThresh);
   y << buf;
   if (!y.flush()) throw std::runtime_error(yaml_path + ": write failed");
 }
@@ -70,7 +73,7 @@ OccupancyRaster readMapServer(const std::string& yaml_path) {
   if (!y) throw std::runtime_error(yaml_path + ": cannot open");
   OccupancyRaster r;
   std::string image, line;
-  double occ = 0.65, fre = 0.196, negate = 0;
+  double occ = kOccupiedThresh, fre = kFreeThresh, negate = 0;
   size_t n = 0;
   auto fail = [&](const std::string& what) {
     throw std::runtime_error(yaml_path + ":" + std::to_string(n) + ": " + what);

@@ -381,6 +381,20 @@ std::vector<MapperParam> buildTable() {
   t.push_back(real("loop_closure/rebuild_radius", "m",
                    "Lever arm that turns a submap's rotation into a shift for rebuild_shift",
                    [](MapperOptions& o) -> double& { return o.loop_closure.rebuild_radius; }));
+  // --- the ternary OccupancyGrid (/map, save_map, map.pgm): p = hits / (hits + passes)
+  t.push_back(real("occupancy/occupied_thresh", "",
+                   "A cell is occupied where its hit rate p exceeds this (and min_hits)",
+                   [](MapperOptions& o) -> double& { return o.occupancy.occupied_thresh; }));
+  t.push_back(real("occupancy/free_thresh", "",
+                   "... free where p is below this (and min_readings); else unknown",
+                   [](MapperOptions& o) -> double& { return o.occupancy.free_thresh; }));
+  t.push_back(integer<unsigned>(
+      "occupancy/min_hits", "readings", "Readings that must end in a cell before it is occupied",
+      [](MapperOptions& o) -> unsigned& { return o.occupancy.min_hits; }, 1, 255));
+  t.push_back(integer<unsigned>(
+      "occupancy/min_readings", "readings",
+      "Readings (hits + passes) a cell needs before it is free",
+      [](MapperOptions& o) -> unsigned& { return o.occupancy.min_readings; }, 1, 255));
   return t;
 }
 

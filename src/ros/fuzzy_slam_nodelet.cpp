@@ -307,8 +307,7 @@ void FuzzySlamNodelet::publishMaps(bool force) {
   const uint64_t version = mapper_->mapVersion();
   const bool changed = force || map_dirty_ || version != published_version_;
   if (changed) {
-    nav_msgs::OccupancyGrid map =
-        toOccupancyGrid(grid, options_.thresholds, options_.map_frame, stamp);
+    nav_msgs::OccupancyGrid map = toOccupancyGrid(*mapper_, options_.map_frame, stamp);
     map_pub_.publish(map);
     map_metadata_pub_.publish(map.info);
     if (path_pub_.getNumSubscribers() > 0)
@@ -352,8 +351,7 @@ void FuzzySlamNodelet::publishMaps(bool force) {
 
 bool FuzzySlamNodelet::dynamicMap(nav_msgs::GetMap::Request&, nav_msgs::GetMap::Response& res) {
   std::lock_guard<std::mutex> lock(mapper_mutex_);
-  const io::OccupancyThresholds& th = options_.thresholds;
-  res.map = toOccupancyGrid(mapper_->map(), th, options_.map_frame, ros::Time::now());
+  res.map = toOccupancyGrid(*mapper_, options_.map_frame, ros::Time::now());
   return true;
 }
 
@@ -362,9 +360,8 @@ bool FuzzySlamNodelet::saveMap(fuzzy_slam::SaveMap::Request& req,
   const std::string prefix = req.path.empty() ? options_.map_file_prefix : req.path;
   std::lock_guard<std::mutex> lock(mapper_mutex_);
   try {
-    const io::OccupancyThresholds& th = options_.thresholds;
     if (mapper_->refreshMap()) publishMaps(true);  // saved and published: the latest corrections
-    res.files = saveMapFiles(mapper_->map(), th, prefix);
+    res.files = saveMapFiles(*mapper_, prefix);
     res.success = true;
     res.message = "wrote " + std::to_string(res.files.size()) + " files with prefix " + prefix;
     NODELET_INFO("fuzzy_slam: %s", res.message.c_str());

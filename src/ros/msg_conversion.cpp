@@ -38,9 +38,9 @@ nav_msgs::OccupancyGrid toOccupancyGrid(const io::OccupancyRaster& r, const std:
   return msg;
 }
 
-nav_msgs::OccupancyGrid toOccupancyGrid(const FuzzyGrid& grid, const io::OccupancyThresholds& t,
-                                        const std::string& frame, const ros::Time& stamp) {
-  return toOccupancyGrid(io::occupancyFrom(grid, t), frame, stamp);
+nav_msgs::OccupancyGrid toOccupancyGrid(const Mapper& mapper, const std::string& frame,
+                                        const ros::Time& stamp) {
+  return toOccupancyGrid(io::occupancyFrom(mapper), frame, stamp);
 }
 
 nav_msgs::OccupancyGrid toFuzzyLayerGrid(const FuzzyGrid& grid, Layer layer,

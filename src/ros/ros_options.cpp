@@ -87,11 +87,6 @@ void validate(const RosOptions& o) {
   requirePositive(o.tf_timeout, "tf_timeout");
   requirePositive(o.transform_publish_period, "transform_publish_period");
   requirePositive(o.map_update_interval, "map_update_interval");
-  const io::OccupancyThresholds& t = o.thresholds;
-  require(t.free >= 0.0 && t.free < t.occupied && t.occupied <= 1.0,
-          "parameters free_threshold and occupied_threshold must satisfy 0 <= free < occupied <= 1"
-          " (got " +
-              std::to_string(t.free) + ", " + std::to_string(t.occupied) + ")");
   require(o.scan_queue_size >= 1, "parameter scan_queue_size must be >= 1");
   requirePositive(o.cmd_vel_timeout, "cmd_vel_timeout");
   if (o.mapper.motion_model == MotionModel::Odometry)
@@ -130,8 +125,16 @@ RosOptions loadRosOptions(const ros::NodeHandle& private_nh) {
   p.get("tf_timeout", o.tf_timeout);
   p.get("transform_publish_period", o.transform_publish_period);
   p.get("map_update_interval", o.map_update_interval);
-  p.get("occupied_threshold", o.thresholds.occupied);
-  p.get("free_threshold", o.thresholds.free);
+  // The thresholds on eq. (7) that the ternary map had before its evidence
+  // rule: a launch file still setting them would not get what it asks for.
+  for (const char* old : {"occupied_threshold", "free_threshold"}) {
+    std::string ignored;
+    if (p.getAsText(old, ignored))
+      throw std::invalid_argument(std::string("parameter ") + old +
+                                  " is gone: the ternary map follows each cell's hit rate, set "
+                                  "occupancy/occupied_thresh and occupancy/free_thresh "
+                                  "(docs/ros_interface.md)");
+  }
   p.get("scan_queue_size", o.scan_queue_size);
   p.get("cmd_vel_timeout", o.cmd_vel_timeout);
   p.get("map_file_prefix", o.map_file_prefix);

@@ -14,7 +14,8 @@
 // Printed: the share of the obstacle cells that map.pgm marks occupied within
 // one cell (the cell or one of its 8 neighbours), else free or unknown by the
 // cell itself; and the share of map.pgm's occupied cells on counted free
-// space with no obstacle cell within one cell (phantom obstacles).
+// space with no obstacle cell within one cell (phantom obstacles); and the
+// share of the counted free cells that map.pgm marks free.
 //
 //   fuzzy_occupancy_check --input LOG --run DIR [--sensor PROFILE] [--param name=value ...]
 //                         [--image FILE.png]
@@ -220,6 +221,12 @@ int main(int argc, char** argv) {
         paint(i, j, {0, 140, 255});
       }
     });
+    size_t counted_free = 0, shown_free = 0;
+    grid.forEach([&](int i, int j, const Counts& c) {
+      if (!countedFree(c)) return;
+      ++counted_free;
+      shown_free += mapAt(i, j) == 0;
+    });
     size_t map_occupied = 0, phantom = 0;
     for (int cy = 0; cy < map.height; ++cy)
       for (int cx = 0; cx < map.width; ++cx) {
@@ -238,9 +245,10 @@ int main(int argc, char** argv) {
     auto pct = [](size_t a, size_t b) { return b ? 100.0 * a / b : 0.0; };
     std::printf(
         "{\"scans\": %zu, \"obstacle_cells\": %zu, \"occupied_pct\": %.1f, \"unknown_pct\": %.1f, "
-        "\"free_pct\": %.1f, \"map_occupied_cells\": %zu, \"on_free_pct\": %.1f}\n",
+        "\"free_pct\": %.1f, \"map_occupied_cells\": %zu, \"on_free_pct\": %.1f, "
+        "\"free_cells\": %zu, \"free_shown_free_pct\": %.1f}\n",
         matched, obstacles, pct(occ, obstacles), pct(unk, obstacles), pct(fre, obstacles),
-        map_occupied, pct(phantom, map_occupied));
+        map_occupied, pct(phantom, map_occupied), counted_free, pct(shown_free, counted_free));
   } catch (const std::exception& e) {
     std::cerr << "fuzzy_occupancy_check: " << e.what() << "\n";
     return 1;

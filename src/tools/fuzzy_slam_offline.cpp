@@ -294,7 +294,7 @@ int main(int argc, char** argv) {
     for (const auto& t : mapper.trajectory()) laser.push_back({t.stamp, t.laser_pose});
     io::writeTum(args.output + "/trajectory.tum", laser);
     if (!odometry.empty()) io::writeTum(args.output + "/odometry.tum", odometry);
-    io::writeMapServer(args.output + "/map.yaml", io::occupancyFrom(mapper.map()));
+    io::writeMapServer(args.output + "/map.yaml", io::occupancyFrom(mapper));
     io::writeLayerPng(args.output + "/occupied.png", mapper.map(), Layer::Occupied);
     io::writeLayerPng(args.output + "/space.png", mapper.map(), Layer::Space);
     io::writeLayerPng(args.output + "/combined.png", mapper.map(), Layer::Combined);

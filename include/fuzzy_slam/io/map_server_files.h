@@ -11,9 +11,11 @@ namespace fuzzy_slam {
 namespace io {
 
 // Writes `yaml_path` and, next to it, the PGM named like it (map.yaml ->
-// map.pgm). Throws std::runtime_error naming the file on failure.
-void writeMapServer(const std::string& yaml_path, const OccupancyRaster& raster,
-                    const OccupancyThresholds& thresholds = OccupancyThresholds());
+// map.pgm). The YAML's occupied_thresh / free_thresh are map_server's 0.65 /
+// 0.196, which decode the three pixel values back to the raster's cells (the
+// occupancy rule decided them before). Throws std::runtime_error naming the
+// file on failure.
+void writeMapServer(const std::string& yaml_path, const OccupancyRaster& raster);
 // Reads such a pair back with map_server's trinary rule (negate = 0 only).
 OccupancyRaster readMapServer(const std::string& yaml_path);
 

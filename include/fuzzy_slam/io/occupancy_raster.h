@@ -1,21 +1,18 @@
-// The trinary occupancy view of the fuzzy map, shared by the map_server files
-// and the ROS OccupancyGrid: thresholds on the combined map of eq. (7).
+// The ternary occupancy view of the map, the one code path behind the ROS
+// `/map` and `dynamic_map`, the `save_map` files and the offline runner's
+// map.pgm: each cell classified by the mapper's OccupancyRule on the laser
+// evidence it received (occupancy_rule.h).
 #pragma once
 
 #include <cstdint>
 #include <vector>
 
 #include "fuzzy_slam/fuzzy_grid.h"
+#include "fuzzy_slam/mapper.h"
+#include "fuzzy_slam/occupancy_rule.h"
 
 namespace fuzzy_slam {
 namespace io {
-
-struct OccupancyThresholds {
-  // combined > occupied -> occupied (100); combined < free -> free (0);
-  // otherwise, or never seen, unknown (-1). The defaults are map_server's.
-  double occupied = 0.65;
-  double free = 0.196;
-};
 
 // OccupancyGrid layout: row-major, row 0 = lowest y; values 100 / 0 / -1.
 struct OccupancyRaster {
@@ -26,10 +23,10 @@ struct OccupancyRaster {
   int8_t at(int cx, int cy) const { return data[static_cast<size_t>(cy) * width + cx]; }
 };
 
-int8_t classify(double combined, const OccupancyThresholds& t);
-// The whole seen area of the grid (empty raster for an empty grid).
-OccupancyRaster occupancyFrom(const FuzzyGrid& grid,
-                              const OccupancyThresholds& t = OccupancyThresholds());
+// Every cell with readings (empty raster for an empty grid).
+OccupancyRaster occupancyFrom(const FuzzyGrid& grid, const OccupancyRule& rule);
+// The mapper's map under its own rule (MapperOptions::occupancy).
+OccupancyRaster occupancyFrom(const Mapper& mapper);
 
 }  // namespace io
 }  // namespace fuzzy_slam

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "fuzzy_slam/fuzzy_grid.h"
+#include "fuzzy_slam/mapper.h"
 #include "fuzzy_slam/ros/msg_conversion.h"
 
 namespace fuzzy_slam {
@@ -15,8 +15,7 @@ namespace ros_layer {
 // and <prefix>_combined.png; returns the paths written. Throws
 // std::runtime_error naming the file on any failure (unwritable directory,
 // empty map).
-std::vector<std::string> saveMapFiles(const FuzzyGrid& grid, const io::OccupancyThresholds& t,
-                                      const std::string& prefix);
+std::vector<std::string> saveMapFiles(const Mapper& mapper, const std::string& prefix);
 
 }  // namespace ros_layer
 }  // namespace fuzzy_slam

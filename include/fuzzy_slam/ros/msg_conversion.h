@@ -22,8 +22,6 @@
 namespace fuzzy_slam {
 namespace ros_layer {
 
-constexpr int8_t kUnknownCell = -1;
-
 // One cell of a fuzzy layer, confidence 0..1 -> 0..100 (rounded); -1 unseen.
 int8_t fuzzyCell(float confidence, bool known);
 
@@ -33,11 +31,12 @@ nav_msgs::MapMetaData mapMetaData(int width, int height, double resolution, doub
                                   double origin_y, const ros::Time& stamp);
 
 // The ternary map (map_server / amcl / move_base convention): the io layer's
-// classification of eq. 7 (the same one the saved PGM uses), as a message.
+// raster under the mapper's occupancy rule (the one the saved PGM and the
+// offline runner's map.pgm use), as a message.
 nav_msgs::OccupancyGrid toOccupancyGrid(const io::OccupancyRaster& raster, const std::string& frame,
                                         const ros::Time& stamp);
-nav_msgs::OccupancyGrid toOccupancyGrid(const FuzzyGrid& grid, const io::OccupancyThresholds& t,
-                                        const std::string& frame, const ros::Time& stamp);
+nav_msgs::OccupancyGrid toOccupancyGrid(const Mapper& mapper, const std::string& frame,
+                                        const ros::Time& stamp);
 // A fuzzy layer (occupied, space or the combined eq. 7) scaled to 0..100.
 nav_msgs::OccupancyGrid toFuzzyLayerGrid(const FuzzyGrid& grid, Layer layer,
                                          const std::string& frame, const ros::Time& stamp);

@@ -7,7 +7,6 @@
 #include <string>
 #include <vector>
 
-#include "fuzzy_slam/io/occupancy_raster.h"
 #include "fuzzy_slam/mapper.h"
 #include "fuzzy_slam/pose2d.h"
 
@@ -56,9 +55,6 @@ struct RosOptions {
   double tf_timeout = 0.2;                 // s, how long a lookup may wait
   double transform_publish_period = 0.05;  // s; also how far ahead map->odom is stamped
   double map_update_interval = 2.0;        // s between map publications
-  // Thresholds on the combined fuzzy map (eq. 7) for the ternary OccupancyGrid
-  // and the saved PGM (params occupied_threshold, free_threshold).
-  io::OccupancyThresholds thresholds;
   int scan_queue_size = 10;
   // A cmd_vel older than this counts as zero (s) for the commanded-velocity model.
   double cmd_vel_timeout = 0.5;
