@@ -72,10 +72,14 @@ def main():
     ap.add_argument('--command', default='bash bench/run_occupancy.sh')
     ap.add_argument('--section', default=SECTION)
     ap.add_argument('--cases', default='', help='case names to run (default: all)')
+    ap.add_argument('--runner-code', default='', help='what the --offline binary was built from, when '
+                    'not this checkout')
     a = ap.parse_args()
     seeds = [int(s) for s in a.seeds.split()]
     repo = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     commit = code_version(repo)
+    if a.runner_code:
+        commit = 'the runner %s, the check at %s' % (a.runner_code, commit)
 
     rows, detail, skipped = [], [], []
     wanted = a.cases.split()
@@ -90,10 +94,10 @@ def main():
             r = run_one(a.offline, a.check, c, s, a.out)
             res.append(r)
             print('%s seed %d: %s' % (c['name'], s, json.dumps(r)), flush=True)
-            detail.append('| %s | %d | %d | %d | %.1f / %.1f / %.1f | %d | %.1f | %.0f | %.1f |' % (
+            detail.append('| %s | %d | %d | %d | %.1f / %.1f / %.1f | %d | %.1f | %.1f | %.0f | %.1f |' % (
                 c['label'], s, r['scans'], r['obstacle_cells'], r['occupied_pct'], r['unknown_pct'],
-                r['free_pct'], r['map_occupied_cells'], r['on_free_pct'], r['peak_rss_mb'] or 0,
-                r['map_memory_mb']))
+                r['free_pct'], r['map_occupied_cells'], r['on_free_pct'], r['free_shown_free_pct'],
+                r['peak_rss_mb'] or 0, r['map_memory_mb']))
 
         def med(key):
             return float(np.median([r[key] for r in res]))
@@ -101,9 +105,9 @@ def main():
         def rng(key):
             v = [r[key] for r in res]
             return '%.1f (%.1f-%.1f)' % (float(np.median(v)), min(v), max(v))
-        rows.append('| %s | %s | %.1f | %s | %s | %.0f |' % (
+        rows.append('| %s | %s | %.1f | %s | %s | %.1f | %.0f |' % (
             c['label'], rng('occupied_pct'), med('unknown_pct'), rng('free_pct'), rng('on_free_pct'),
-            med('peak_rss_mb')))
+            med('free_shown_free_pct'), med('peak_rss_mb')))
 
     now = datetime.datetime.now(datetime.timezone.utc).strftime('%Y-%m-%d %H:%M UTC')
     lines = [a.section, '',
@@ -119,18 +123,19 @@ def main():
              'Occupied = map.pgm has an occupied cell within one cell (3 x 3) of the obstacle cell; free / '
              'unknown = else, by the cell itself. On free space = map.pgm\'s occupied cells that are '
              'counted free with no obstacle cell within one cell, as a share of all its occupied cells. '
+             'Free shown free = the counted free cells map.pgm marks free. '
              'Median over the seeds (range). Targets (exp2, intel): occupied >= 90 %, free <= 2 %, on free '
-             'space <= 3 %.',
+             'space <= 3 %. Peak RSS of the runner (`/usr/bin/time -v`).',
              '',
              '| log | obstacle cells occupied % | unknown % | free % | map\'s occupied cells on free space % '
-             '| peak RSS MB |',
-             '|---|---|---|---|---|---|'] + rows
+             '| free shown free % | peak RSS MB |',
+             '|---|---|---|---|---|---|---|'] + rows
     if skipped:
         lines += ['', 'Skipped: ' + '; '.join(skipped) + '.']
     lines += ['', 'Per run:', '',
               '| log | seed | scans | obstacle cells | occupied / unknown / free % | map occupied cells '
-              '| on free space % | peak RSS MB | map memory MB |',
-              '|---|---|---|---|---|---|---|---|---|'] + detail + ['']
+              '| on free space % | free shown free % | peak RSS MB | map memory MB |',
+              '|---|---|---|---|---|---|---|---|---|---|'] + detail + ['']
     section = '\n'.join(lines) + '\n'
     write_section(a.results, a.section, section)
     print(section)

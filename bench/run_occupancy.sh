@@ -11,7 +11,8 @@
 #      (default ../shared/datasets next to the checkout), SEEDS ("1 2 3"),
 #      CASES (case names, default all), SECTION (heading of the section
 #      written), OFFLINE (another fuzzy_slam_offline binary to judge, e.g. an
-#      older build: its numbers go in a section of their own).
+#      older build: its numbers go in a section of their own) with OFFLINE_CODE
+#      (what it was built from, for the section).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 WS="${FUZZY_SLAM_WS:-$ROOT/.build/ws}"
@@ -21,7 +22,7 @@ export PATH="/usr/bin:$PATH"
 
 bash "$ROOT/scripts/build.sh" >/dev/null
 CMD="bash bench/run_occupancy.sh"
-for v in OFFLINE SECTION CASES SEEDS; do
+for v in OFFLINE OFFLINE_CODE SECTION CASES SEEDS; do
   if [ -n "${!v:-}" ]; then CMD="$v=\"${!v}\" $CMD"; fi
 done
 /usr/bin/python3 "$ROOT/bench/run_occupancy.py" \
@@ -29,4 +30,4 @@ done
   --check "$WS/devel/lib/fuzzy_slam/fuzzy_occupancy_check" \
   --data "$DATA" --out "$ROOT/bench/out/occupancy" --results "$ROOT/bench/RESULTS.md" \
   --seeds "${SEEDS:-1 2 3}" --command "$CMD" --cases "${CASES:-}" \
-  ${SECTION:+--section "$SECTION"}
+  ${SECTION:+--section "$SECTION"} ${OFFLINE_CODE:+--runner-code "$OFFLINE_CODE"}

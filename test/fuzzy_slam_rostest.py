@@ -93,8 +93,8 @@ def wait_for(predicate, timeout, what, period=0.05):
 
 class SimScanSource:
     def __init__(self, speedup=1.0, seed=1, laser_frame="laser", publish_odom=True,
-                 publish_cmd_vel=False, scan_every=1):
-        params = SimParams(seed=seed, speedup=speedup)
+                 publish_cmd_vel=False, scan_every=1, world="corridor_loop"):
+        params = SimParams(world=world, seed=seed, speedup=speedup)
         params.route.laps = 3.0  # keep driving for the whole test
         self.sim = Simulation(params)
         self.speedup = speedup

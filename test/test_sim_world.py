@@ -18,7 +18,7 @@ from fuzzy_slam_sim.simulation import SimParams, Simulation  # noqa: E402
 from fuzzy_slam_sim.transport import LineSplitter  # noqa: E402
 from fuzzy_slam_sim.urg_log import UrgLogError, read_urg_log  # noqa: E402
 from fuzzy_slam_sim.urg_device import Sweep, UrgSpec, Urg04lxDevice  # noqa: E402
-from fuzzy_slam_sim.world import corridor_loop_world  # noqa: E402
+from fuzzy_slam_sim.world import BAY_BOX, WORLDS, corridor_loop_world  # noqa: E402
 
 
 class ScipEncodingTest(unittest.TestCase):
@@ -174,6 +174,19 @@ class WorldAndLaserTest(unittest.TestCase):
         np.testing.assert_allclose(r[:2], [1.0, 1.0], atol=1e-9)
         np.testing.assert_allclose(cos_inc[:2], [1.0, 1.0], atol=1e-9)
         self.assertTrue(np.isinf(r[2]))  # 10.9 m of corridor ahead: beyond the range
+
+    def test_the_bay_world_moves_a_box_2_5_m_off_the_corridor(self):
+        # Looking right from the south corridor's centre line at x = 5.5: the box by the wall
+        # at 0.65 m; in corridor_bay the box in the bay at 2.5 m, its back wall at 3.5 m.
+        down = np.array([-math.pi / 2])
+        self.assertAlmostEqual(self.world.cast((5.5, 0.0), down, 4.095)[0][0], 0.65)
+        bay = WORLDS["corridor_bay"]()
+        self.assertAlmostEqual(bay.cast((5.5, 0.0), down, 4.095)[0][0], -BAY_BOX[3])
+        self.assertAlmostEqual(bay.cast((4.5, 0.0), down, 4.095)[0][0], 3.5)
+        # Everything else is the same building: the north corridor sees the same walls.
+        angles = np.linspace(-math.pi, math.pi, 90)
+        np.testing.assert_allclose(bay.cast((3.0, 7.0), angles, 4.095)[0],
+                                   self.world.cast((3.0, 7.0), angles, 4.095)[0])
 
     def test_noise_bounds_dropouts_and_range_limits(self):
         rng = np.random.default_rng(5)

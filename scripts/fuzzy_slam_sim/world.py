@@ -75,17 +75,26 @@ def _box(x0, y0, x1, y1):
     return _polygon_segments([(x0, y0), (x1, y0), (x1, y1), (x0, y1)])
 
 
-def corridor_loop_world():
+# The box standing in the bay of corridor_bay_world (x0, y0, x1, y1): its front face is
+# 2.5 m from the south corridor's centre line, so the robot passes it at 2.5-3 m.
+BAY_BOX = (5.2, -2.9, 5.8, -2.5)
+
+
+def corridor_loop_world(bay=False):
     """A 14 m x 9 m building with a 2 m wide corridor running round a 10 m x 5 m core.
 
     The robot starts at the origin facing +x in the south corridor (corridor centre
     line y = 0) and drives counter-clockwise. Every few metres something breaks the
     straight walls (recess, box, cabinet, pillar) so that a 4 m range finder always sees
-    structure along the corridor, as in the paper's corridor with obstacles."""
+    structure along the corridor, as in the paper's corridor with obstacles.
+
+    bay=True: the south wall between x = 4.2 and 7 recedes to y = -3.5 (a bay 2.5 m deep,
+    the box that stood there gone) with BAY_BOX standing in it."""
     # Outer wall, counter-clockwise, with door recesses (0.4-0.5 m deep) cut into it.
+    bay_wall = [(4.2, -1), (4.2, -3.5), (7.0, -3.5), (7.0, -1)] if bay else []
     outer = [
-        (-3, -1), (2.6, -1), (2.6, -1.5), (3.6, -1.5), (3.6, -1), (7.4, -1), (7.4, -1.4),
-        (8.2, -1.4), (8.2, -1), (11, -1),  # south wall
+        (-3, -1), (2.6, -1), (2.6, -1.5), (3.6, -1.5), (3.6, -1)] + bay_wall + [
+        (7.4, -1), (7.4, -1.4), (8.2, -1.4), (8.2, -1), (11, -1),  # south wall
         (11, 2.2), (11.5, 2.2), (11.5, 3.2), (11, 3.2), (11, 8),  # east wall
         (6.3, 8), (6.3, 8.45), (5.3, 8.45), (5.3, 8), (1.2, 8), (1.2, 8.4), (0.4, 8.4),
         (0.4, 8), (-3, 8),  # north wall
@@ -100,7 +109,7 @@ def corridor_loop_world():
     ]
     segments = _polygon_segments(outer) + _polygon_segments(inner)
     # Boxes and cabinets standing against the walls (<= 0.45 m into the corridor).
-    for box in [
+    boxes = [
         (0.8, -1, 1.4, -0.6),  # south corridor, outer side
         (5.0, -1, 5.9, -0.65),
         (9.3, -1, 9.9, -0.6),
@@ -114,7 +123,10 @@ def corridor_loop_world():
         (-0.4, 7.55, 0.1, 8),
         (-3, 1.2, -2.6, 1.9),  # west corridor
         (-1.4, 4.2, -1, 4.9),
-    ]:
+    ]
+    if bay:
+        boxes = [b for b in boxes if b != (5.0, -1, 5.9, -0.65)] + [BAY_BOX]
+    for box in boxes:
         segments += _box(*box)
     circles = np.array([
         (4.0, -0.75, 0.15),  # pillars near the walls
@@ -125,7 +137,8 @@ def corridor_loop_world():
         (-1.25, 0.75, 0.12),
     ])
     waypoints = [(-2, 0), (10, 0), (10, 7), (-2, 7)]  # corridor centre line, CCW
-    return World(np.array(segments, dtype=float), circles, waypoints, "corridor_loop")
+    return World(np.array(segments, dtype=float), circles, waypoints,
+                 "corridor_bay" if bay else "corridor_loop")
 
 
-WORLDS = {"corridor_loop": corridor_loop_world}
+WORLDS = {"corridor_loop": corridor_loop_world, "corridor_bay": lambda: corridor_loop_world(bay=True)}
