@@ -41,6 +41,9 @@ void satisfyPartner(const std::string& name, MapperOptions& o) {
   auto& l = o.loop_closure;
   if (name == "loop_closure/nests") l.evaluations = std::max(l.evaluations, l.nests);
   if (name == "loop_closure/evaluations") l.nests = std::max(2, std::min(l.nests, l.evaluations));
+  // free_thresh <= occupied_thresh < 1: the partner at the end of its range.
+  if (name == "occupancy/occupied_thresh") o.occupancy.free_thresh = 0.0;
+  if (name == "occupancy/free_thresh") o.occupancy.occupied_thresh = std::nextafter(1.0, 0.0);
 }
 
 // `o` with the parameter set to `v` (for a list: a list of one element);

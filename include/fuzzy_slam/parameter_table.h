@@ -76,6 +76,7 @@ const std::vector<Parameter<LocalMapOptions>>& localMapParameters();
 const std::vector<Parameter<RegistrationOptions>>& registrationParameters();  // without cuckoo/*
 const std::vector<Parameter<CuckooOptions>>& cuckooParameters();
 const std::vector<Parameter<LoopClosureOptions>>& loopClosureParameters();
+const std::vector<Parameter<OccupancyRule>>& occupancyParameters();
 
 // Every parameter, as fields of MapperOptions (the tables above with the
 // mapper/* group): the order of --list-params.

@@ -16,6 +16,7 @@ void validate(const MapperOptions& o) {
   validate(o.sensor);
   validate(o.registration.cuckoo);
   validate(o.loop_closure);
+  validate(o.occupancy);
 }
 
 namespace {
