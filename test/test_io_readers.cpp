@@ -20,6 +20,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "fuzzy_slam/io/laser_scan_message.h"
 #include "fuzzy_slam/io/log_reader.h"
 #include "fuzzy_slam/io/tum_trajectory.h"
 #include "fuzzy_slam/io/urg_dat_reader.h"
@@ -136,6 +137,88 @@ TEST(CarmenReader, RobotLaserLine) {
   EXPECT_NEAR(r.scan.sensor_pose.x, 0.2, 1e-8);
   EXPECT_NEAR(r.scan.sensor_pose.y, 0.0, 1e-8);
   EXPECT_NEAR(r.scan.sensor_pose.theta, 0.0, 1e-12);
+}
+
+// Issue 18 item 1: a public CARMEN log writes its field of view in radians
+// next to a resolution in degrees; 361 beams fit only 3.14159 rad / 0.5 deg.
+TEST(CarmenReader, RadianFieldOfViewNextToDegreeResolution) {
+  ScratchDir dir;
+  const std::string log = dir.write("rad.log",
+                                    "PARAM laser_front_laser_fov 3.14159 nohost 0\n"
+                                    "PARAM laser_front_laser_resolution 0.5 nohost 0\n" +
+                                        flaserLine(361, 1.0, -1, 1.0) + "\n");
+  auto reader = openLog(log);
+  LogRecord r;
+  ASSERT_TRUE(reader->next(r));
+  EXPECT_NEAR(r.scan.angle_min, -90 * kDeg, 1e-5);
+  EXPECT_NEAR(r.scan.angle_increment, 0.5 * kDeg, 1e-12);
+  EXPECT_NEAR(r.scan.angle(360), 90 * kDeg, 1e-5);
+  EXPECT_TRUE(reader->warnings().empty());  // one reading fits: no warning
+  EXPECT_NE(
+      reader->geometrySource().find("PARAM laser_front_laser_fov 3.14159 (line 1) in radians"),
+      std::string::npos)
+      << reader->geometrySource();
+}
+
+// A header that fits its beams in no unit: said once, naming the file and
+// the PARAM lines; the field of view is kept and the step follows the beams.
+TEST(CarmenReader, HeaderThatFitsNoReadingWarnsOnce) {
+  ScratchDir dir;
+  const std::string log =
+      dir.write("bad_header.log",
+                "PARAM laser_front_laser_fov 180 nohost 0\n"
+                "PARAM laser_front_laser_resolution 1 nohost 0\n" +
+                    flaserLine(361, 1.0, -1, 1.0) + "\n" + flaserLine(361, 1.0, -1, 2.0) + "\n");
+  auto reader = openLog(log);
+  std::vector<LogRecord> recs;
+  for (LogRecord r; reader->next(r);) recs.push_back(r);
+  ASSERT_EQ(recs.size(), 2u);
+  EXPECT_NEAR(recs[1].scan.angle_min, -90 * kDeg, 1e-9);
+  EXPECT_NEAR(recs[1].scan.angle_increment, 0.5 * kDeg, 1e-12);
+  ASSERT_EQ(reader->warnings().size(), 1u);
+  const std::string& w = reader->warnings()[0];
+  EXPECT_EQ(w.rfind(log + ":3: ", 0), 0u) << w;
+  EXPECT_NE(w.find("PARAM laser_front_laser_fov 180 (line 1)"), std::string::npos) << w;
+  EXPECT_NE(w.find("PARAM laser_front_laser_resolution 1 (line 2)"), std::string::npos) << w;
+  EXPECT_NE(w.find("do not fit 361 beams"), std::string::npos) << w;
+}
+
+// The logs' own headers: resolution alone (belgioioso, freiburg-101: 0.5
+// deg, 361 and 360 beams) or nothing (180 beams, 1 deg).
+TEST(CarmenReader, ResolutionAloneSpansTheBeams) {
+  ScratchDir dir;
+  const std::string log =
+      dir.write("res.log",
+                "PARAM laser_front_laser_resolution 0.5 nohost 0\n"
+                "PARAM robot_front_laser_max 80.99 nohost 0\n" +
+                    flaserLine(361, 1.0, -1, 1.0) + "\n" + flaserLine(360, 1.0, -1, 2.0) + "\n");
+  const auto recs = readAll(log);
+  ASSERT_EQ(recs.size(), 2u);
+  EXPECT_NEAR(recs[0].scan.angle_min, -90 * kDeg, 1e-9);
+  EXPECT_NEAR(recs[0].scan.angle(360), 90 * kDeg, 1e-9);
+  EXPECT_NEAR(recs[1].scan.angle_min, -90 * kDeg, 1e-9);
+  EXPECT_NEAR(recs[1].scan.angle(359), 89.5 * kDeg, 1e-9);
+  EXPECT_DOUBLE_EQ(recs[0].scan.range_max, 80.99);
+}
+
+// A ROBOTLASER1 line is documented in radians; one written in degrees (a
+// start of -90, a field of view of 180 > 2 pi) is read in degrees.
+TEST(CarmenReader, RobotLaserLineInDegrees) {
+  ScratchDir dir;
+  std::ostringstream line;
+  line << "ROBOTLASER1 0 -90 180 1 20 0.01 0 181";
+  for (int k = 0; k < 181; ++k) line << " " << 1.0 + 0.01 * k;
+  line << " 0 0 0 0 1 0 0.5 0 0 0 0 0 42.0 host 42.0\n";
+  const std::string log = dir.write("deg.log", line.str());
+  auto reader = openLog(log);
+  LogRecord r;
+  ASSERT_TRUE(reader->next(r));
+  EXPECT_TRUE(r.rejected.empty()) << r.rejected;
+  EXPECT_NEAR(r.scan.angle_min, -90 * kDeg, 1e-9);
+  EXPECT_NEAR(r.scan.angle_increment, 1.0 * kDeg, 1e-9);
+  EXPECT_NE(reader->geometrySource().find("ROBOTLASER1 fov 180 (line 1) in degrees"),
+            std::string::npos)
+      << reader->geometrySource();
 }
 
 TEST(CarmenReader, GzipReadsLikePlain) {
@@ -533,6 +616,34 @@ TEST(RosbagReader, ScansWithOdometryTopic) {
   EXPECT_FLOAT_EQ(recs[1].scan.ranges[0], 1.0f);
 }
 
+// Issue 18 item 4: a bag's malformed scans come back rejected with the
+// reasons the nodelet's sensor bridge gives (one conversion, one check).
+TEST(RosbagReader, MalformedScansAreRejectedWithTheBridgesReasons) {
+  ScratchDir dir;
+  const std::string path = dir.file("bad.bag");
+  std::vector<sensor_msgs::LaserScan> sent;
+  {
+    rosbag::Bag bag(path, rosbag::bagmode::Write);
+    for (int i = 0; i < 6; ++i) {
+      sensor_msgs::LaserScan m = makeScan(100.0 + i, "laser", false);
+      if (i == 1) m.angle_increment = 0.0f;
+      if (i == 2) m.angle_increment = std::nanf("");
+      if (i == 3) m.ranges.resize(100);
+      if (i == 4) std::swap(m.range_min, m.range_max);
+      bag.write("/scan", m.header.stamp, m);
+      sent.push_back(m);
+    }
+  }
+  std::vector<LogRecord> recs = readAll(path);
+  ASSERT_EQ(recs.size(), 6u);
+  for (size_t i = 0; i < recs.size(); ++i) {
+    EXPECT_EQ(recs[i].rejected, fromLaserScan(sent[i]).error) << i;
+    EXPECT_EQ(recs[i].rejected.empty(), i == 0 || i == 5) << i << ": " << recs[i].rejected;
+    EXPECT_EQ(recs[i].line, i + 1);
+  }
+  EXPECT_EQ(recs[1].rejected, "angle_increment is zero");
+}
+
 TEST(RosbagReader, OdometryFromTfInterpolated) {
   ScratchDir dir;
   const std::string bag = writeBag(dir, "tf.bag", false, true);
@@ -580,6 +691,50 @@ TEST(LogFormat, UnknownAndMissingFiles) {
       dir.write("bad.rawlog", "this is not a serialized MRPT object stream....");
   EXPECT_NE(errorOf(bad_rawlog).find(bad_rawlog + ":entry 1:"), std::string::npos)
       << errorOf(bad_rawlog);
+}
+
+// An aperture written in degrees (180, more than a turn in radians) and a
+// laser mounted upside down (rolled by pi): the beams still point where the
+// laser looked, counter-clockwise in the robot's frame.
+TEST(RawlogReader, ApertureInDegreesAndUpsideDownLaser) {
+  ScratchDir dir;
+  const std::string path = dir.file("odd.rawlog");
+  {
+    mrpt::io::CFileGZOutputStream f(path);
+    auto ar = mrpt::serialization::archiveFrom(f);
+    for (int i = 0; i < 2; ++i) {
+      auto scan = mrpt::obs::CObservation2DRangeScan::Create();
+      scan->timestamp = mrpt::Clock::fromDouble(10.0 + i);
+      scan->aperture = i == 0 ? 180.0f : static_cast<float>(M_PI);
+      scan->maxRange = 30.0f;
+      // Scan 1: upside down (roll pi), turned 0.3 rad left on the robot.
+      scan->sensorPose =
+          i == 0 ? mrpt::poses::CPose3D() : mrpt::poses::CPose3D(0.1, 0.0, 0.3, 0.3, 0.0, M_PI);
+      scan->resizeScan(181);
+      for (size_t k = 0; k < 181; ++k) {
+        scan->setScanRange(k, 1.0f + 0.01f * k);
+        scan->setScanRangeValidity(k, true);
+      }
+      ar << *scan;
+    }
+  }
+  auto reader = openLog(path);
+  std::vector<LogRecord> recs;
+  for (LogRecord r; reader->next(r);) recs.push_back(r);
+  ASSERT_EQ(recs.size(), 2u);
+  EXPECT_TRUE(recs[0].rejected.empty()) << recs[0].rejected;
+  EXPECT_NEAR(recs[0].scan.angle_min, -M_PI / 2, 1e-6);
+  EXPECT_NEAR(recs[0].scan.angle_increment, M_PI / 180, 1e-8);
+  ASSERT_EQ(reader->warnings().size(), 1u);
+  EXPECT_NE(reader->warnings()[0].find("read in degrees"), std::string::npos)
+      << reader->warnings()[0];
+  // Upside down: the laser's first beam (its right, -90 deg) points to the
+  // robot's left, so it is the last one here, at +90 deg from the mount's heading.
+  const Scan& u = recs[1].scan;
+  EXPECT_NEAR(u.sensor_pose.theta, 0.3, 1e-6);  // where its x axis points
+  EXPECT_GT(u.angle_increment, 0.0);
+  EXPECT_FLOAT_EQ(u.ranges[180], 1.0f);
+  EXPECT_NEAR(u.angle(180), M_PI / 2, 1e-6);
 }
 
 TEST(RawlogReader, TruncatedFileNamesTheEntry) {

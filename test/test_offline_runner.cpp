@@ -1,13 +1,20 @@
-// fuzzy_slam_offline end to end: a CARMEN log written from a synthetic world
-// (known truth) is mapped by the real binary; its outputs are read back.
-// Bad input and unwritable outputs give the documented messages and codes.
+// fuzzy_slam_offline end to end: CARMEN logs and bags written from a
+// synthetic world (known truth) are mapped by the real binary; its outputs are
+// read back. Bad input and unwritable outputs give the documented messages and
+// codes; log headers, sensor profiles and no-return values are read from the
+// data and reported (issue 18).
+#include <geometry_msgs/TransformStamped.h>
 #include <gtest/gtest.h>
 #include <limits.h>
+#include <rosbag/bag.h>
+#include <sensor_msgs/LaserScan.h>
+#include <tf2_msgs/TFMessage.h>
 #include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <sstream>
 
 #include "fuzzy_slam/io/map_server_files.h"
@@ -52,32 +59,64 @@ std::vector<Pose2D> truthPath(int n) {
   return p;
 }
 
-// A 180-beam SICK-style CARMEN log of the world along `truth`, odometry 3 %
-// long in translation.
-std::string writeCarmenLog(const ScratchDir& dir, const std::vector<Pose2D>& truth) {
-  const auto world = fuzzy_slam::testing::officeWorld();
+// How a synthetic CARMEN log is written: beams over 180 deg in front, the
+// header lines first, beams that see nothing reading `no_return` (plus
+// (k % 6) cm, a SICK's jitter, when jitter is set).
+struct CarmenLogSpec {
+  int beams = 180;
+  std::string header;
+  double no_return = 81.83;
+  bool jitter = false;
+  fuzzy_slam::testing::World world = fuzzy_slam::testing::officeWorld();
+};
+
+// A SICK-style CARMEN log of the world along `truth`, odometry 3 % long in
+// translation.
+std::string writeCarmenLog(const ScratchDir& dir, const std::vector<Pose2D>& truth,
+                           const CarmenLogSpec& c = CarmenLogSpec(),
+                           const std::string& name = "synthetic.log") {
   fuzzy_slam::testing::LaserSpec spec;
-  spec.beams = 180;
+  spec.beams = c.beams;
   spec.angle_min = -M_PI / 2;
-  spec.increment = M_PI / 180;
+  // 180 beams: 1 deg steps to +89 deg; 181 or 361: both ends included.
+  spec.increment = M_PI / (c.beams % 2 == 0 ? c.beams : c.beams - 1);
   spec.range_min = 0.0;
   spec.range_max = 81.0;
   std::ostringstream log;
-  log << "PARAM robot_frontlaser_offset 0.0 nohost 0\n";
+  log << "PARAM robot_frontlaser_offset 0.0 nohost 0\n" << c.header;
   Pose2D odom = truth[0];
   for (size_t i = 0; i < truth.size(); ++i) {
     if (i > 0) {
       Pose2D d = truth[i - 1].between(truth[i]);
       odom = odom.compose(Pose2D(1.03 * d.x, 1.03 * d.y, d.theta));
     }
-    const Scan s = fuzzy_slam::testing::makeScan(world, truth[i], spec, 0.0);
+    const Scan s = fuzzy_slam::testing::makeScan(c.world, truth[i], spec, 0.0);
     const double t = 10.0 + 0.1 * i;
-    log << "FLASER 180";
-    for (float r : s.ranges) log << " " << (r > 0 ? r : 81.83f);
+    log << "FLASER " << c.beams;
+    for (size_t k = 0; k < s.ranges.size(); ++k)
+      log << " " << (s.ranges[k] > 0 ? s.ranges[k] : c.no_return + (c.jitter ? 0.01 * (k % 6) : 0));
     log << " " << odom.x << " " << odom.y << " " << odom.theta << " " << odom.x << " " << odom.y
         << " " << odom.theta << " " << t << " host " << t << "\n";
   }
-  return dir.write("synthetic.log", log.str());
+  return dir.write(name, log.str());
+}
+
+std::string readFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// The largest position error of `traj` against `truth`, as motions from the first pose.
+double worstError(const std::vector<io::StampedPose2D>& traj, const std::vector<Pose2D>& truth) {
+  double worst = 0;
+  for (size_t i = 0; i < truth.size() && i < traj.size(); ++i) {
+    const Pose2D t = truth[0].between(truth[i]);
+    const Pose2D e = traj[0].pose.between(traj[i].pose);
+    worst = std::max(worst, std::hypot(t.x - e.x, t.y - e.y));
+  }
+  return traj.size() == truth.size() ? worst : 1e9;
 }
 
 }  // namespace
@@ -260,6 +299,220 @@ TEST(OfflineRunner, BadScansAreCountedAndNamed) {
   EXPECT_NE(j.str().find("\"scans_rejected\": 2,"), std::string::npos) << j.str();
   EXPECT_NE(j.str().find("\"scans_used\": 10,"), std::string::npos) << j.str();
   EXPECT_EQ(io::readTum(out + "/trajectory.tum").size(), 10u);
+}
+
+// Issue 18 item 1: the field of view in radians next to a resolution in
+// degrees (a public 361-beam log's header). Read as 3.14 deg, every beam was
+// turned by up to 88 deg and the run went astray; read right, it maps.
+TEST(OfflineRunner, RadianFieldOfViewIsReadRightAndReported) {
+  ScratchDir dir;
+  const auto truth = truthPath(40);
+  CarmenLogSpec c;
+  c.beams = 361;
+  c.header =
+      "PARAM laser_front_laser_fov 3.14159 nohost 0\n"
+      "PARAM laser_front_laser_resolution 0.5 nohost 0\n";
+  const std::string log = writeCarmenLog(dir, truth, c);
+  const std::string out = dir.file("out");
+  const RunResult r = runOffline(dir, "--input " + log + " --output " + out);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err.find("warning"), std::string::npos) << r.err;
+  EXPECT_LT(worstError(io::readTum(out + "/trajectory.tum"), truth), 0.05);
+  const std::string j = readFile(out + "/summary.json");
+  EXPECT_NE(j.find("\"beams\": 361,"), std::string::npos) << j;
+  EXPECT_NE(j.find("\"angle_min\": -1.5708,"), std::string::npos) << j;
+  EXPECT_NE(j.find("\"angle_increment\": 0.00872665,"), std::string::npos) << j;
+  EXPECT_NE(j.find("\"range_max\": 81.8,"), std::string::npos) << j;
+  EXPECT_NE(j.find("PARAM laser_front_laser_fov 3.14159 (line 2) in radians"), std::string::npos)
+      << j;
+}
+
+// A header that fits its beams in no reading: a warning on stderr (quiet or
+// not) and in summary.json, naming the file and the PARAM lines.
+TEST(OfflineRunner, HeaderThatFitsNoReadingWarns) {
+  ScratchDir dir;
+  const auto truth = truthPath(10);
+  CarmenLogSpec c;
+  c.beams = 361;
+  c.header =
+      "PARAM laser_front_laser_fov 180 nohost 0\n"
+      "PARAM laser_front_laser_resolution 1 nohost 0\n";
+  const std::string log = writeCarmenLog(dir, truth, c);
+  const std::string out = dir.file("out");
+  const RunResult r = runOffline(dir, "--input " + log + " --output " + out);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string want = "warning: " + log + ":4: PARAM laser_front_laser_fov 180 (line 2)";
+  EXPECT_NE(r.err.find(want), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("laser_front_laser_resolution 1 (line 3) do not fit 361 beams"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(readFile(out + "/summary.json").find("do not fit 361 beams"), std::string::npos);
+}
+
+// Issue 18 item 2: without --sensor the profile comes from the scans: a
+// ROBOTLASER1 log of a UTM-30LX (1081 beams, 0.25 deg, 270 deg, 60 m) is
+// not mapped as a SICK LMS because it is a CARMEN log.
+TEST(OfflineRunner, SensorProfileFromTheScans) {
+  ScratchDir dir;
+  const auto world = fuzzy_slam::testing::officeWorld();
+  fuzzy_slam::testing::LaserSpec spec;
+  spec.beams = 1081;
+  spec.angle_min = -135 * M_PI / 180;
+  spec.increment = 0.25 * M_PI / 180;
+  spec.range_max = 60.0;
+  std::ostringstream log;
+  const auto truth = truthPath(5);
+  for (size_t i = 0; i < truth.size(); ++i) {
+    const Scan s = fuzzy_slam::testing::makeScan(world, truth[i], spec);
+    log << "ROBOTLASER1 0 " << spec.angle_min << " " << 270 * M_PI / 180 << " " << spec.increment
+        << " 60 0.01 0 1081";
+    for (float v : s.ranges) log << " " << v;
+    const Pose2D& p = truth[i];
+    log << " 0 " << p.x << " " << p.y << " " << p.theta << " " << p.x << " " << p.y << " "
+        << p.theta << " 0 0 0 0 0 " << 10.0 + 0.1 * i << " host 0\n";
+  }
+  const std::string path = dir.write("utm.log", log.str());
+  const std::string out = dir.file("out");
+  const RunResult r = runOffline(dir, "--input " + path + " --output " + out);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string j = readFile(out + "/summary.json");
+  EXPECT_NE(j.find("\"sensor_profile\": \"utm30lx\""), std::string::npos) << j;
+  EXPECT_NE(j.find("picked from the scans: 1081 beams 0.25 deg apart"), std::string::npos) << j;
+  EXPECT_NE(j.find("\"range_max\": 30,"), std::string::npos) << j;  // the profile's
+  // A SICK-like log (180 beams of 1 deg, 81.8 m) gets the SICK profile.
+  const std::string sick = writeCarmenLog(dir, truthPath(5));
+  ASSERT_EQ(runOffline(dir, "--input " + sick + " --output " + out).code, 0);
+  EXPECT_NE(readFile(out + "/summary.json").find("\"sensor_profile\": \"sick_lms\""),
+            std::string::npos);
+}
+
+// A no-return value at 51.06-51.11 m (infinite-corridor's SICK): found at the
+// top of the range histogram and taken as no-returns, so the map holds the
+// room and not arcs 51 m away; with sensor/range_max given it is not looked for.
+TEST(OfflineRunner, NoReturnValueIsFoundInTheScans) {
+  ScratchDir dir;
+  const auto truth = truthPath(40);
+  CarmenLogSpec c;
+  c.world.segments.erase(c.world.segments.begin() + 1);  // the room's right wall: open
+  c.no_return = 51.06;
+  c.jitter = true;
+  const std::string log = writeCarmenLog(dir, truth, c);
+  const std::string out = dir.file("out");
+  const RunResult r = runOffline(dir, "--input " + log + " --output " + out);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string j = readFile(out + "/summary.json");
+  EXPECT_NE(j.find("\"no_return\": {\"found\": true, \"low\": 50.91, \"high\": 51.21"),
+            std::string::npos)
+      << j;
+  EXPECT_EQ(j.find("\"readings\": 0,"), std::string::npos) << j;
+  const io::OccupancyRaster m = io::readMapServer(out + "/map.yaml");
+  // The room is 8 m x 5 m; arcs at 51 m would make the map 100 m wide.
+  EXPECT_LT(m.width * m.resolution, 20.0);
+  EXPECT_LT(m.height * m.resolution, 20.0);
+  EXPECT_LT(worstError(io::readTum(out + "/trajectory.tum"), truth), 0.05);
+
+  const RunResult g =
+      runOffline(dir, "--input " + log + " --output " + out + " --param sensor/range_max=60");
+  ASSERT_EQ(g.code, 0) << g.err;
+  EXPECT_NE(readFile(out + "/summary.json").find("not looked for: sensor/range_max is given"),
+            std::string::npos);
+}
+
+// A profile that throws away a large share of the readings (the URG-04LX's
+// 4.095 m on a SICK log) is said loudly, quiet or not, and in summary.json.
+TEST(OfflineRunner, WrongProfileWarns) {
+  ScratchDir dir;
+  const std::string log = writeCarmenLog(dir, truthPath(30));
+  const std::string out = dir.file("out");
+  const RunResult r = runOffline(dir, "--input " + log + " --output " + out + " --sensor urg04lx");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("warning: " + log + ": first scans: sensor profile urg04lx drops"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("wrong profile?"), std::string::npos) << r.err;
+  const std::string j = readFile(out + "/summary.json");
+  EXPECT_NE(j.find("\"warnings\": [\n    \"" + log + ": first scans: sensor profile urg04lx"),
+            std::string::npos)
+      << j;
+  // The right profile says nothing.
+  const RunResult ok = runOffline(dir, "--input " + log + " --output " + out);
+  EXPECT_EQ(ok.err.find("warning"), std::string::npos) << ok.err;
+}
+
+namespace {
+
+// A bag of scans of the office world along `truth` (LaserScan on /scan,
+// odom -> base_link on /tf, the laser at the base), with scans[i] spoilt by
+// `spoil(i, msg)`.
+std::string writeOfficeBag(const ScratchDir& dir, const std::vector<Pose2D>& truth,
+                           const std::function<void(size_t, sensor_msgs::LaserScan&)>& spoil) {
+  const std::string path = dir.file("office.bag");
+  rosbag::Bag bag(path, rosbag::bagmode::Write);
+  fuzzy_slam::testing::LaserSpec spec;
+  spec.beams = 180;
+  spec.angle_min = -M_PI / 2;
+  spec.increment = M_PI / 180;
+  spec.range_max = 81.0;
+  Pose2D odom = truth[0];
+  for (size_t i = 0; i < truth.size(); ++i) {
+    if (i > 0) {
+      const Pose2D d = truth[i - 1].between(truth[i]);
+      odom = odom.compose(Pose2D(1.03 * d.x, 1.03 * d.y, d.theta));
+    }
+    const ros::Time t(10.0 + 0.1 * i);
+    tf2_msgs::TFMessage tf;
+    geometry_msgs::TransformStamped o;
+    o.header.stamp = t;
+    o.header.frame_id = "odom";
+    o.child_frame_id = "base_link";
+    o.transform.translation.x = odom.x;
+    o.transform.translation.y = odom.y;
+    o.transform.rotation.z = std::sin(odom.theta / 2);
+    o.transform.rotation.w = std::cos(odom.theta / 2);
+    tf.transforms.push_back(o);
+    bag.write("/tf", t, tf);
+    const Scan s =
+        fuzzy_slam::testing::makeScan(fuzzy_slam::testing::officeWorld(), truth[i], spec);
+    sensor_msgs::LaserScan m;
+    m.header.stamp = t;
+    m.header.frame_id = "base_link";
+    m.angle_min = static_cast<float>(s.angle_min);
+    m.angle_increment = static_cast<float>(s.angle_increment);
+    m.angle_max = static_cast<float>(s.angle(s.ranges.size() - 1));
+    m.range_min = 0.0f;
+    m.range_max = 81.0f;
+    m.ranges = s.ranges;
+    spoil(i, m);
+    bag.write("/scan", t, m);
+  }
+  return path;
+}
+
+}  // namespace
+
+// Issue 18 item 4: ten scans with angle_increment 0 in a bag were mapped
+// (intel ended 2.26 m off); now they are rejected scans with the nodelet's
+// reasons, not registration failures, and the run keeps its track.
+TEST(OfflineRunner, MalformedBagScansAreRejectedNotRegistered) {
+  ScratchDir dir;
+  const auto truth = truthPath(40);
+  const std::string bag = writeOfficeBag(dir, truth, [](size_t i, sensor_msgs::LaserScan& m) {
+    if (i >= 20 && i < 30) m.angle_increment = 0.0f;
+  });
+  const std::string out = dir.file("out");
+  const RunResult r = runOffline(dir, "--input " + bag + " --output " + out);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find(bag + ":21: scan rejected: angle_increment is zero"), std::string::npos)
+      << r.err;
+  const std::string j = readFile(out + "/summary.json");
+  EXPECT_NE(j.find("\"scans_rejected\": 10,"), std::string::npos) << j;
+  EXPECT_NE(j.find("\"registration_failures\": 0,"), std::string::npos) << j;
+  EXPECT_NE(j.find("\"angle_increment is zero\": 10"), std::string::npos) << j;
+  const auto traj = io::readTum(out + "/trajectory.tum");
+  ASSERT_EQ(traj.size(), 30u);
+  std::vector<Pose2D> kept(truth.begin(), truth.begin() + 20);
+  kept.insert(kept.end(), truth.begin() + 30, truth.end());
+  EXPECT_LT(worstError(traj, kept), 0.05);
 }
 
 // The README's parameter table is the one --list-params prints: every

@@ -38,7 +38,7 @@ Point2D endpoint(const Scan& s, size_t k) {
 
 TEST(SensorBridge, WellFormedScanKeepsEverything) {
   const auto msg = makeScan();
-  const ScanConversion c = fromLaserScan(msg);
+  const CheckedScan c = fromLaserScan(msg);
   ASSERT_TRUE(c.ok()) << c.error;
   EXPECT_DOUBLE_EQ(c.scan.stamp, 100.25);
   ASSERT_EQ(c.scan.ranges.size(), 181u);
@@ -56,7 +56,7 @@ TEST(SensorBridge, NanAndInfReadingsPassThroughAsInvalid) {
   msg.ranges[5] = -std::numeric_limits<float>::infinity();
   msg.ranges[6] = 0.f;
   msg.ranges[7] = 40.f;  // beyond range_max
-  const ScanConversion c = fromLaserScan(msg);
+  const CheckedScan c = fromLaserScan(msg);
   ASSERT_TRUE(c.ok()) << c.error;
   EXPECT_EQ(c.scan.countValid(), 181u - 5u);
   EXPECT_FALSE(c.scan.isValid(3));
@@ -68,7 +68,7 @@ TEST(SensorBridge, NanAndInfReadingsPassThroughAsInvalid) {
 TEST(SensorBridge, AllNanScanConvertsButHasNoValidReading) {
   auto msg = makeScan();
   for (auto& r : msg.ranges) r = std::numeric_limits<float>::quiet_NaN();
-  const ScanConversion c = fromLaserScan(msg);
+  const CheckedScan c = fromLaserScan(msg);
   ASSERT_TRUE(c.ok());
   EXPECT_EQ(c.scan.countValid(), 0u);  // the mapper rejects it (min_valid_readings)
 }
@@ -76,7 +76,7 @@ TEST(SensorBridge, AllNanScanConvertsButHasNoValidReading) {
 TEST(SensorBridge, WrongRangeCountIsRejected) {
   auto msg = makeScan();
   msg.ranges.resize(100);
-  const ScanConversion c = fromLaserScan(msg);
+  const CheckedScan c = fromLaserScan(msg);
   EXPECT_FALSE(c.ok());
   EXPECT_NE(c.error.find("wrong range count"), std::string::npos) << c.error;
   EXPECT_NE(c.error.find("100"), std::string::npos) << c.error;
@@ -95,7 +95,7 @@ TEST(SensorBridge, OffByOneRangeCountIsAccepted) {
 TEST(SensorBridge, ZeroOrNonFiniteIncrementIsRejected) {
   auto msg = makeScan();
   msg.angle_increment = 0.f;
-  ScanConversion c = fromLaserScan(msg);
+  CheckedScan c = fromLaserScan(msg);
   EXPECT_FALSE(c.ok());
   EXPECT_NE(c.error.find("zero"), std::string::npos) << c.error;
   msg = makeScan();
@@ -109,7 +109,7 @@ TEST(SensorBridge, ZeroOrNonFiniteIncrementIsRejected) {
 TEST(SensorBridge, NegativeIncrementAgainstTheAnglesIsRejected) {
   auto msg = makeScan();
   msg.angle_increment = -msg.angle_increment;  // angle_max > angle_min: contradicts
-  const ScanConversion c = fromLaserScan(msg);
+  const CheckedScan c = fromLaserScan(msg);
   EXPECT_FALSE(c.ok());
   EXPECT_NE(c.error.find("runs against"), std::string::npos) << c.error;
 }
@@ -121,7 +121,7 @@ TEST(SensorBridge, ClockwiseScanIsReversedWithTheSameGeometry) {
   cw.angle_min = ccw.angle_max;
   cw.angle_max = ccw.angle_min;
   cw.angle_increment = -ccw.angle_increment;
-  const ScanConversion a = fromLaserScan(ccw), b = fromLaserScan(cw);
+  const CheckedScan a = fromLaserScan(ccw), b = fromLaserScan(cw);
   ASSERT_TRUE(a.ok());
   ASSERT_TRUE(b.ok()) << b.error;
   EXPECT_GT(b.scan.angle_increment, 0.0);
@@ -179,7 +179,7 @@ TEST(SensorBridge, MrptObservationRightToLeft) {
     obs.setScanRange(k, 1.0f + 0.001f * k);
     obs.setScanRangeValidity(k, k != 10);
   }
-  const ScanConversion c = fromMrptScan(obs, 42.0, 0.02);
+  const CheckedScan c = fromMrptScan(obs, 42.0, 0.02);
   ASSERT_TRUE(c.ok()) << c.error;
   EXPECT_DOUBLE_EQ(c.scan.stamp, 42.0);
   ASSERT_EQ(c.scan.ranges.size(), n);
@@ -201,7 +201,7 @@ TEST(SensorBridge, MrptObservationLeftToRightIsReversed) {
     obs.setScanRange(k, 1.0f + 0.01f * k);
     obs.setScanRangeValidity(k, true);
   }
-  const ScanConversion c = fromMrptScan(obs, 1.0, 0.02);
+  const CheckedScan c = fromMrptScan(obs, 1.0, 0.02);
   ASSERT_TRUE(c.ok()) << c.error;
   EXPECT_GT(c.scan.angle_increment, 0.0);
   // MRPT beam 0 points at +90 deg when scanning left to right.
@@ -219,7 +219,7 @@ TEST(SensorBridge, ToLaserScanRoundTrip) {
   const sensor_msgs::LaserScan m = toLaserScan(s, "laser_frame", ros::Time(5));
   EXPECT_EQ(m.header.frame_id, "laser_frame");
   EXPECT_EQ(m.header.stamp, ros::Time(5));
-  const ScanConversion back = fromLaserScan(m);
+  const CheckedScan back = fromLaserScan(m);
   ASSERT_TRUE(back.ok()) << back.error;
   EXPECT_EQ(back.scan.ranges, s.ranges);
   EXPECT_NEAR(back.scan.angle_increment, s.angle_increment, 1e-7);

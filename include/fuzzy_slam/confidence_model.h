@@ -42,7 +42,11 @@ struct SensorProfile {
 };
 
 // Known profiles: "urg04lx", "utm30lx", "sick_lms", "custom" (= urg04lx values
-// as a starting point for overrides). Throws std::invalid_argument otherwise.
+// as a starting point for overrides), and "auto": chosen by the drivers from
+// the first scans (io/sensor_setup.h); until then, and for a Mapper used
+// directly, the defaults of SensorProfile (the paper's URG-04LX). Throws
+// std::invalid_argument otherwise.
+constexpr const char* kAutoSensorProfile = "auto";
 SensorProfile sensorProfile(const std::string& name);
 std::vector<std::string> sensorProfileNames();
 // Throws std::invalid_argument with a message naming the bad field.

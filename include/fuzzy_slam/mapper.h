@@ -29,7 +29,8 @@ namespace fuzzy_slam {
 enum class RegistrationReferenceKind { GlobalMap, PreviousScan };
 
 struct MapperOptions {
-  SensorProfile sensor;  // confidence model of the laser
+  // Confidence model of the laser; "auto": the drivers pick it from the scans.
+  SensorProfile sensor = sensorProfile(kAutoSensorProfile);
   LocalMapOptions local_map;
   RegistrationOptions registration;
   MotionModel motion_model = MotionModel::Odometry;

@@ -37,4 +37,11 @@ struct Scan {
   size_t countValid() const;
 };
 
+// The same beams in the opposite order: the increment changes sign (used to
+// put a clockwise scan in counter-clockwise order).
+Scan reversed(const Scan& scan);
+// A scan seen from a laser flipped about its x axis (mounted upside down):
+// beam angles negate, and the order is reversed to keep them increasing.
+Scan mirrored(const Scan& scan);
+
 }  // namespace fuzzy_slam

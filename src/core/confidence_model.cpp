@@ -12,6 +12,10 @@ constexpr double kDeg = M_PI / 180.0;
 
 SensorProfile sensorProfile(const std::string& name) {
   SensorProfile p;  // defaults are the URG-04LX of the paper
+  if (name == kAutoSensorProfile) {
+    p.name = name;  // the drivers pick the profile; until then the defaults above
+    return p;
+  }
   if (name == "urg04lx" || name == "custom") {
     p.name = name;
     // Angular step 360/1024 deg (the paper rounds it to 0.36 deg).
@@ -50,7 +54,7 @@ SensorProfile sensorProfile(const std::string& name) {
     return p;
   }
   throw std::invalid_argument("unknown sensor profile '" + name +
-                              "' (known: urg04lx, utm30lx, sick_lms, custom)");
+                              "' (known: auto, urg04lx, utm30lx, sick_lms, custom)");
 }
 
 std::vector<std::string> sensorProfileNames() {

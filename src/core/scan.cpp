@@ -1,5 +1,6 @@
 #include "fuzzy_slam/scan.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace fuzzy_slam {
@@ -22,6 +23,27 @@ size_t Scan::countValid() const {
   size_t n = 0;
   for (size_t k = 0; k < ranges.size(); ++k) n += isValid(k);
   return n;
+}
+
+Scan reversed(const Scan& scan) {
+  Scan out = scan;
+  const size_t n = scan.ranges.size();
+  if (n == 0) return out;
+  std::reverse(out.ranges.begin(), out.ranges.end());
+  out.angle_min = scan.angle(n - 1);
+  out.angle_increment = -scan.angle_increment;
+  // Beam k is now beam n-1-k: its time stays the same.
+  out.stamp_beam = static_cast<double>(n - 1) - scan.stamp_beam;
+  out.time_increment = -scan.time_increment;
+  return out;
+}
+
+Scan mirrored(const Scan& scan) {
+  // Beam k at angle a becomes beam at -a; reversing restores increasing order.
+  Scan flipped = scan;
+  flipped.angle_min = -scan.angle_min;
+  flipped.angle_increment = -scan.angle_increment;
+  return reversed(flipped);
 }
 
 }  // namespace fuzzy_slam

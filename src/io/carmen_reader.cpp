@@ -8,13 +8,9 @@
 namespace fuzzy_slam {
 namespace io {
 
-namespace {
-constexpr double kDeg = M_PI / 180.0;
-}
-
 CarmenReader::CarmenReader(const std::string& path) : LogReader(path), source_(path) {}
 
-bool CarmenReader::next(LogRecord& record) {
+bool CarmenReader::read(LogRecord& record) {
   std::string line;
   while (source_.next(line)) {
     if (line.empty() || line[0] == '#') continue;
@@ -44,19 +40,25 @@ void CarmenReader::parseParam(const std::vector<std::string>& tok) {
   const std::string& name = tok[1];
   double v;
   if (!parseNumber(tok[2], v)) return;  // text-valued parameters are not ours
+  const size_t line = source_.lineNumber();
+  const std::string where = "PARAM " + name + " " + tok[2] + " (line " + std::to_string(line) + ")";
   if (name == "robot_frontlaser_offset" || name == "robot_front_laser_offset") {
     front_laser_offset_ = v;
   } else if (name == "laser_front_laser_fov" || name == "laser_laser1_fov") {
     if (!(v > 0 && v <= 360))
-      throw std::runtime_error(where(source_.lineNumber(), name + " must be in (0, 360] deg"));
-    fov_deg_ = v;
+      throw std::runtime_error(this->where(line, name + " must be in (0, 360] (deg or rad)"));
+    fov_ = {true, v, AngleUnit::Degrees, where};
+    geometry_beams_ = 0;
   } else if (name == "laser_front_laser_resolution" || name == "laser_laser1_resolution") {
     if (!(v > 0 && v <= 10))
-      throw std::runtime_error(where(source_.lineNumber(), name + " must be in (0, 10] deg"));
-    resolution_deg_ = v;
-  } else if (name == "laser_front_laser_maxrange" || name == "laser_laser1_maxrange") {
-    if (!(v > 0)) throw std::runtime_error(where(source_.lineNumber(), name + " must be > 0 m"));
+      throw std::runtime_error(this->where(line, name + " must be in (0, 10] (deg or rad)"));
+    resolution_ = {true, v, AngleUnit::Degrees, where};
+    geometry_beams_ = 0;
+  } else if (name == "laser_front_laser_maxrange" || name == "laser_laser1_maxrange" ||
+             name == "robot_front_laser_max") {
+    if (!(v > 0)) throw std::runtime_error(this->where(line, name + " must be > 0 m"));
     max_range_ = v;
+    max_range_source_ = where;
   }
 }
 
@@ -82,7 +84,7 @@ void readNumbers(const std::vector<std::string>& tok, size_t first, size_t n,
 
 }  // namespace
 
-void CarmenReader::parseFlaser(const std::vector<std::string>& tok, LogRecord& record) const {
+void CarmenReader::parseFlaser(const std::vector<std::string>& tok, LogRecord& record) {
   // FLASER n r1..rn x y theta odom_x odom_y odom_theta timestamp [host logger_timestamp]
   auto fail = [&](const std::string& what) {
     throw std::runtime_error(where(source_.lineNumber(), "FLASER: " + what));
@@ -99,22 +101,27 @@ void CarmenReader::parseFlaser(const std::vector<std::string>& tok, LogRecord& r
   readNumbers(tok, 2, n, ranges, fail);
   readNumbers(tok, 2 + n, 7, tail, fail);
 
+  if (n != geometry_beams_) {
+    flaser_geometry_ = resolveBeamGeometry(n, fov_, resolution_);
+    geometry_beams_ = n;
+    if (!flaser_geometry_.warning.empty()) warn(source_.lineNumber(), flaser_geometry_.warning);
+  }
+  if (geometry_source_.empty())
+    geometry_source_ = "FLASER: " + flaser_geometry_.source + "; range_max " + max_range_source_;
+
   Scan& s = record.scan;
   s = Scan();
   s.stamp = tail[6];
   s.ranges.assign(ranges.begin(), ranges.end());
-  const double step_deg = resolution_deg_ > 0
-                              ? resolution_deg_
-                              : (n % 2 == 0 ? fov_deg_ / n : fov_deg_ / (n - 1 ? n - 1 : 1));
-  s.angle_min = -0.5 * fov_deg_ * kDeg;
-  s.angle_increment = step_deg * kDeg;
+  s.angle_min = flaser_geometry_.angle_min;
+  s.angle_increment = flaser_geometry_.angle_increment;
   s.range_min = 0.0;
   s.range_max = max_range_;
   s.sensor_pose = Pose2D(front_laser_offset_, 0.0, 0.0);
   record.odom = Pose2D(tail[3], tail[4], tail[5]);
 }
 
-void CarmenReader::parseRobotLaser(const std::vector<std::string>& tok, LogRecord& record) const {
+void CarmenReader::parseRobotLaser(const std::vector<std::string>& tok, LogRecord& record) {
   // ROBOTLASER1 type start_angle fov resolution max_range accuracy remission_mode
   //   n r1..rn m rem1..remm laser_x laser_y laser_theta robot_x robot_y robot_theta
   //   tv rv forward_safety side_safety turn_axis timestamp [host logger_timestamp]
@@ -136,14 +143,24 @@ void CarmenReader::parseRobotLaser(const std::vector<std::string>& tok, LogRecor
   const size_t p = 10 + n + m;
   if (tok.size() < p + 12) fail("line too short for its beam and remission counts");
   readNumbers(tok, p, 12, tail, fail);
-  if (!(head[3] > 0)) fail("angular resolution must be > 0");
+  // The line's own angles, documented in radians, checked against its beam count.
+  const std::string at = " (line " + std::to_string(source_.lineNumber()) + ")";
+  const HeaderAngle start{true, head[1], AngleUnit::Radians,
+                          "ROBOTLASER1 start_angle " + tok[2] + at};
+  const HeaderAngle fov{true, head[2], AngleUnit::Radians, "ROBOTLASER1 fov " + tok[3] + at};
+  const HeaderAngle res{true, head[3], AngleUnit::Radians, "ROBOTLASER1 resolution " + tok[4] + at};
+  const BeamGeometry g = resolveBeamGeometry(n, fov, res, start);
+  if (!g.warning.empty()) warn(source_.lineNumber(), g.warning);
+  if (geometry_source_.empty())
+    geometry_source_ = "ROBOTLASER1: " + g.source + "; range_max " +
+                       (head[4] > 0 ? "ROBOTLASER1 max_range " + tok[5] + at : max_range_source_);
 
   Scan& s = record.scan;
   s = Scan();
   s.stamp = tail[11];
   s.ranges.assign(ranges.begin(), ranges.end());
-  s.angle_min = head[1];
-  s.angle_increment = head[3];
+  s.angle_min = g.angle_min;
+  s.angle_increment = g.angle_increment;
   s.range_min = 0.0;
   s.range_max = head[4] > 0 ? head[4] : max_range_;
   const Pose2D laser(tail[0], tail[1], tail[2]);

@@ -9,6 +9,7 @@
 #include "fuzzy_slam/io/rawlog_reader.h"
 #include "fuzzy_slam/io/rosbag_reader.h"
 #include "fuzzy_slam/io/urg_dat_reader.h"
+#include "fuzzy_slam/scan_checks.h"
 #include "text_tokens.h"
 
 namespace fuzzy_slam {
@@ -16,6 +17,21 @@ namespace io {
 
 std::string LogReader::where(size_t line, const std::string& what) const {
   return path_ + ":" + std::to_string(line) + ": " + what;
+}
+
+void LogReader::warn(size_t line, const std::string& what) {
+  if (warned_.insert(what).second) warnings_.push_back(where(line, what));
+}
+
+bool LogReader::next(LogRecord& record) {
+  record.rejected.clear();
+  if (!read(record)) return false;
+  if (record.rejected.empty()) {
+    record.rejected = scanGeometryError(record.scan);
+    if (record.rejected.empty() && record.scan.angle_increment < 0.0)
+      record.scan = reversed(record.scan);
+  }
+  return true;
 }
 
 namespace {

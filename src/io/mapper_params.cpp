@@ -112,7 +112,8 @@ std::vector<MapperParam> buildTable() {
   std::vector<MapperParam> t;
   // --- sensor model (eqs. 1-4)
   t.push_back({"sensor/profile", "",
-               "Sensor profile (urg04lx, utm30lx, sick_lms, custom); sets every sensor/* field, "
+               "Sensor profile (auto, urg04lx, utm30lx, sick_lms, custom); auto: from the first "
+               "scans' angular step, field of view and range_max; sets every sensor/* field, "
                "applied before the other sensor/* parameters",
                [](MapperOptions& o, const std::string& v) {
                  try {
@@ -134,7 +135,9 @@ std::vector<MapperParam> buildTable() {
                    [](MapperOptions& o) -> double& { return o.sensor.delta_theta; }));
   t.push_back(real("sensor/range_min", "m", "Readings below are ignored",
                    [](MapperOptions& o) -> double& { return o.sensor.range_min; }));
-  t.push_back(real("sensor/range_max", "m", "Readings at or beyond are no-return (max range)",
+  t.push_back(real("sensor/range_max", "m",
+                   "Readings at or beyond are no-return (max range); unless given, a no-return "
+                   "value found in the first scans counts as no-return too",
                    [](MapperOptions& o) -> double& { return o.sensor.range_max; }));
   t.push_back(list("sensor/k_poly", "",
                    "K(rho) polynomial coefficients, constant term first (eq. 4)",

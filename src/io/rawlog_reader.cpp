@@ -9,6 +9,7 @@
 #include <mrpt/serialization/CArchive.h>
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <stdexcept>
 
@@ -28,7 +29,9 @@ Pose2D toPose(const mrpt::poses::CPose2D& p) {
   return Pose2D(p.x(), p.y(), p.phi());
 }
 
-Scan toScan(const CObservation2DRangeScan& o) {
+// `source` says how the beams were placed; `warning` is set when the
+// observation's geometry had to be read other than documented.
+Scan toScan(const CObservation2DRangeScan& o, std::string& source, std::string& warning) {
   Scan s;
   s.stamp = mrpt::Clock::toDouble(o.timestamp);
   const size_t n = o.getScanSize();
@@ -47,12 +50,32 @@ Scan toScan(const CObservation2DRangeScan& o) {
                                     : std::numeric_limits<float>::quiet_NaN();
     }
   }
-  s.angle_min = -0.5 * o.aperture;
-  s.angle_increment = n > 1 ? o.aperture / static_cast<double>(n - 1) : 0.0;
+  // The aperture is documented in radians; beyond 2 pi it cannot be, and a
+  // writer that put degrees there is read as such (and said, in `warning`).
+  double aperture = o.aperture;
+  if (std::isfinite(aperture) && aperture > 2.0 * M_PI + 1e-4 && aperture <= 360.0) {
+    aperture *= M_PI / 180.0;
+    warning = "aperture " + std::to_string(o.aperture) +
+              " is more than a full turn in radians: read in degrees";
+  }
+  s.angle_min = -0.5 * aperture;
+  s.angle_increment = n > 1 ? aperture / static_cast<double>(n - 1) : 0.0;
   s.range_min = 0.0;
   s.range_max = o.maxRange;
-  const auto& sp = o.sensorPose;
-  s.sensor_pose = Pose2D(sp.x(), sp.y(), sp.yaw());
+  // A laser mounted upside down (its z axis pointing down) sees its beams
+  // clockwise in the robot's frame; its heading is where its x axis points.
+  const auto R = o.sensorPose.getRotationMatrix();
+  const bool upside_down = R(2, 2) < 0.0;
+  s.sensor_pose = Pose2D(o.sensorPose.x(), o.sensorPose.y(), std::atan2(R(1, 0), R(0, 0)));
+  if (upside_down) s = mirrored(s);
+  char what[320];
+  std::snprintf(what, sizeof(what),
+                "CObservation2DRangeScan: aperture %.6g rad over %zu beams (both ends), %s%s, "
+                "maxRange %.4g m, sensor at (%.3g m, %.3g m, %.3g deg)",
+                aperture, n, o.rightToLeft ? "right to left" : "left to right (reversed)",
+                upside_down ? ", upside down (mirrored)" : "", o.maxRange, s.sensor_pose.x,
+                s.sensor_pose.y, s.sensor_pose.theta * 180.0 / M_PI);
+  source = what;
   return s;
 }
 
@@ -104,7 +127,10 @@ bool RawlogReader::readEntry() {
       has_odometry_ = true;
     } else if (auto scan = std::dynamic_pointer_cast<CObservation2DRangeScan>(o)) {
       LogRecord r;
-      r.scan = toScan(*scan);
+      std::string source, warning;
+      r.scan = toScan(*scan, source, warning);
+      if (geometry_source_.empty()) geometry_source_ = source;
+      if (!warning.empty()) warn(entry_, warning);
       r.odom = odom_;
       r.line = entry_;
       pending_.push_back(std::move(r));
@@ -130,7 +156,7 @@ bool RawlogReader::readEntry() {
   return true;
 }
 
-bool RawlogReader::next(LogRecord& record) {
+bool RawlogReader::read(LogRecord& record) {
   while (pending_.empty()) {
     if (!readEntry()) return false;
   }

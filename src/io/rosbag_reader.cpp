@@ -14,6 +14,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "fuzzy_slam/io/laser_scan_message.h"
+
 namespace fuzzy_slam {
 namespace io {
 
@@ -157,7 +159,7 @@ bool RosbagReader::hasOdometry() const {
   return !impl_->odom.empty() || impl_->tf_odometry;
 }
 
-bool RosbagReader::next(LogRecord& record) {
+bool RosbagReader::read(LogRecord& record) {
   Impl& m = *impl_;
   try {
     while (m.it != m.scans->end()) {
@@ -166,23 +168,18 @@ bool RosbagReader::next(LogRecord& record) {
       auto msg = mi.instantiate<sensor_msgs::LaserScan>();
       ++m.it;
       if (!msg) continue;
-      Scan& s = record.scan;
-      s = Scan();
-      s.stamp = msg->header.stamp.toSec();
-      s.ranges = msg->ranges;
-      s.angle_min = msg->angle_min;
-      s.angle_increment = msg->angle_increment;
-      if (s.angle_increment < 0 && !s.ranges.empty()) {
-        // A clockwise scan: store it counter-clockwise like every other input.
-        s.angle_min += (s.ranges.size() - 1) * s.angle_increment;
-        s.angle_increment = -s.angle_increment;
-        std::reverse(s.ranges.begin(), s.ranges.end());
-      }
-      s.range_min = msg->range_min;
-      s.range_max = msg->range_max;
-      s.sensor_pose = m.laserPose(msg->header.frame_id, s.stamp);
-      record.odom = m.odomAt(s.stamp);
+      // The nodelet's conversion and checks (laser_scan_message.h): a scan
+      // it would reject comes back rejected, with the same reason.
+      CheckedScan c = fromLaserScan(*msg);
       record.line = m.message;
+      record.rejected = c.error;
+      record.scan = std::move(c.scan);
+      record.scan.stamp = msg->header.stamp.toSec();
+      record.scan.sensor_pose = m.laserPose(msg->header.frame_id, record.scan.stamp);
+      record.odom = m.odomAt(record.scan.stamp);
+      if (geometry_source_.empty() && c.ok())
+        geometry_source_ = "sensor_msgs/LaserScan on " + m.scans->getConnections()[0]->topic +
+                           " (the message's angle_min, angle_increment, range limits)";
       return true;
     }
   } catch (const rosbag::BagException& e) {

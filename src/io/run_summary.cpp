@@ -68,7 +68,45 @@ void writeSummaryJson(const std::string& path, const RunSummary& s) {
     << "  \"loop_candidates\": " << s.loop_candidates << ",\n"
     << "  \"loops_accepted\": " << s.loops_accepted << ",\n"
     << "  \"optimizations\": " << s.optimizations << ",\n"
-    << "  \"map_rebuilds\": " << s.map_rebuilds << "\n"
+    << "  \"map_rebuilds\": " << s.map_rebuilds << ",\n";
+  o << "  \"rejected_reasons\": {";
+  const char* sep = "";
+  for (const auto& [why, count] : s.rejected_reasons) {
+    o << sep << "\n    " << quoted(why) << ": " << count;
+    sep = ",";
+  }
+  o << (s.rejected_reasons.empty() ? "" : "\n  ") << "},\n";
+  const RunSummary::Laser& l = s.laser;
+  o << "  \"laser\": {\n"
+    << "    \"beams\": " << l.beams << ",\n"
+    << "    \"angle_min\": " << number(l.angle_min) << ",\n"
+    << "    \"angle_increment\": " << number(l.angle_increment) << ",\n"
+    << "    \"range_min\": " << number(l.range_min) << ",\n"
+    << "    \"range_max\": " << number(l.range_max) << ",\n"
+    << "    \"source\": " << quoted(l.source) << "\n"
+    << "  },\n";
+  const RunSummary::Sensor& e = s.sensor;
+  const double share = e.readings_valid ? double(e.readings_beyond_range) / e.readings_valid : 0.0;
+  o << "  \"sensor\": {\n"
+    << "    \"profile\": " << quoted(s.sensor_profile) << ",\n"
+    << "    \"reason\": " << quoted(e.reason) << ",\n"
+    << "    \"range_min\": " << number(e.range_min) << ",\n"
+    << "    \"range_max\": " << number(e.range_max) << ",\n"
+    << "    \"no_return\": {\"found\": " << (e.no_return_found ? "true" : "false")
+    << ", \"low\": " << number(e.no_return_low) << ", \"high\": " << number(e.no_return_high)
+    << ", \"readings\": " << e.no_return_readings << ", \"reason\": " << quoted(e.no_return_reason)
+    << "},\n"
+    << "    \"readings_valid\": " << e.readings_valid << ",\n"
+    << "    \"readings_beyond_range\": " << e.readings_beyond_range << ",\n"
+    << "    \"share_beyond_range\": " << number(share) << "\n"
+    << "  },\n";
+  o << "  \"warnings\": [";
+  sep = "";
+  for (const auto& w : s.warnings) {
+    o << sep << "\n    " << quoted(w);
+    sep = ",";
+  }
+  o << (s.warnings.empty() ? "" : "\n  ") << "]\n"
     << "}\n";
   if (!o.flush()) throw std::runtime_error(path + ": write failed");
 }

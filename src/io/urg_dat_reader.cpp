@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <stdexcept>
 
@@ -11,9 +12,16 @@ namespace fuzzy_slam {
 namespace io {
 
 UrgDatReader::UrgDatReader(const std::string& path, UrgDatGeometry geometry)
-    : LogReader(path), source_(path), geometry_(geometry) {}
+    : LogReader(path), source_(path), geometry_(geometry) {
+  char what[160];
+  std::snprintf(what, sizeof(what),
+                "URG-04LX .dat: %d beams, steps %d..%d of %d per turn (fixed by the format); "
+                "range_max %.3g m",
+                kBeams, kFirstStep, kLastStep, kStepsPerTurn, geometry_.range_max);
+  geometry_source_ = what;
+}
 
-bool UrgDatReader::next(LogRecord& record) {
+bool UrgDatReader::read(LogRecord& record) {
   std::string line;
   std::vector<std::string> tok;
   do {

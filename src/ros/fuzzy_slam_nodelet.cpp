@@ -116,7 +116,7 @@ void FuzzySlamNodelet::onInit() {
 
 void FuzzySlamNodelet::driverScan(const mrpt::obs::CObservation2DRangeScan& obs) {
   const ros::Time stamp = ros::Time::now();
-  ScanConversion c = fromMrptScan(obs, stamp.toSec(), options_.mapper.sensor.range_min);
+  CheckedScan c = fromMrptScan(obs, stamp.toSec(), options_.mapper.sensor.range_min);
   if (!c.ok()) {
     NODELET_WARN_THROTTLE(kWarnPeriod, "fuzzy_slam: driver scan dropped: %s", c.error.c_str());
     return;
@@ -156,7 +156,7 @@ void FuzzySlamNodelet::scanCallback(const sensor_msgs::LaserScan::ConstPtr& msg)
     ++stats_.window_count;
     stats_.last_scan_wall = ros::WallTime::now();
   }
-  ScanConversion c = fromLaserScan(*msg);
+  CheckedScan c = fromLaserScan(*msg);
   if (!c.ok()) {
     NODELET_WARN_THROTTLE(kWarnPeriod, "fuzzy_slam: scan rejected (frame '%s', stamp %.3f): %s",
                           msg->header.frame_id.c_str(), msg->header.stamp.toSec(), c.error.c_str());
@@ -222,6 +222,53 @@ bool FuzzySlamNodelet::processScan(Scan scan, const std::string& laser_frame,
   std::lock_guard<std::mutex> lock(mapper_mutex_);
   if (!checkTime(scan.stamp)) return false;
   last_stamp_ = scan.stamp;
+  if (!sensor_ready_) return probeSensor(std::move(scan), odom, stamp);
+  return mapScan(std::move(scan), odom, stamp);
+}
+
+bool FuzzySlamNodelet::probeSensor(Scan scan, const std::optional<Pose2D>& odom,
+                                   const ros::Time& stamp) {
+  // Caller holds mapper_mutex_. The first scans wait until they tell the
+  // sensor (io/sensor_setup.h, as in the offline runner), then all are mapped.
+  pending_.push_back({std::move(scan), odom, stamp});
+  if (pending_.size() < io::kSensorProbeScans) return false;
+  std::vector<Scan> probe;
+  for (const PendingScan& p : pending_) probe.push_back(p.scan);
+  try {
+    sensor_setup_ = io::setUpSensor(probe, options_.mapper_params);
+    mapper_ = std::make_unique<Mapper>(sensor_setup_.options);
+  } catch (const std::invalid_argument& e) {
+    // The parameters were valid with the placeholder profile: keep it.
+    NODELET_ERROR("fuzzy_slam: %s; mapping with sensor profile %s as configured", e.what(),
+                  options_.mapper.sensor.name.c_str());
+    sensor_setup_ = io::SensorSetup();
+    sensor_setup_.options = options_.mapper;
+  }
+  sensor_filter_ = sensor_setup_.filter();
+  sensor_ready_ = true;
+  NODELET_INFO("fuzzy_slam: %s", sensor_setup_.profileText().c_str());
+  NODELET_INFO("fuzzy_slam: %s", sensor_setup_.noReturnText().c_str());
+  const std::string fit = sensor_setup_.fitWarning(sensor_setup_.probe_fit);
+  if (!fit.empty()) NODELET_WARN("fuzzy_slam: first scans: %s", fit.c_str());
+  std::vector<PendingScan> queued;
+  queued.swap(pending_);
+  bool placed = false;
+  for (PendingScan& p : queued) placed = mapScan(std::move(p.scan), p.odom, p.stamp);
+  return placed;
+}
+
+bool FuzzySlamNodelet::mapScan(Scan scan, const std::optional<Pose2D>& odom,
+                               const ros::Time& stamp) {
+  // Caller holds mapper_mutex_.
+  sensor_filter_.apply(scan);
+  if (sensor_filter_.fit().poor())
+    NODELET_WARN_THROTTLE(kWarnPeriod, "fuzzy_slam: %s",
+                          sensor_setup_.fitWarning(sensor_filter_.fit()).c_str());
+  {
+    std::lock_guard<std::mutex> slock(stats_mutex_);
+    stats_.sensor_fit = sensor_filter_.fit();
+    stats_.no_return_readings = sensor_filter_.noReturnReadings();
+  }
   if (options_.mapper.motion_model == MotionModel::CommandedVelocity) {
     std::lock_guard<std::mutex> cmd_lock(cmd_mutex_);
     const bool fresh = !last_cmd_time_.isZero() &&
@@ -266,8 +313,9 @@ bool FuzzySlamNodelet::processScan(Scan scan, const std::string& laser_frame,
 }
 
 void FuzzySlamNodelet::resetMapping(const std::string& why) {
-  // Caller holds mapper_mutex_.
+  // Caller holds mapper_mutex_. The sensor stays as decided.
   mapper_->reset();
+  pending_.clear();
   last_stamp_.reset();
   map_dirty_ = true;
   map_published_ = false;

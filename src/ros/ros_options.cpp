@@ -45,8 +45,8 @@ void requireFrame(const std::string& f, const char* name, bool may_be_empty) {
 // The mapper's parameters come from the one table shared with the offline
 // runner (io::mapperParams), under the same names, so a launch file and a
 // --param line say the same thing.
-void loadMapperParameters(ParamReader& p, MapperOptions& m) {
-  std::vector<std::pair<std::string, std::string>> given;
+void loadMapperParameters(ParamReader& p, MapperOptions& m,
+                          std::vector<std::pair<std::string, std::string>>& given) {
   for (const auto& param : io::mapperParams()) {
     std::string value;
     if (p.getAsText(param.name, value)) given.emplace_back(param.name, value);
@@ -136,7 +136,7 @@ RosOptions loadRosOptions(const ros::NodeHandle& private_nh) {
   p.get("cmd_vel_timeout", o.cmd_vel_timeout);
   p.get("map_file_prefix", o.map_file_prefix);
 
-  loadMapperParameters(p, o.mapper);
+  loadMapperParameters(p, o.mapper, o.mapper_params);
 
   validate(o);
   for (const auto& name : p.unreadParameters())

@@ -37,12 +37,12 @@
 #include <vector>
 
 #include "fuzzy_slam/fuzzy_grid.h"
-#include "fuzzy_slam/io/log_defaults.h"
 #include "fuzzy_slam/io/log_reader.h"
 #include "fuzzy_slam/io/mapper_params.h"
 #include "fuzzy_slam/io/tum_trajectory.h"
 #include "fuzzy_slam/local_map_builder.h"
 #include "fuzzy_slam/mapper.h"
+#include "fuzzy_slam/scan_checks.h"
 #include "fuzzy_slam/scan_registration.h"
 
 #include <mrpt/maps/CSimplePointsMap.h>
@@ -183,11 +183,11 @@ int main(int argc, char** argv) {
     const std::vector<StampedPose> ref = readReference(reference);
     auto reader = io::openLog(input, io::LogReaderOptions());
     std::vector<io::LogRecord> records;
-    for (io::LogRecord r; reader->next(r);) records.push_back(r);
+    for (io::LogRecord r; reader->next(r);)
+      if (r.rejected.empty()) records.push_back(r);
     if (records.empty()) throw std::runtime_error(input + ": no scans");
     std::vector<std::pair<std::string, std::string>> all = {
-        {"sensor/profile",
-         sensor.empty() ? io::defaultSensorProfile(reader->format(), records[0].scan) : sensor}};
+        {"sensor/profile", sensor.empty() ? identifySensor(records[0].scan).profile : sensor}};
     all.insert(all.end(), params.begin(), params.end());
     MapperOptions options;
     io::applyParams(options, all);

@@ -15,9 +15,9 @@
 
 #include "fuzzy_slam/fuzzy_grid.h"
 #include "fuzzy_slam/io/layer_images.h"
-#include "fuzzy_slam/io/log_defaults.h"
 #include "fuzzy_slam/io/log_reader.h"
 #include "fuzzy_slam/local_map_builder.h"
+#include "fuzzy_slam/scan_checks.h"
 
 using namespace fuzzy_slam;
 
@@ -34,15 +34,21 @@ int main(int argc, char** argv) {
       }
       return argv[++i];
     };
-    if (a == "--input") input = value();
-    else if (a == "--output") output = value();
-    else if (a == "--scan") wanted = std::stol(value());
-    else if (a == "--sensor") sensor = value();
-    else if (a == "--resolution") resolution = std::stod(value());
+    if (a == "--input")
+      input = value();
+    else if (a == "--output")
+      output = value();
+    else if (a == "--scan")
+      wanted = std::stol(value());
+    else if (a == "--sensor")
+      sensor = value();
+    else if (a == "--resolution")
+      resolution = std::stod(value());
     else {
-      std::fprintf(stderr,
-                   "usage: fuzzy_scan_figure --input LOG --output DIR [--scan N] [--sensor PROFILE] "
-                   "[--resolution M]\n");
+      std::fprintf(
+          stderr,
+          "usage: fuzzy_scan_figure --input LOG --output DIR [--scan N] [--sensor PROFILE] "
+          "[--resolution M]\n");
       return 2;
     }
   }
@@ -57,6 +63,7 @@ int main(int argc, char** argv) {
     Scan best;
     long index = 0, best_index = -1;
     while (reader->next(rec)) {
+      if (!rec.rejected.empty()) continue;  // a scan whose beams cannot be placed
       if (wanted >= 0 ? index == wanted : rec.scan.countValid() > best.countValid()) {
         best = rec.scan;
         best_index = index;
@@ -66,7 +73,7 @@ int main(int argc, char** argv) {
       ++index;
     }
     if (best_index < 0) throw std::runtime_error(input + ": no scan " + std::to_string(wanted));
-    const std::string profile = sensor.empty() ? io::defaultSensorProfile(reader->format(), best) : sensor;
+    const std::string profile = sensor.empty() ? identifySensor(best).profile : sensor;
     const ConfidenceModel model(sensorProfile(profile));
     LocalMapOptions lo;
     lo.resolution = resolution;
@@ -76,8 +83,9 @@ int main(int argc, char** argv) {
     io::writeLayerPng(output + "/scan_combined.png", grid, Layer::Combined);
     io::writeLayerPng(output + "/scan_occupied.png", grid, Layer::Occupied);
     io::writeLayerPng(output + "/scan_space.png", grid, Layer::Space);
-    std::printf("scan %ld of %s (%zu of %zu readings valid, profile %s) -> %s/scan_*.png\n", best_index,
-                input.c_str(), best.countValid(), best.ranges.size(), profile.c_str(), output.c_str());
+    std::printf("scan %ld of %s (%zu of %zu readings valid, profile %s) -> %s/scan_*.png\n",
+                best_index, input.c_str(), best.countValid(), best.ranges.size(), profile.c_str(),
+                output.c_str());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "fuzzy_scan_figure: %s\n", e.what());
     return 1;

@@ -29,8 +29,10 @@
 #include "fuzzy_slam/io/mapper_params.h"
 #include "fuzzy_slam/io/occupancy_raster.h"
 #include "fuzzy_slam/io/run_summary.h"
+#include "fuzzy_slam/io/sensor_setup.h"
 #include "fuzzy_slam/io/tum_trajectory.h"
 #include "fuzzy_slam/mapper.h"
+#include "fuzzy_slam/scan_checks.h"
 
 using namespace fuzzy_slam;
 
@@ -57,7 +59,8 @@ const char* kUsage =
     "                       occupied.png, space.png, combined.png, summary.json and,\n"
     "                       when the log has odometry, odometry.tum (the laser by odometry);\n"
     "                       with loop_closure/enabled also loops.csv, loops.png and submaps.csv\n"
-    "  --sensor PROFILE     urg04lx, utm30lx, sick_lms, custom (default: by log)\n"
+    "  --sensor PROFILE     auto, urg04lx, utm30lx, sick_lms, custom (default auto: from the\n"
+    "                       first scans' angular step, field of view and range_max)\n"
     "  --seed N             seed of the registration (default 1)\n"
     "  --param NAME=VALUE   any mapper parameter (repeatable; --list-params shows them)\n"
     "  --no-odometry        ignore the log's odometry (default motion model then\n"
@@ -184,17 +187,24 @@ int main(int argc, char** argv) {
   const Args args = parseArgs(argc, argv);
   prepareOutputDir(args.output);
 
+  // The first scans decide the sensor profile and the no-return value
+  // (sensor_setup.h, as in the nodelet); they are mapped like the rest after.
   std::unique_ptr<io::LogReader> reader;
-  io::LogRecord record;
-  bool have_first = false;
+  std::vector<io::LogRecord> head;
+  std::vector<Scan> probe;
   try {
     reader = io::openLog(args.input, args.reader);
-    have_first = reader->next(record);
+    io::LogRecord r;
+    while (probe.size() < io::kSensorProbeScans &&
+           (args.max_scans == 0 || head.size() < args.max_scans) && reader->next(r)) {
+      head.push_back(r);
+      if (r.rejected.empty()) probe.push_back(r.scan);
+    }
   } catch (const std::exception& e) {
     std::cerr << "fuzzy_slam_offline: " << e.what() << "\n";
     return kExitInput;
   }
-  if (!have_first) {
+  if (head.empty()) {
     std::cerr << "fuzzy_slam_offline: " << args.input << ": no scans in the log\n";
     return kExitInput;
   }
@@ -202,17 +212,17 @@ int main(int argc, char** argv) {
 
   // Defaults by log, then --sensor / --seed, then --param (last word wins).
   std::vector<std::pair<std::string, std::string>> params = {
-      {"sensor/profile",
-       args.sensor.empty() ? io::defaultSensorProfile(reader->format(), record.scan) : args.sensor},
       {"mapper/motion_model", io::defaultMotionModel(use_odometry)}};
+  if (!args.sensor.empty()) params.push_back({"sensor/profile", args.sensor});
   if (args.seed) params.push_back({"mapper/seed", std::to_string(*args.seed)});
   params.insert(params.end(), args.params.begin(), args.params.end());
-  MapperOptions options;
+  io::SensorSetup setup;
   try {
-    io::applyParams(options, params);
+    setup = io::setUpSensor(probe, params);
   } catch (const std::invalid_argument& e) {
     usageError(e.what());
   }
+  const MapperOptions& options = setup.options;
 
   Mapper mapper(options);
   io::RunSummary summary;
@@ -221,34 +231,84 @@ int main(int argc, char** argv) {
   summary.sensor_profile = options.sensor.name;
   summary.motion_model = toString(options.motion_model);
   summary.seed = options.seed;
+  if (!probe.empty()) {
+    const Scan& first = probe.front();
+    summary.laser = {first.ranges.size(), first.angle_min, first.angle_increment,
+                     first.range_min,     first.range_max, reader->geometrySource()};
+  }
+  summary.sensor.reason = setup.profile_reason;
+  summary.sensor.range_min = options.sensor.range_min;
+  summary.sensor.range_max = options.sensor.range_max;
+  summary.sensor.no_return_found = setup.no_return.found;
+  summary.sensor.no_return_low = setup.no_return.low;
+  summary.sensor.no_return_high = setup.no_return.high;
+  summary.sensor.no_return_reason = setup.no_return.reason;
+  if (!args.quiet) {
+    std::cerr << "fuzzy_slam_offline: " << setup.profileText() << "\n"
+              << "fuzzy_slam_offline: " << setup.noReturnText() << "\n";
+    if (!summary.laser.source.empty())
+      std::cerr << "fuzzy_slam_offline: laser geometry " << summary.laser.source << "\n";
+  }
+  // Warnings go to stderr once, quiet or not, and into summary.json.
+  auto warn = [&](const std::string& w) {
+    std::cerr << "fuzzy_slam_offline: warning: " << w << "\n";
+    summary.warnings.push_back(w);
+  };
+  size_t reader_warnings = 0;
+  auto readerWarnings = [&]() {
+    for (; reader_warnings < reader->warnings().size(); ++reader_warnings)
+      warn(reader->warnings()[reader_warnings]);
+  };
+  readerWarnings();
+  const std::string probe_fit = setup.fitWarning(setup.probe_fit);
+  if (!probe_fit.empty()) warn(args.input + ": first scans: " + probe_fit);
+  SensorInputFilter filter = setup.filter();
+
   std::vector<double> ms;
   // The log's own odometry as a laser trajectory: the no-SLAM baseline.
   std::vector<io::StampedPose2D> odometry;
   size_t rejected_shown = 0;
+  auto reject = [&](size_t line, const std::string& why) {
+    ++summary.scans_rejected;
+    ++summary.rejected_reasons[why];
+    // Say why for the first few, count the rest (a log of bad scans must
+    // not flood the terminal).
+    if (++rejected_shown <= 10)
+      std::cerr << "fuzzy_slam_offline: " << args.input << ":" << line << ": scan rejected: " << why
+                << "\n";
+  };
   size_t fed = 0;  // scans given to the mapper (all but those --keep-every skips)
   const bool progress = !args.quiet && isatty(STDERR_FILENO);
   const auto wall0 = std::chrono::steady_clock::now();
   const double cpu0 = cpuSeconds();
   auto last_progress = wall0;
 
+  size_t from_head = 0;
+  io::LogRecord record;
+  auto nextRecord = [&]() {
+    if (from_head < head.size()) {
+      record = std::move(head[from_head++]);
+      return true;
+    }
+    return (args.max_scans == 0 || summary.scans_read < args.max_scans) && reader->next(record);
+  };
   try {
-    do {
+    while (nextRecord()) {
       ++summary.scans_read;
+      readerWarnings();
       if (args.keep_every > 1 && (summary.scans_read - 1) % args.keep_every != 0) continue;
       ++fed;
       if (record.odom)
         odometry.push_back({record.scan.stamp, record.odom->compose(record.scan.sensor_pose)});
+      if (!record.rejected.empty()) {
+        reject(record.line, record.rejected);
+        continue;
+      }
+      filter.apply(record.scan);
       if (!use_odometry) record.odom.reset();
       const MapperResult r = mapper.addScan(record.scan, record.odom);
       ms.push_back(r.processing_ms);
-      if (r.status == MapperResult::Status::Rejected) {
-        ++summary.scans_rejected;
-        // Say why for the first few, count the rest (a log of bad scans must
-        // not flood the terminal).
-        if (++rejected_shown <= 10)
-          std::cerr << "fuzzy_slam_offline: " << args.input << ":" << record.line
-                    << ": scan rejected: " << r.message << "\n";
-      }
+      if (r.status == MapperResult::Status::Rejected) reject(record.line, r.message);
       if (progress) {
         const auto now = std::chrono::steady_clock::now();
         if (now - last_progress > std::chrono::milliseconds(250)) {
@@ -258,8 +318,7 @@ int main(int argc, char** argv) {
                        std::chrono::duration<double>(now - wall0).count());
         }
       }
-      if (args.max_scans && summary.scans_read >= args.max_scans) break;
-    } while (reader->next(record));
+    }
   } catch (const std::exception& e) {
     if (progress) std::fprintf(stderr, "\n");
     std::cerr << "fuzzy_slam_offline: " << e.what() << "\n";
@@ -269,6 +328,12 @@ int main(int argc, char** argv) {
   mapper.finish();  // the last submap's loops (loop closure)
   if (rejected_shown > 10)
     std::cerr << "fuzzy_slam_offline: " << summary.scans_rejected << " scans rejected in all\n";
+  summary.sensor.no_return_readings = filter.noReturnReadings();
+  summary.sensor.readings_valid = filter.fit().valid;
+  summary.sensor.readings_beyond_range = filter.fit().beyond;
+  // The whole run's fit, when the first scans did not already say so.
+  const std::string run_fit = setup.fitWarning(filter.fit());
+  if (probe_fit.empty() && !run_fit.empty()) warn(args.input + ": " + run_fit);
 
   summary.total_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();

@@ -103,12 +103,19 @@ int main(int argc, char** argv) {
     return 2;
   }
 
-  size_t scans = 0;
+  size_t scans = 0, rejected = 0;
   double last_stamp = -1.0;
   try {
     io::LogRecord rec;
     while ((args.max_scans == 0 || scans < args.max_scans) && reader->next(rec)) {
       const Scan& s = rec.scan;
+      if (!rec.rejected.empty()) {
+        // The first few with their reason; a log of bad scans must not flood.
+        if (++rejected <= 10)
+          std::cerr << "log_to_rosbag: " << args.input << ":" << rec.line
+                    << ": scan skipped: " << rec.rejected << "\n";
+        continue;
+      }
       if (s.stamp <= 0.0 || s.stamp <= last_stamp) {
         // ros::Time cannot be negative, and the nodelet treats time going
         // backwards as a new run: say where instead of writing such a bag.
@@ -142,6 +149,8 @@ int main(int argc, char** argv) {
     return 1;
   }
   bag.close();
+  if (rejected > 10)
+    std::cerr << "log_to_rosbag: " << rejected << " scans skipped in all (bad geometry)\n";
   std::cout << "log_to_rosbag: wrote " << scans << " scans (" << reader->format() << ", "
             << (reader->hasOdometry() ? "with" : "without") << " odometry) to " << args.output
             << "\n";

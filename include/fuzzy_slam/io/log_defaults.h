@@ -1,5 +1,5 @@
-// Which sensor profile and motion model suit a log when the user does not
-// say: the offline runner's defaults, overridable by --sensor / --param.
+// Which motion model suits a log when the user does not say: the offline
+// runner's default, overridable by --param (the sensor profile: sensor_setup.h).
 #pragma once
 
 #include <string>
@@ -9,10 +9,6 @@
 namespace fuzzy_slam {
 namespace io {
 
-// By format (CARMEN logs are SICK LMS logs; the URG .dat format is a
-// URG-04LX), else by the scan's maximum range (<= 6 m: URG-04LX, <= 35 m:
-// UTM-30LX, beyond: a SICK LMS-class laser).
-std::string defaultSensorProfile(const std::string& format, const Scan& first_scan);
 // "odometry" when the log has it, else "constant_velocity".
 std::string defaultMotionModel(bool has_odometry);
 

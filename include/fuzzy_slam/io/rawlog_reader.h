@@ -19,10 +19,12 @@ class RawlogReader : public LogReader {
  public:
   explicit RawlogReader(const std::string& path);
   ~RawlogReader() override;
-  bool next(LogRecord& record) override;
   std::string format() const override { return "rawlog"; }
   // True once odometry was seen; the constructor peeks at the first entries.
   bool hasOdometry() const override { return has_odometry_; }
+
+ protected:
+  bool read(LogRecord& record) override;
 
  private:
   bool readEntry();  // decodes one rawlog entry into pending_

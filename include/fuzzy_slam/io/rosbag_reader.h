@@ -17,9 +17,11 @@ class RosbagReader : public LogReader {
  public:
   RosbagReader(const std::string& path, const LogReaderOptions& options);
   ~RosbagReader() override;
-  bool next(LogRecord& record) override;
   std::string format() const override { return "rosbag"; }
   bool hasOdometry() const override;
+
+ protected:
+  bool read(LogRecord& record) override;
 
  private:
   struct Impl;

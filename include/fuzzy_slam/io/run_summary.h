@@ -3,6 +3,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -16,7 +17,10 @@ struct RunSummary {
   // In the trajectory: the first scan, registered ones and those kept at
   // the prediction after a failed registration.
   size_t scans_used = 0;
-  size_t scans_rejected = 0;  // bad scans the mapper refused (not in the trajectory)
+  // Bad scans (not in the trajectory): refused by the reader's geometry
+  // check or by the mapper; each reason with its count.
+  size_t scans_rejected = 0;
+  std::map<std::string, size_t> rejected_reasons;
   size_t registration_failures = 0;
   size_t scans_integrated = 0;
   double ms_per_scan_median = 0.0;
@@ -32,6 +36,26 @@ struct RunSummary {
   size_t loops_accepted = 0;
   size_t optimizations = 0;
   size_t map_rebuilds = 0;
+  // The beams as the first usable scan has them, and how the reader got them.
+  struct Laser {
+    size_t beams = 0;
+    double angle_min = 0.0, angle_increment = 0.0;  // rad
+    double range_min = 0.0, range_max = 0.0;        // m, the scan's own
+    std::string source;
+  } laser;
+  // Why this sensor profile, the no-return value found (sensor_setup.h) and
+  // what the two did to the run's readings.
+  struct Sensor {
+    std::string reason;
+    double range_min = 0.0, range_max = 0.0;  // the profile's
+    bool no_return_found = false;
+    double no_return_low = 0.0, no_return_high = 0.0;
+    std::string no_return_reason;
+    size_t no_return_readings = 0;     // taken as no-returns instead of obstacles
+    size_t readings_valid = 0;         // valid by the scans' own limits
+    size_t readings_beyond_range = 0;  // of those, at or beyond the profile's range_max
+  } sensor;
+  std::vector<std::string> warnings;  // said on stderr too
 };
 
 // Median and 95th percentile of `values` (0 for none); nearest-rank.

@@ -41,7 +41,6 @@ struct UrgDatGeometry {
 class UrgDatReader : public LogReader {
  public:
   explicit UrgDatReader(const std::string& path, UrgDatGeometry geometry = UrgDatGeometry());
-  bool next(LogRecord& record) override;
   std::string format() const override { return "urg_dat"; }
   bool hasOdometry() const override { return true; }
 
@@ -51,6 +50,9 @@ class UrgDatReader : public LogReader {
   static constexpr int kStepsPerTurn = 1024;
   static constexpr int kFirstRangeToken = 24;
   static constexpr int kBeams = kLastStep - kFirstStep + 1;  // 682
+
+ protected:
+  bool read(LogRecord& record) override;
 
  private:
   TextLineSource source_;

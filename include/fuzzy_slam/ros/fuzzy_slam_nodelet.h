@@ -20,8 +20,10 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "fuzzy_slam/SaveMap.h"
+#include "fuzzy_slam/io/sensor_setup.h"
 #include "fuzzy_slam/mapper.h"
 #include "fuzzy_slam/ros/hokuyo_driver.h"
 #include "fuzzy_slam/ros/ros_options.h"
@@ -47,6 +49,10 @@ class FuzzySlamNodelet : public nodelet::Nodelet {
 
   // The scan path after conversion; returns false when the scan was skipped.
   bool processScan(Scan scan, const std::string& laser_frame, const ros::Time& stamp);
+  // Until the sensor is decided, scans (with their odometry) wait for it.
+  bool probeSensor(Scan scan, const std::optional<Pose2D>& odom, const ros::Time& stamp);
+  // A scan with its laser mount and odometry into the mapper, and the results out.
+  bool mapScan(Scan scan, const std::optional<Pose2D>& odom, const ros::Time& stamp);
   // True when the scan should be mapped; resets on a backwards time jump.
   bool checkTime(double stamp);
   void resetMapping(const std::string& why);
@@ -72,7 +78,7 @@ class FuzzySlamNodelet : public nodelet::Nodelet {
 
   ros::Publisher scan_pub_, map_pub_, map_metadata_pub_, pose_pub_, path_pub_;
   ros::Publisher fuzzy_map_pub_, fuzzy_occupied_pub_, fuzzy_space_pub_;
-  ros::Publisher graph_pub_;  // loop closure's pose graph (MarkerArray), when enabled
+  ros::Publisher graph_pub_;      // loop closure's pose graph (MarkerArray), when enabled
   size_t graph_sent_ = SIZE_MAX;  // size signature of the graph last published
   size_t optimizations_seen_ = 0;
   ros::Subscriber scan_sub_, cmd_vel_sub_;
@@ -90,6 +96,18 @@ class FuzzySlamNodelet : public nodelet::Nodelet {
   // Map version each fuzzy layer was last published for (nullopt: not since
   // its last subscriber left).
   std::optional<uint64_t> fuzzy_sent_[3];
+
+  // The sensor profile and no-return value, decided from the first scans
+  // (io/sensor_setup.h); the scans that wait for it.
+  struct PendingScan {
+    Scan scan;
+    std::optional<Pose2D> odom;
+    ros::Time stamp;
+  };
+  std::vector<PendingScan> pending_;
+  bool sensor_ready_ = false;
+  io::SensorSetup sensor_setup_;
+  SensorInputFilter sensor_filter_;
 
   std::atomic<bool> paused_{false};
 
@@ -109,6 +127,8 @@ class FuzzySlamNodelet : public nodelet::Nodelet {
     ros::WallTime window_start;
     double rate_hz = 0.0;
     std::string last_problem;
+    RangeFit sensor_fit;  // readings the sensor profile drops (a poor fit: wrong profile)
+    size_t no_return_readings = 0;
   } stats_;
 };
 

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "fuzzy_slam/io/occupancy_raster.h"
@@ -66,8 +67,11 @@ struct RosOptions {
   std::string map_file_prefix = "fuzzy_map";
 
   // The mapper's own parameters, by the names of io::mapperParams()
-  // (~sensor/profile, ~registration/window_xy, ~mapper/motion_model, ...).
+  // (~sensor/profile, ~registration/window_xy, ~mapper/motion_model, ...),
+  // and those of them that were set, as name/value pairs: the sensor setup
+  // (io/sensor_setup.h) applies them again over the profile it picks.
   MapperOptions mapper;
+  std::vector<std::pair<std::string, std::string>> mapper_params;
 };
 
 // Throws std::invalid_argument with a message naming the bad parameter.
