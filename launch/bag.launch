@@ -1,6 +1,7 @@
 <!-- Replay a bag (LaserScan on /scan, odometry on /tf) with /clock and map it.
      Make one from a log with:  rosrun fuzzy_slam log_to_rosbag LOG OUT.bag
-     roslaunch fuzzy_slam bag.launch bag:=/tmp/intel.bag sensor_profile:=sick_lms rviz:=true -->
+     roslaunch fuzzy_slam bag.launch bag:=/tmp/intel.bag rviz:=true
+     (sensor_profile auto: picked from the first scans; sick_lms for a CARMEN log's SICK) -->
 <launch>
   <arg name="bag"/>
   <arg name="rate" default="1.0"/>
@@ -10,7 +11,7 @@
   <arg name="map_frame" default="map"/>
   <arg name="odom_frame" default="odom"/>
   <arg name="base_frame" default="base_link"/>
-  <arg name="sensor_profile" default="urg04lx"/>
+  <arg name="sensor_profile" default="auto"/>
   <arg name="motion_model" default="odometry"/>
   <arg name="params_file" default=""/>
   <arg name="standalone" default="false"/>

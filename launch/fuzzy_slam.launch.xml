@@ -15,7 +15,7 @@
   <arg name="laser_x" default="0.0"/>
   <arg name="laser_y" default="0.0"/>
   <arg name="laser_yaw" default="0.0"/>
-  <arg name="sensor_profile" default="urg04lx"/>     <!-- urg04lx | utm30lx | sick_lms | custom -->
+  <arg name="sensor_profile" default="auto"/>        <!-- auto (from the scans) | urg04lx | utm30lx | sick_lms | custom -->
   <arg name="motion_model" default="odometry"/>      <!-- odometry | cmd_vel | constant_velocity | none -->
   <arg name="map_update_interval" default="2.0"/>
   <arg name="params_file" default=""/>               <!-- optional YAML with more parameters -->

@@ -6,7 +6,7 @@
   <arg name="map_frame" default="map"/>
   <arg name="odom_frame" default="odom"/>        <!-- "" = no odometry (then motion_model must not be odometry) -->
   <arg name="base_frame" default="base_link"/>
-  <arg name="sensor_profile" default="urg04lx"/>
+  <arg name="sensor_profile" default="auto"/>    <!-- auto: picked from the first scans -->
   <arg name="motion_model" default="odometry"/>
   <arg name="params_file" default=""/>
   <arg name="standalone" default="false"/>

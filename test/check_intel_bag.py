@@ -1,9 +1,9 @@
 #!/usr/bin/python3
 """rostest checker: the Intel Research Lab log (../shared/datasets/intel.raw.log.gz) turned
-into a real rosbag by log_to_rosbag, played with /clock into the nodelet: every scan is
-placed, map -> odom is on tf, and the final pose is close to the data set's reference
-(intel.gt.tum), far closer than the odometry's (intel.odom.tum). Skips when the data set is
-absent."""
+into a real rosbag by log_to_rosbag, played with /clock into the nodelet: the nodelet picks
+the SICK LMS profile from the scans (no profile given), every scan is placed, map -> odom is
+on tf, and the final pose is close to the data set's reference (intel.gt.tum), far closer
+than the odometry's (intel.odom.tum). Skips when the data set is absent."""
 
 import math
 import os
@@ -17,6 +17,7 @@ import rospy
 import rostest
 import tf2_ros
 from geometry_msgs.msg import PoseWithCovarianceStamped
+from rosgraph_msgs.msg import Log
 
 sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
 from fuzzy_slam_rostest import (datasets_dir, log_to_bag, play_bag, relative,  # noqa: E402
@@ -48,6 +49,8 @@ class IntelBag(unittest.TestCase):
         self.lock = threading.Lock()
         self.poses = []
         rospy.Subscriber("/pose", PoseWithCovarianceStamped, self._pose_cb, queue_size=2000)
+        self.log = []
+        rospy.Subscriber("/rosout", Log, lambda m: self.log.append(m.msg), queue_size=1000)
         self.tf_buffer = tf2_ros.Buffer(rospy.Duration(3000))
         self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
 
@@ -96,6 +99,10 @@ class IntelBag(unittest.TestCase):
         self.assertLess(err, 0.3, "final position error %.2f m" % err)
         self.assertLess(err, 0.1 * odom_err)
         self.assertLess(yaw_err, 0.05)
+        # The profile came from the scans: 180 beams 1 deg apart, a SICK LMS.
+        picked = [m for m in self.log if "sensor profile" in m]
+        self.assertTrue(any(m.startswith("fuzzy_slam: sensor profile sick_lms (picked from the "
+                                         "scans: 180 beams 1 deg apart") for m in picked), picked)
         # map -> odom was broadcast during the run.
         self.tf_buffer.lookup_transform("map", "odom", rospy.Time(0), rospy.Duration(5))
 
