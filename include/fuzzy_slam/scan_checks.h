@@ -62,8 +62,9 @@ struct NoReturnPeak {
 constexpr double kNoReturnPeakWidth = 0.2;
 constexpr double kNoReturnBackground = 2.0;
 // A peak needs this many readings, and this many times the density of the
-// readings below it (a far wall seen square-on from a standing robot is
-// about as dense as the walls leading to it; a no-return value is not).
+// readings below it: the walls leading to the farthest one fill the range
+// below it, a no-return value has nothing below it (Decisions: sensor setup
+// from the first scans, in bench/RESULTS.md).
 constexpr size_t kNoReturnMinReadings = 5;
 constexpr double kNoReturnMinSharpness = 40.0;
 NoReturnPeak findNoReturnPeak(const std::vector<Scan>& scans);
@@ -76,8 +77,8 @@ struct RangeFit {
   size_t beyond = 0;
   double share() const { return valid ? static_cast<double>(beyond) / valid : 0.0; }
   // A profile that drops more than this share of the valid readings does not
-  // fit the sensor (a URG-04LX's own log loses about 6 % beyond its rated
-  // 4.095 m, a SICK log under the URG-04LX profile 15-60 %).
+  // fit the sensor (Decisions: sensor setup from the first scans, in
+  // bench/RESULTS.md).
   static constexpr double kPoorShare = 0.10;
   bool poor() const { return share() > kPoorShare; }
 };
