@@ -41,24 +41,24 @@ void CarmenReader::parseParam(const std::vector<std::string>& tok) {
   double v;
   if (!parseNumber(tok[2], v)) return;  // text-valued parameters are not ours
   const size_t line = source_.lineNumber();
-  const std::string where = "PARAM " + name + " " + tok[2] + " (line " + std::to_string(line) + ")";
+  const std::string said = "PARAM " + name + " " + tok[2] + " (line " + std::to_string(line) + ")";
   if (name == "robot_frontlaser_offset" || name == "robot_front_laser_offset") {
     front_laser_offset_ = v;
   } else if (name == "laser_front_laser_fov" || name == "laser_laser1_fov") {
     if (!(v > 0 && v <= 360))
-      throw std::runtime_error(this->where(line, name + " must be in (0, 360] (deg or rad)"));
-    fov_ = {true, v, AngleUnit::Degrees, where};
+      throw std::runtime_error(where(line, name + " must be in (0, 360] (deg or rad)"));
+    fov_ = {true, v, AngleUnit::Degrees, said};
     geometry_beams_ = 0;
   } else if (name == "laser_front_laser_resolution" || name == "laser_laser1_resolution") {
     if (!(v > 0 && v <= 10))
-      throw std::runtime_error(this->where(line, name + " must be in (0, 10] (deg or rad)"));
-    resolution_ = {true, v, AngleUnit::Degrees, where};
+      throw std::runtime_error(where(line, name + " must be in (0, 10] (deg or rad)"));
+    resolution_ = {true, v, AngleUnit::Degrees, said};
     geometry_beams_ = 0;
   } else if (name == "laser_front_laser_maxrange" || name == "laser_laser1_maxrange" ||
              name == "robot_front_laser_max") {
-    if (!(v > 0)) throw std::runtime_error(this->where(line, name + " must be > 0 m"));
+    if (!(v > 0)) throw std::runtime_error(where(line, name + " must be > 0 m"));
     max_range_ = v;
-    max_range_source_ = where;
+    max_range_source_ = said;
   }
 }
 

@@ -222,15 +222,22 @@ bool FuzzySlamNodelet::processScan(Scan scan, const std::string& laser_frame,
   std::lock_guard<std::mutex> lock(mapper_mutex_);
   if (!checkTime(scan.stamp)) return false;
   last_stamp_ = scan.stamp;
-  if (!sensor_ready_) return probeSensor(std::move(scan), odom, stamp);
-  return mapScan(std::move(scan), odom, stamp);
+  // The command as the scan arrives (a scan that waits for the sensor keeps it).
+  Command cmd;
+  if (options_.mapper.motion_model == MotionModel::CommandedVelocity) {
+    std::lock_guard<std::mutex> cmd_lock(cmd_mutex_);
+    const bool fresh = !last_cmd_time_.isZero() &&
+                       (ros::Time::now() - last_cmd_time_).toSec() <= options_.cmd_vel_timeout;
+    if (fresh) cmd = {last_cmd_.linear.x, last_cmd_.angular.z};
+  }
+  if (!sensor_ready_) return probeSensor({std::move(scan), odom, stamp, cmd});
+  return mapScan({std::move(scan), odom, stamp, cmd});
 }
 
-bool FuzzySlamNodelet::probeSensor(Scan scan, const std::optional<Pose2D>& odom,
-                                   const ros::Time& stamp) {
+bool FuzzySlamNodelet::probeSensor(PendingScan in) {
   // Caller holds mapper_mutex_. The first scans wait until they tell the
   // sensor (io/sensor_setup.h, as in the offline runner), then all are mapped.
-  pending_.push_back({std::move(scan), odom, stamp});
+  pending_.push_back(std::move(in));
   if (pending_.size() < io::kSensorProbeScans) return false;
   std::vector<Scan> probe;
   for (const PendingScan& p : pending_) probe.push_back(p.scan);
@@ -253,13 +260,15 @@ bool FuzzySlamNodelet::probeSensor(Scan scan, const std::optional<Pose2D>& odom,
   std::vector<PendingScan> queued;
   queued.swap(pending_);
   bool placed = false;
-  for (PendingScan& p : queued) placed = mapScan(std::move(p.scan), p.odom, p.stamp);
+  for (PendingScan& p : queued) placed = mapScan(std::move(p));
   return placed;
 }
 
-bool FuzzySlamNodelet::mapScan(Scan scan, const std::optional<Pose2D>& odom,
-                               const ros::Time& stamp) {
+bool FuzzySlamNodelet::mapScan(PendingScan in) {
   // Caller holds mapper_mutex_.
+  Scan& scan = in.scan;
+  const std::optional<Pose2D>& odom = in.odom;
+  const ros::Time& stamp = in.stamp;
   sensor_filter_.apply(scan);
   if (sensor_filter_.fit().poor())
     NODELET_WARN_THROTTLE(kWarnPeriod, "fuzzy_slam: %s",
@@ -269,13 +278,8 @@ bool FuzzySlamNodelet::mapScan(Scan scan, const std::optional<Pose2D>& odom,
     stats_.sensor_fit = sensor_filter_.fit();
     stats_.no_return_readings = sensor_filter_.noReturnReadings();
   }
-  if (options_.mapper.motion_model == MotionModel::CommandedVelocity) {
-    std::lock_guard<std::mutex> cmd_lock(cmd_mutex_);
-    const bool fresh = !last_cmd_time_.isZero() &&
-                       (ros::Time::now() - last_cmd_time_).toSec() <= options_.cmd_vel_timeout;
-    mapper_->setCommandedVelocity(fresh ? last_cmd_.linear.x : 0.0,
-                                  fresh ? last_cmd_.angular.z : 0.0);
-  }
+  if (options_.mapper.motion_model == MotionModel::CommandedVelocity)
+    mapper_->setCommandedVelocity(in.cmd.v, in.cmd.w);
 
   const MapperResult r = mapper_->addScan(scan, odom);
   const bool placed =

@@ -189,13 +189,14 @@ int main(int argc, char** argv) {
 
   // The first scans decide the sensor profile and the no-return value
   // (sensor_setup.h, as in the nodelet); they are mapped like the rest after.
+  // A log of rejected scans is not read ahead further than a few probes' worth.
   std::unique_ptr<io::LogReader> reader;
   std::vector<io::LogRecord> head;
   std::vector<Scan> probe;
   try {
     reader = io::openLog(args.input, args.reader);
     io::LogRecord r;
-    while (probe.size() < io::kSensorProbeScans &&
+    while (probe.size() < io::kSensorProbeScans && head.size() < 10 * io::kSensorProbeScans &&
            (args.max_scans == 0 || head.size() < args.max_scans) && reader->next(r)) {
       head.push_back(r);
       if (r.rejected.empty()) probe.push_back(r.scan);

@@ -49,10 +49,21 @@ class FuzzySlamNodelet : public nodelet::Nodelet {
 
   // The scan path after conversion; returns false when the scan was skipped.
   bool processScan(Scan scan, const std::string& laser_frame, const ros::Time& stamp);
-  // Until the sensor is decided, scans (with their odometry) wait for it.
-  bool probeSensor(Scan scan, const std::optional<Pose2D>& odom, const ros::Time& stamp);
-  // A scan with its laser mount and odometry into the mapper, and the results out.
-  bool mapScan(Scan scan, const std::optional<Pose2D>& odom, const ros::Time& stamp);
+  // A scan ready for the mapper: its laser mount set, its odometry and the
+  // command (cmd_vel model, zero when stale) at its arrival.
+  struct Command {
+    double v = 0.0, w = 0.0;
+  };
+  struct PendingScan {
+    Scan scan;
+    std::optional<Pose2D> odom;
+    ros::Time stamp;
+    Command cmd;
+  };
+  // Until the sensor is decided, scans wait for it.
+  bool probeSensor(PendingScan scan);
+  // A scan into the mapper, and the results out.
+  bool mapScan(PendingScan scan);
   // True when the scan should be mapped; resets on a backwards time jump.
   bool checkTime(double stamp);
   void resetMapping(const std::string& why);
@@ -99,11 +110,6 @@ class FuzzySlamNodelet : public nodelet::Nodelet {
 
   // The sensor profile and no-return value, decided from the first scans
   // (io/sensor_setup.h); the scans that wait for it.
-  struct PendingScan {
-    Scan scan;
-    std::optional<Pose2D> odom;
-    ros::Time stamp;
-  };
   std::vector<PendingScan> pending_;
   bool sensor_ready_ = false;
   io::SensorSetup sensor_setup_;
