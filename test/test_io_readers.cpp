@@ -219,6 +219,27 @@ TEST(CarmenReader, RobotLaserLineInDegrees) {
   EXPECT_NE(reader->geometrySource().find("ROBOTLASER1 fov 180 (line 1) in degrees"),
             std::string::npos)
       << reader->geometrySource();
+  EXPECT_TRUE(reader->warnings().empty());
+
+  // A line whose field of view and resolution fit its beams in no unit:
+  // warned once, naming the file and line; the field of view is kept.
+  std::ostringstream bad;
+  for (int i = 0; i < 2; ++i) {
+    bad << "ROBOTLASER1 0 -1.5707963 3.1415927 0.0174533 20 0.01 0 361";
+    for (int k = 0; k < 361; ++k) bad << " " << 1.0 + 0.01 * k;
+    bad << " 0 0 0 0 1 0 0.5 0 0 0 0 0 " << 43.0 + i << " host 0\n";
+  }
+  const std::string badlog = dir.write("bad_rl.log", bad.str());
+  auto r2 = openLog(badlog);
+  std::vector<LogRecord> recs;
+  for (LogRecord x; r2->next(x);) recs.push_back(x);
+  ASSERT_EQ(recs.size(), 2u);
+  EXPECT_NEAR(recs[1].scan.angle_min, -90 * kDeg, 1e-6);
+  EXPECT_NEAR(recs[1].scan.angle_increment, 0.5 * kDeg, 1e-6);
+  ASSERT_EQ(r2->warnings().size(), 1u);
+  EXPECT_EQ(r2->warnings()[0].rfind(badlog + ":1: ROBOTLASER1 fov 3.1415927 (line 1)", 0), 0u)
+      << r2->warnings()[0];
+  EXPECT_NE(r2->warnings()[0].find("do not fit 361 beams"), std::string::npos);
 }
 
 TEST(CarmenReader, GzipReadsLikePlain) {

@@ -150,7 +150,10 @@ void CarmenReader::parseRobotLaser(const std::vector<std::string>& tok, LogRecor
   const HeaderAngle fov{true, head[2], AngleUnit::Radians, "ROBOTLASER1 fov " + tok[3] + at};
   const HeaderAngle res{true, head[3], AngleUnit::Radians, "ROBOTLASER1 resolution " + tok[4] + at};
   const BeamGeometry g = resolveBeamGeometry(n, fov, res, start);
-  if (!g.warning.empty()) warn(source_.lineNumber(), g.warning);
+  if (!g.warning.empty() && !robot_laser_warned_) {
+    warn(source_.lineNumber(), g.warning);  // once: every line would say it
+    robot_laser_warned_ = true;
+  }
   if (geometry_source_.empty())
     geometry_source_ = "ROBOTLASER1: " + g.source + "; range_max " +
                        (head[4] > 0 ? "ROBOTLASER1 max_range " + tok[5] + at : max_range_source_);
