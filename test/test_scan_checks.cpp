@@ -1,11 +1,14 @@
 // scan_checks: which sensor made a scan, the no-return value at the top of
-// the range histogram (issue 18 item 2), and the filter that makes those
-// readings no-returns and counts what a profile drops.
+// the range histogram (issue 18 item 2; on synthetic scans and MRPT's SENA
+// log, a Debian dependency), and the filter that makes those readings
+// no-returns and counts what a profile drops.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 
 #include "fuzzy_slam/confidence_model.h"
+#include "fuzzy_slam/io/log_reader.h"
 #include "fuzzy_slam/scan_checks.h"
 #include "synthetic_world.h"
 
@@ -118,6 +121,46 @@ TEST(NoReturnPeak, WideSpreadOfFarWallsIsNotAPeak) {
   spec.range_max = 81.8;
   for (int i = 0; i < 20; ++i)
     scans.push_back(fuzzy_slam::testing::makeScan(hall, Pose2D(0.1 * i, 0.0, 0.0), spec, 0.005, i));
+  const NoReturnPeak p = findNoReturnPeak(scans);
+  EXPECT_FALSE(p.found) << p.reason;
+}
+
+// A standing robot seeing a far wall through a door: as sharp a peak as a
+// no-return value, but in a few neighbouring beams (MRPT's SENA log starts
+// so: beams 26-34 at 46.3-46.5 m in all of its first 20 scans).
+TEST(NoReturnPeak, FarWallThroughADoorIsNotOne) {
+  World w;
+  w.addBox(-5, -5, 5, 5);
+  w.segments.erase(w.segments.begin() + 1);  // the right wall, with a door at |y| < 0.3:
+  w.segments.push_back({5, -5, 5, -0.3});
+  w.segments.push_back({5, 0.3, 5, 5});
+  w.segments.push_back({5, -0.3, 46, -0.3});  // a corridor to a wall 46 m away
+  w.segments.push_back({5, 0.3, 46, 0.3});
+  w.segments.push_back({46, -0.3, 46, 0.3});
+  LaserSpec spec;
+  spec.beams = 361;
+  spec.angle_min = -90 * kDeg;
+  spec.increment = 0.5 * kDeg;
+  spec.range_max = 81.8;
+  std::vector<Scan> scans;
+  for (int i = 0; i < 20; ++i)
+    scans.push_back(fuzzy_slam::testing::makeScan(w, Pose2D(), spec, 0.002, i + 1));
+  const NoReturnPeak p = findNoReturnPeak(scans);
+  EXPECT_NEAR(p.top, 46.0, 0.3);
+  EXPECT_GE(p.readings, kNoReturnMinReadings);
+  EXPECT_LT(p.spread, kNoReturnMinSpread);
+  EXPECT_FALSE(p.found) << p.reason;
+  EXPECT_NE(p.reason.find("neighbouring beams"), std::string::npos) << p.reason;
+}
+
+TEST(NoReturnPeak, NoneInMrptsSenaLog) {
+  const std::string path =
+      "/usr/share/mrpt/datasets/2006-01ENE-21-SENA_Telecom Faculty_one_loop_only.rawlog";
+  std::ifstream exists(path);
+  if (!exists) GTEST_SKIP() << path << " not found (mrpt-common)";
+  auto reader = io::openLog(path);
+  std::vector<Scan> scans;
+  for (io::LogRecord r; scans.size() < 20 && reader->next(r);) scans.push_back(r.scan);
   const NoReturnPeak p = findNoReturnPeak(scans);
   EXPECT_FALSE(p.found) << p.reason;
 }

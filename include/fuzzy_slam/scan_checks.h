@@ -3,6 +3,7 @@
 // nodelet), so that a scan is judged the same way wherever it comes from.
 #pragma once
 
+#include <cmath>
 #include <cstddef>
 #include <optional>
 #include <string>
@@ -55,18 +56,23 @@ struct NoReturnPeak {
   double low = 0.0, high = 0.0;
   size_t readings = 0;  // in the peak
   size_t below = 0;     // in the kNoReturnBackground metres below it
+  double spread = 0.0;  // rad, between the peak's outermost beam directions
   std::string reason;   // why found or not, for the log and summary.json
   bool contains(float r) const { return found && r >= low && r <= high; }
 };
 // Width of the peak (m) and of the stretch below it it is compared with.
 constexpr double kNoReturnPeakWidth = 0.2;
 constexpr double kNoReturnBackground = 2.0;
-// A peak needs this many readings, and this many times the density of the
-// readings below it: the walls leading to the farthest one fill the range
-// below it, a no-return value has nothing below it (Decisions: sensor setup
-// from the first scans, in bench/RESULTS.md).
+// A peak needs this many readings, this many times the density of the
+// readings below it (the walls leading to the farthest one fill the range
+// below it, a no-return value has nothing below it), and beams this far
+// apart: a sensor says "no return" wherever it looks into the open, while a
+// far wall a standing robot sees through a door fills a few neighbouring
+// beams (MRPT's SENA log: 4 deg at 46.3-46.5 m). Decisions: sensor setup
+// from the first scans, in bench/RESULTS.md.
 constexpr size_t kNoReturnMinReadings = 5;
 constexpr double kNoReturnMinSharpness = 40.0;
+constexpr double kNoReturnMinSpread = 20.0 * M_PI / 180.0;
 NoReturnPeak findNoReturnPeak(const std::vector<Scan>& scans);
 
 // How much of a scan's data a profile keeps: readings valid by the scan's own

@@ -79,36 +79,54 @@ SensorIdentification identifySensor(const Scan& s) {
 
 NoReturnPeak findNoReturnPeak(const std::vector<Scan>& scans) {
   NoReturnPeak p;
-  std::vector<float> r;
+  auto usable = [](const Scan& s, float v) {
+    return std::isfinite(v) && v > 0.f && v >= static_cast<float>(s.range_min);
+  };
+  size_t total = 0;
   for (const Scan& s : scans)
     for (const float v : s.ranges)
-      if (std::isfinite(v) && v > 0.f && v >= static_cast<float>(s.range_min)) r.push_back(v);
-  if (r.empty()) {
+      if (usable(s, v)) {
+        p.top = std::max(p.top, static_cast<double>(v));
+        ++total;
+      }
+  if (total == 0) {
     p.reason = "no finite readings to look at";
     return p;
   }
-  p.top = *std::max_element(r.begin(), r.end());
   const double low = p.top - kNoReturnPeakWidth;
-  for (const float v : r) {
-    if (v >= low)
-      ++p.readings;
-    else if (v >= low - kNoReturnBackground)
-      ++p.below;
-  }
+  double first = INFINITY, last = -INFINITY;  // beam directions of the peak
+  for (const Scan& s : scans)
+    for (size_t k = 0; k < s.ranges.size(); ++k) {
+      const float v = s.ranges[k];
+      if (!usable(s, v)) continue;
+      if (v >= low) {
+        ++p.readings;
+        first = std::min(first, s.angle(k));
+        last = std::max(last, s.angle(k));
+      } else if (v >= low - kNoReturnBackground) {
+        ++p.below;
+      }
+    }
+  p.spread = last - first;
   // Densities per metre of the peak and of the stretch below it.
   const double peak_density = p.readings / kNoReturnPeakWidth;
   const double below_density = p.below / kNoReturnBackground;
-  char what[200];
+  char what[240];
   std::snprintf(what, sizeof(what),
-                "%zu of %zu readings within %.2g m of the largest, %.2f m, %zu in the %.3g m below",
-                p.readings, r.size(), kNoReturnPeakWidth, p.top, p.below, kNoReturnBackground);
-  p.found =
+                "%zu of %zu readings within %.2g m of the largest, %.2f m, %zu in the %.3g m "
+                "below, over %.0f deg",
+                p.readings, total, kNoReturnPeakWidth, p.top, p.below, kNoReturnBackground,
+                p.spread / kDeg);
+  const bool sharp =
       p.readings >= kNoReturnMinReadings && peak_density >= kNoReturnMinSharpness * below_density;
+  p.found = sharp && p.spread >= kNoReturnMinSpread;
   if (p.found) {
     p.low = low;
     p.high = p.top + 0.5 * kNoReturnPeakWidth;  // the value jitters a little from scan to scan
   }
-  p.reason = std::string(what) + (p.found ? ": a no-return value" : ": no sharp peak");
+  p.reason = std::string(what) + (p.found ? ": a no-return value"
+                                  : sharp ? ": a sharp peak, but in a few neighbouring beams"
+                                          : ": no sharp peak");
   return p;
 }
 
