@@ -187,7 +187,9 @@ int main(int argc, char** argv) {
       if (r.rejected.empty()) records.push_back(r);
     if (records.empty()) throw std::runtime_error(input + ": no scans");
     std::vector<std::pair<std::string, std::string>> all = {
-        {"sensor/profile", sensor.empty() ? identifySensor(records[0].scan).profile : sensor}};
+        {"sensor/profile", sensor.empty() || sensor == kAutoSensorProfile
+                               ? identifySensor(records[0].scan).profile
+                               : sensor}};
     all.insert(all.end(), params.begin(), params.end());
     MapperOptions options;
     io::applyParams(options, all);

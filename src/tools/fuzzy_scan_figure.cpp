@@ -73,7 +73,8 @@ int main(int argc, char** argv) {
       ++index;
     }
     if (best_index < 0) throw std::runtime_error(input + ": no scan " + std::to_string(wanted));
-    const std::string profile = sensor.empty() ? identifySensor(best).profile : sensor;
+    const std::string profile =
+        sensor.empty() || sensor == kAutoSensorProfile ? identifySensor(best).profile : sensor;
     const ConfidenceModel model(sensorProfile(profile));
     LocalMapOptions lo;
     lo.resolution = resolution;
