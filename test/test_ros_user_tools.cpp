@@ -61,7 +61,7 @@ TEST(RosUserTools, LogToRosbagThrottlesItsWarnings) {
   const auto [out, rc] = run(tool + " " + input + " " + dir.file("out.bag"));
   EXPECT_EQ(rc, 0) << out;
   size_t shown = 0;
-  for (size_t at = 0; (at = out.find("; scan skipped", at)) != std::string::npos; ++at) ++shown;
+  for (size_t at = 0; (at = out.find(": scan skipped: ", at)) != std::string::npos; ++at) ++shown;
   EXPECT_EQ(shown, 10u) << out;
   EXPECT_NE(out.find(input + ": 38 scans skipped in all"), std::string::npos) << out;
   EXPECT_NE(out.find("wrote 2 scans"), std::string::npos) << out;

@@ -33,10 +33,10 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "fuzzy_slam/io/log_defaults.h"
 #include "fuzzy_slam/io/log_reader.h"
 #include "fuzzy_slam/io/map_server_files.h"
 #include "fuzzy_slam/io/mapper_params.h"
+#include "fuzzy_slam/io/sensor_setup.h"
 #include "fuzzy_slam/io/tum_trajectory.h"
 #include "fuzzy_slam/mapper.h"
 #include "fuzzy_slam/scan_deskew.h"
@@ -141,15 +141,22 @@ int main(int argc, char** argv) {
 
   try {
     auto reader = io::openLog(input);
-    io::LogRecord record;
-    if (!reader->next(record)) usage(input + ": no scans");
-    // The profile the offline runner would choose, then the user's overrides.
-    std::vector<std::pair<std::string, std::string>> all = {
-        {"sensor/profile",
-         sensor.empty() ? io::defaultSensorProfile(reader->format(), record.scan) : sensor}};
+    // The sensor setup the offline runner would make (sensor_setup.h): the
+    // first usable scans decide the profile and the no-return value.
+    std::vector<io::LogRecord> head;
+    std::vector<Scan> probe;
+    io::LogRecord r;
+    while (probe.size() < io::kSensorProbeScans && reader->next(r)) {
+      head.push_back(r);
+      if (r.rejected.empty()) probe.push_back(r.scan);
+    }
+    if (probe.empty()) usage(input + ": no scans");
+    std::vector<std::pair<std::string, std::string>> all;
+    if (!sensor.empty()) all.push_back({"sensor/profile", sensor});
     all.insert(all.end(), params.begin(), params.end());
-    MapperOptions options;
-    io::applyParams(options, all);
+    const io::SensorSetup setup = io::setUpSensor(probe, all);
+    const MapperOptions& options = setup.options;
+    SensorInputFilter filter = setup.filter();
 
     const std::vector<io::StampedPose2D> poses = io::readTum(run + "/trajectory.tum");
     const io::OccupancyRaster map = io::readMapServer(run + "/map.yaml");
@@ -157,9 +164,19 @@ int main(int argc, char** argv) {
     CountingGrid grid(res);
 
     // Scans and poses in log order; a scan the run did not use has no pose.
-    size_t p = 0, matched = 0;
-    do {
+    size_t p = 0, matched = 0, next_head = 0;
+    io::LogRecord record;
+    auto nextScan = [&]() {
+      if (next_head < head.size()) {
+        record = head[next_head++];
+        return true;
+      }
+      return reader->next(record);
+    };
+    while (nextScan()) {
+      if (!record.rejected.empty()) continue;
       Scan scan = record.scan;
+      filter.apply(scan);
       while (p < poses.size() && poses[p].stamp < scan.stamp - 5e-4) ++p;
       if (p >= poses.size()) break;
       if (std::abs(poses[p].stamp - scan.stamp) > 5e-4) continue;
@@ -177,7 +194,7 @@ int main(int argc, char** argv) {
       }
       ++matched;
       ++p;
-    } while (reader->next(record));
+    }
     if (matched == 0) usage("no scan of " + input + " matches a pose of " + run);
 
     const int ix0 = static_cast<int>(std::lround(map.origin_x / res)),

@@ -120,21 +120,28 @@ int main(int argc, char** argv) {
 
   size_t scans = 0;
   double last_stamp = -1.0;
-  // Say where for the first few skipped scans, count the rest: a log whose
-  // clock stalls must not flood the terminal.
+  // Say where for the first few skipped scans, count the rest: a log of bad
+  // scans or a stalled clock must not flood the terminal.
   constexpr size_t kSkipsShown = 10;
   size_t skipped = 0;
+  auto skip = [&](const io::LogRecord& rec, const std::string& why) {
+    if (++skipped <= kSkipsShown)
+      std::cerr << "log_to_rosbag: " << args.input << ":" << rec.line << ": scan skipped: " << why
+                << (skipped == kSkipsShown ? " (further skips are only counted)" : "") << "\n";
+  };
   try {
     io::LogRecord rec;
     while ((args.max_scans == 0 || scans < args.max_scans) && reader->next(rec)) {
       const Scan& s = rec.scan;
+      if (!rec.rejected.empty()) {
+        skip(rec, rec.rejected);
+        continue;
+      }
       if (s.stamp <= 0.0 || s.stamp <= last_stamp) {
         // ros::Time cannot be negative, and the nodelet treats time going
         // backwards as a new run: say where instead of writing such a bag.
-        if (++skipped <= kSkipsShown)
-          std::cerr << "log_to_rosbag: " << args.input << ":" << rec.line << ": stamp " << s.stamp
-                    << " is not after the previous one (" << last_stamp << "); scan skipped"
-                    << (skipped == kSkipsShown ? " (further skips are only counted)" : "") << "\n";
+        skip(rec, "stamp " + std::to_string(s.stamp) + " is not after the previous one (" +
+                      std::to_string(last_stamp) + ")");
         continue;
       }
       last_stamp = s.stamp;
@@ -164,8 +171,7 @@ int main(int argc, char** argv) {
   }
   bag.close();
   if (skipped > 0)
-    std::cerr << "log_to_rosbag: " << args.input << ": " << skipped
-              << " scans skipped in all (stamp not after the previous one)\n";
+    std::cerr << "log_to_rosbag: " << args.input << ": " << skipped << " scans skipped in all\n";
   std::cout << "log_to_rosbag: wrote " << scans << " scans (" << reader->format() << ", "
             << (reader->hasOdometry() ? "with" : "without") << " odometry) to " << args.output
             << "\n";
