@@ -2,6 +2,7 @@
 #pragma once
 
 #include <gtest/gtest.h>
+#include <limits.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -18,9 +19,24 @@ inline std::string datasetsDir() {
   return std::string(FUZZY_SLAM_SOURCE_DIR) + "/../shared/datasets";
 }
 
+// ../shared/fuzz-cases next to the checkout (hostile inputs), or
+// $FUZZY_SLAM_FUZZ_CASES.
+inline std::string fuzzCasesDir() {
+  if (const char* env = std::getenv("FUZZY_SLAM_FUZZ_CASES")) return env;
+  return std::string(FUZZY_SLAM_SOURCE_DIR) + "/../shared/fuzz-cases";
+}
+
 inline bool fileExists(const std::string& path) {
   struct stat st;
   return stat(path.c_str(), &st) == 0;
+}
+
+// A tool built next to the running test binary (devel/lib/fuzzy_slam/NAME).
+inline std::string toolBinary(const std::string& name) {
+  char buf[PATH_MAX];
+  const ssize_t n = readlink("/proc/self/exe", buf, sizeof(buf) - 1);
+  const std::string self(buf, n > 0 ? n : 0);
+  return self.substr(0, self.rfind('/')) + "/" + name;
 }
 
 // A fresh directory under the test temp dir, removed with its files at the end.

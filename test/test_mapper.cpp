@@ -334,7 +334,9 @@ TEST(Mapper, FailingTrackingFallsBackToOdometryAndSaysSo) {
     const MapperResult r = m.addScan(s, odom[i]);
     if (r.status == MapperResult::Status::DeadReckoned && !first_dead_reckoned)
       first_dead_reckoned = i;
-    if (first_dead_reckoned) EXPECT_EQ(r.status, MapperResult::Status::DeadReckoned) << i;
+    if (first_dead_reckoned) {
+      EXPECT_EQ(r.status, MapperResult::Status::DeadReckoned) << i;
+    }
   }
   EXPECT_EQ(m.quality().worst().verdict, QualityVerdict::Failing) << m.quality().worst().reason;
   ASSERT_TRUE(first_dead_reckoned);

@@ -135,7 +135,9 @@ TEST(OdometryError, StretchHoldsTheEstimateAgainstTheOdometry) {
       // The stretch starts at least 5 m back (10 scans) and not much more.
       EXPECT_GE(c->motion.path, std::min(5.0, 0.5 * i) - 1e-9);
       EXPECT_LE(c->motion.path, 5.5 + 1e-9);
-      if (i < 20) EXPECT_NEAR(c->disagreement.norm(), 0.0, 1e-9);
+      if (i < 20) {
+        EXPECT_NEAR(c->disagreement.norm(), 0.0, 1e-9);
+      }
     }
     stretch.add(so_far, est, odom);
   }

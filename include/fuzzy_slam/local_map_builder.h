@@ -30,6 +30,8 @@ struct LocalMapOptions {
   // bench/RESULTS.md).
   double space_max_range = 0.0;
 };
+// Throws std::invalid_argument naming the bad local_map/* parameter.
+void validate(const LocalMapOptions& o);
 
 // A point of the scan's occupied layer in the sensor frame with its peak
 // confidence: what registration moves around.
@@ -58,7 +60,16 @@ class LocalMapBuilder {
 
  private:
   void addObstacle(double rho, double phi, double dt, const Pose2D& pose, LocalFuzzyMap& out) const;
+  // A reading counted along its centre line: its end (m; a no-return's
+  // clearing distance), how far it counts passes, and whether it ends in a hit.
+  struct BeamCount {
+    double end, pass_len;
+    bool hit;
+  };
   void traverse(const Pose2D& pose, double a, double len, float value, LocalFuzzyMap& out) const;
+  // len < 0: count only, draw nothing.
+  void traverseCounting(const Pose2D& pose, double a, double len, float value,
+                        const BeamCount& count, LocalFuzzyMap& out) const;
 
   ConfidenceModel model_;
   LocalMapOptions options_;

@@ -14,6 +14,7 @@
 #include "fuzzy_slam/local_map_builder.h"
 #include "fuzzy_slam/loop_closure.h"
 #include "fuzzy_slam/motion_prediction.h"
+#include "fuzzy_slam/occupancy_rule.h"
 #include "fuzzy_slam/odometry_error.h"
 #include "fuzzy_slam/pose_graph.h"
 #include "fuzzy_slam/scan.h"
@@ -31,7 +32,8 @@ namespace fuzzy_slam {
 enum class RegistrationReferenceKind { GlobalMap, PreviousScan };
 
 struct MapperOptions {
-  SensorProfile sensor;  // confidence model of the laser
+  // Confidence model of the laser; "auto": the drivers pick it from the scans.
+  SensorProfile sensor = sensorProfile(kAutoSensorProfile);
   LocalMapOptions local_map;
   RegistrationOptions registration;
   MotionModel motion_model = MotionModel::Odometry;
@@ -52,7 +54,7 @@ struct MapperOptions {
   double map_update_range_fraction = 0.03;
   uint64_t seed = 1;  // registration of scan i uses seed + i
   // Search windows used when the motion is not measured: motion models
-  // constant_velocity, commanded_velocity and none (and odometry missing for
+  // constant_velocity, cmd_vel and none (and odometry missing for
   // a scan). A velocity model misses a turn that speeds up by more than the
   // 4 deg registration window (Decisions: unmeasured-motion window).
   double unmeasured_window_xy = 0.25;
@@ -93,8 +95,10 @@ struct MapperOptions {
   size_t min_valid_readings = 20;
   // Submaps, loop detection and the pose graph (off: the incremental mapper).
   LoopClosureOptions loop_closure;
+  // The ternary OccupancyGrid's rule (occupancy_rule.h).
+  OccupancyRule occupancy;
 };
-// Throws std::invalid_argument naming the bad parameter.
+// Throws std::invalid_argument naming the bad parameter (ranges: parameter_table.h).
 void validate(const MapperOptions& o);
 
 struct MapperResult {

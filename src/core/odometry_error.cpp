@@ -4,18 +4,12 @@
 #include <stdexcept>
 #include <string>
 
+#include "fuzzy_slam/parameter_table.h"
+
 namespace fuzzy_slam {
 
 void validate(const OdometryErrorModel& m) {
-  auto fail = [](const std::string& what) {
-    throw std::invalid_argument("odometry_error: " + what);
-  };
-  if (!(m.xy_per_m >= 0 && m.xy_per_m <= 1)) fail("xy_per_m must be in [0, 1] m/m");
-  if (!(m.theta_per_rad >= 0 && m.theta_per_rad <= 1)) fail("theta_per_rad must be in [0, 1]");
-  if (!(m.theta_per_m >= 0 && m.theta_per_m <= M_PI)) fail("theta_per_m must be in [0, pi] rad/m");
-  if (!(m.slack_xy >= 0)) fail("slack_xy must be >= 0 m");
-  if (!(m.slack_theta >= 0 && m.slack_theta < M_PI)) fail("slack_theta must be in [0, pi) rad");
-  if (!(m.stretch > 0)) fail("stretch must be > 0 m");
+  checkRanges(odometryErrorParameters(), m);
 }
 
 void MotionSince::add(const Pose2D& step) {

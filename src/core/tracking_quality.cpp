@@ -4,21 +4,21 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "fuzzy_slam/parameter_table.h"
+
 namespace fuzzy_slam {
 
 void validate(const QualityOptions& o) {
-  auto fail = [](const std::string& what) { throw std::invalid_argument("quality: " + what); };
-  if (o.window < 1) fail("window must be >= 1 registrations");
-  if (o.min_attempts > o.window) fail("min_attempts must be <= window");
-  if (!(o.weak_score >= 0 && o.weak_score <= 1)) fail("weak_score must be in [0, 1]");
-  auto pair = [&](double warn, double bad, const std::string& name) {
-    if (!(warn > 0 && warn <= bad && bad <= 1))
-      fail("warn_" + name + " and fail_" + name + " must satisfy 0 < warn <= fail <= 1");
+  checkRanges(qualityParameters(), o);
+  // What relates two of them.
+  auto notAbove = [](const char* name, double v, const char* other, double w) {
+    if (v > w)
+      throwParameterError(
+          name, parameterNumber(v) + " is above " + other + " (" + parameterNumber(w) + ")");
   };
-  pair(o.warn_failed, o.fail_failed, "failed");
-  pair(o.warn_weak, o.fail_weak, "weak");
-  if (!(o.warn_implausible > 0 && o.warn_implausible <= 1))
-    fail("warn_implausible must be in (0, 1]");
+  notAbove("quality/min_registrations", double(o.min_attempts), "quality/window", double(o.window));
+  notAbove("quality/warn_failed", o.warn_failed, "quality/fail_failed", o.fail_failed);
+  notAbove("quality/warn_weak", o.warn_weak, "quality/fail_weak", o.fail_weak);
 }
 
 std::string toString(QualityVerdict v) {

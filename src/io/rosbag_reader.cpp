@@ -10,9 +10,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <map>
 #include <stdexcept>
 #include <vector>
+
+#include "fuzzy_slam/io/bag_structure.h"
+#include "fuzzy_slam/io/laser_scan_message.h"
 
 namespace fuzzy_slam {
 namespace io {
@@ -36,6 +40,83 @@ struct StampedPose {
   Pose2D pose;
 };
 
+// Walks a serialized message and checks each array and string length against
+// the bytes left before roscpp deserializes it: roscpp resizes a vector to the
+// length in the data before it checks the data is there, so one corrupt
+// length would allocate gigabytes.
+class WireCheck {
+ public:
+  WireCheck(const std::vector<uint8_t>& bytes) : left_(bytes.size()) {}
+  void skip(uint64_t n, const char* what) {
+    if (n > left_)
+      throw std::runtime_error(std::string(what) + " needs " + std::to_string(n) + " bytes, " +
+                               std::to_string(left_) + " are left in the message");
+    left_ -= n;
+  }
+  uint32_t count(const std::vector<uint8_t>& bytes, const char* what) {
+    const size_t at = bytes.size() - left_;
+    skip(4, what);
+    uint32_t n;
+    std::memcpy(&n, bytes.data() + at, 4);
+    return n;
+  }
+  void header(const std::vector<uint8_t>& b) {
+    skip(12, "header seq and stamp");
+    skip(count(b, "header frame_id"), "header frame_id");
+  }
+  size_t left() const { return left_; }
+
+ private:
+  uint64_t left_;
+};
+
+void checkWire(const std::vector<uint8_t>& b, const sensor_msgs::LaserScan*) {
+  WireCheck w(b);
+  w.header(b);
+  w.skip(7 * 4, "angle and range fields");
+  w.skip(4ull * w.count(b, "ranges"), "ranges");
+  w.skip(4ull * w.count(b, "intensities"), "intensities");
+}
+
+void checkWire(const std::vector<uint8_t>& b, const tf2_msgs::TFMessage*) {
+  WireCheck w(b);
+  const uint32_t n = w.count(b, "transforms");
+  // Each transform takes at least 76 bytes (header, child frame, 7 doubles).
+  if (uint64_t(n) * 76 > w.left())
+    throw std::runtime_error(std::to_string(n) + " transforms cannot fit in " +
+                             std::to_string(w.left()) + " bytes");
+  for (uint32_t i = 0; i < n; ++i) {
+    w.header(b);
+    w.skip(w.count(b, "child_frame_id"), "child_frame_id");
+    w.skip(7 * 8, "transform");
+  }
+}
+
+void checkWire(const std::vector<uint8_t>& b, const nav_msgs::Odometry*) {
+  WireCheck w(b);
+  w.header(b);
+  w.skip(w.count(b, "child_frame_id"), "child_frame_id");
+  w.skip((7 + 36) * 8, "pose with covariance");
+  w.skip((6 + 36) * 8, "twist with covariance");
+}
+
+// The message as T, or null when it is of another type (like
+// MessageInstance::instantiate); throws when its bytes do not hold a T.
+template <class T>
+boost::shared_ptr<T> decode(const rosbag::MessageInstance& mi) {
+  if (mi.getDataType() != ros::message_traits::DataType<T>::value() ||
+      (mi.getMD5Sum() != "*" && mi.getMD5Sum() != ros::message_traits::MD5Sum<T>::value()))
+    return nullptr;
+  std::vector<uint8_t> bytes(mi.size());
+  ros::serialization::OStream out(bytes.data(), static_cast<uint32_t>(bytes.size()));
+  mi.write(out);
+  checkWire(bytes, static_cast<const T*>(nullptr));
+  auto msg = boost::make_shared<T>();
+  ros::serialization::IStream in(bytes.data(), static_cast<uint32_t>(bytes.size()));
+  ros::serialization::deserialize(in, *msg);
+  return msg;
+}
+
 }  // namespace
 
 struct RosbagReader::Impl {
@@ -44,6 +125,7 @@ struct RosbagReader::Impl {
   rosbag::Bag bag;
   std::unique_ptr<rosbag::View> scans;
   rosbag::View::iterator it;
+  std::string scan_topic;
   size_t message = 0;
   std::vector<StampedPose> odom;  // from the odometry topic, by time
   std::unique_ptr<tf2::BufferCore> tf;
@@ -51,7 +133,7 @@ struct RosbagReader::Impl {
   std::map<std::string, Pose2D> laser_in_base;
 
   std::string where(const std::string& what) const {
-    return path + ":message " + std::to_string(message) + ": " + what;
+    return path + ":message " + std::to_string(message) + " of " + scan_topic + ": " + what;
   }
 
   std::optional<Pose2D> odomAt(double t) const {
@@ -101,23 +183,35 @@ RosbagReader::RosbagReader(const std::string& path, const LogReaderOptions& opti
   m.options.odom_frame = stripSlash(options.odom_frame);
   m.options.base_frame = stripSlash(options.base_frame);
   try {
+    checkBagStructure(path);
     m.bag.open(path, rosbag::bagmode::Read);
     rosbag::View all(m.bag);
     std::string scan_topic = options.scan_topic;
     bool has_odom_topic = false;
+    std::string topics;  // for the message when there is no scan topic
     for (const rosbag::ConnectionInfo* c : all.getConnections()) {
+      topics += (topics.empty() ? "" : ", ") + c->topic + " (" + c->datatype + ")";
       if (scan_topic.empty() && c->datatype == "sensor_msgs/LaserScan") scan_topic = c->topic;
       if (c->topic == options.odom_topic && c->datatype == "nav_msgs/Odometry")
         has_odom_topic = true;
     }
     if (scan_topic.empty())
-      throw std::runtime_error(path + ": no sensor_msgs/LaserScan topic in the bag");
+      throw std::runtime_error(path + ": no sensor_msgs/LaserScan topic in the bag (it has: " +
+                               (topics.empty() ? "nothing" : topics) + ")");
 
     const double span = (all.getEndTime() - all.getBeginTime()).toSec();
     m.tf = std::make_unique<tf2::BufferCore>(ros::Duration(std::max(10.0, span + 10.0)));
     rosbag::View tf_view(m.bag, rosbag::TopicQuery(std::vector<std::string>{"/tf", "/tf_static"}));
+    size_t tf_message = 0;
     for (const rosbag::MessageInstance& mi : tf_view) {
-      auto msg = mi.instantiate<tf2_msgs::TFMessage>();
+      ++tf_message;
+      boost::shared_ptr<tf2_msgs::TFMessage> msg;
+      try {
+        msg = decode<tf2_msgs::TFMessage>(mi);
+      } catch (const std::exception& e) {
+        throw std::runtime_error(path + ":message " + std::to_string(tf_message) + " of " +
+                                 mi.getTopic() + ": " + e.what());
+      }
       if (!msg) continue;
       const bool is_static = mi.getTopic() == "/tf_static";
       for (auto t : msg->transforms) {
@@ -128,8 +222,16 @@ RosbagReader::RosbagReader(const std::string& path, const LogReaderOptions& opti
     }
     if (has_odom_topic) {
       rosbag::View odom_view(m.bag, rosbag::TopicQuery(options.odom_topic));
+      size_t odom_message = 0;
       for (const rosbag::MessageInstance& mi : odom_view) {
-        auto msg = mi.instantiate<nav_msgs::Odometry>();
+        ++odom_message;
+        boost::shared_ptr<nav_msgs::Odometry> msg;
+        try {
+          msg = decode<nav_msgs::Odometry>(mi);
+        } catch (const std::exception& e) {
+          throw std::runtime_error(path + ":message " + std::to_string(odom_message) + " of " +
+                                   options.odom_topic + ": " + e.what());
+        }
         if (!msg) continue;
         const auto& p = msg->pose.pose;
         m.odom.push_back(
@@ -144,9 +246,15 @@ RosbagReader::RosbagReader(const std::string& path, const LogReaderOptions& opti
           m.tf->_frameExists(m.options.odom_frame) && m.tf->_frameExists(m.options.base_frame) &&
           m.tf->canTransform(m.options.odom_frame, m.options.base_frame, ros::Time(0), &err);
     }
+    m.scan_topic = scan_topic;
     m.scans = std::make_unique<rosbag::View>(m.bag, rosbag::TopicQuery(scan_topic));
     m.it = m.scans->begin();
   } catch (const rosbag::BagException& e) {
+    throw std::runtime_error(path + ": cannot read bag: " + e.what());
+  } catch (const std::exception& e) {
+    // Ours name the file already; others (ros::Time ranges, roscpp
+    // serialization) do not.
+    if (std::string(e.what()).rfind(path + ":", 0) == 0) throw;
     throw std::runtime_error(path + ": cannot read bag: " + e.what());
   }
 }
@@ -157,38 +265,35 @@ bool RosbagReader::hasOdometry() const {
   return !impl_->odom.empty() || impl_->tf_odometry;
 }
 
-bool RosbagReader::next(LogRecord& record) {
+bool RosbagReader::read(LogRecord& record) {
   Impl& m = *impl_;
   try {
     while (m.it != m.scans->end()) {
       const rosbag::MessageInstance& mi = *m.it;
       ++m.message;
-      auto msg = mi.instantiate<sensor_msgs::LaserScan>();
+      auto msg = decode<sensor_msgs::LaserScan>(mi);
       ++m.it;
       if (!msg) continue;
-      Scan& s = record.scan;
-      s = Scan();
-      s.stamp = msg->header.stamp.toSec();
-      s.ranges = msg->ranges;
-      s.angle_min = msg->angle_min;
-      s.angle_increment = msg->angle_increment;
-      if (s.angle_increment < 0 && !s.ranges.empty()) {
-        // A clockwise scan: store it counter-clockwise like every other input.
-        s.angle_min += (s.ranges.size() - 1) * s.angle_increment;
-        s.angle_increment = -s.angle_increment;
-        std::reverse(s.ranges.begin(), s.ranges.end());
-      }
-      s.range_min = msg->range_min;
-      s.range_max = msg->range_max;
-      s.sensor_pose = m.laserPose(msg->header.frame_id, s.stamp);
-      record.odom = m.odomAt(s.stamp);
+      // The nodelet's conversion and checks (laser_scan_message.h): a scan
+      // it would reject comes back rejected, with the same reason.
+      CheckedScan c = fromLaserScan(*msg);
       record.line = m.message;
+      record.rejected = c.error;
+      record.scan = std::move(c.scan);
+      record.scan.stamp = msg->header.stamp.toSec();
+      record.scan.sensor_pose = m.laserPose(msg->header.frame_id, record.scan.stamp);
+      record.odom = m.odomAt(record.scan.stamp);
+      if (geometry_source_.empty() && c.ok())
+        geometry_source_ = "sensor_msgs/LaserScan on " + m.scans->getConnections()[0]->topic +
+                           " (the message's angle_min, angle_increment, range limits)";
       return true;
     }
   } catch (const rosbag::BagException& e) {
     throw std::runtime_error(m.where(std::string("corrupt bag: ") + e.what()));
   } catch (const ros::Exception& e) {
     throw std::runtime_error(m.where(std::string("cannot decode message: ") + e.what()));
+  } catch (const std::exception& e) {
+    throw std::runtime_error(m.where(std::string("corrupt message: ") + e.what()));
   }
   return false;
 }

@@ -43,11 +43,11 @@ void requireFrame(const std::string& f, const char* name, bool may_be_empty) {
 }
 
 // The mapper's parameters come from the one table shared with the offline
-// runner (io::mapperParams), under the same names, so a launch file and a
-// --param line say the same thing.
-void loadMapperParameters(ParamReader& p, MapperOptions& m) {
-  std::vector<std::pair<std::string, std::string>> given;
-  for (const auto& param : io::mapperParams()) {
+// runner (parameter_table.h, parsed by io/mapper_params.h), under the same
+// names, so a launch file and a --param line say the same thing.
+void loadMapperParameters(ParamReader& p, MapperOptions& m,
+                          std::vector<std::pair<std::string, std::string>>& given) {
+  for (const auto& param : mapperParameters()) {
     std::string value;
     if (p.getAsText(param.name, value)) given.emplace_back(param.name, value);
   }
@@ -87,11 +87,6 @@ void validate(const RosOptions& o) {
   requirePositive(o.tf_timeout, "tf_timeout");
   requirePositive(o.transform_publish_period, "transform_publish_period");
   requirePositive(o.map_update_interval, "map_update_interval");
-  const io::OccupancyThresholds& t = o.thresholds;
-  require(t.free >= 0.0 && t.free < t.occupied && t.occupied <= 1.0,
-          "parameters free_threshold and occupied_threshold must satisfy 0 <= free < occupied <= 1"
-          " (got " +
-              std::to_string(t.free) + ", " + std::to_string(t.occupied) + ")");
   require(o.scan_queue_size >= 1, "parameter scan_queue_size must be >= 1");
   requirePositive(o.cmd_vel_timeout, "cmd_vel_timeout");
   if (o.mapper.motion_model == MotionModel::Odometry)
@@ -130,18 +125,28 @@ RosOptions loadRosOptions(const ros::NodeHandle& private_nh) {
   p.get("tf_timeout", o.tf_timeout);
   p.get("transform_publish_period", o.transform_publish_period);
   p.get("map_update_interval", o.map_update_interval);
-  p.get("occupied_threshold", o.thresholds.occupied);
-  p.get("free_threshold", o.thresholds.free);
+  // The thresholds on eq. (7) that the ternary map had before its evidence
+  // rule: a launch file still setting them would not get what it asks for.
+  for (const char* old : {"occupied_threshold", "free_threshold"}) {
+    std::string ignored;
+    if (p.getAsText(old, ignored))
+      throw std::invalid_argument(std::string("parameter ") + old +
+                                  " is gone: the ternary map follows each cell's hit rate, set "
+                                  "occupancy/occupied_thresh and occupancy/free_thresh "
+                                  "(docs/ros_interface.md)");
+  }
   p.get("scan_queue_size", o.scan_queue_size);
   p.get("cmd_vel_timeout", o.cmd_vel_timeout);
   p.get("map_file_prefix", o.map_file_prefix);
 
-  loadMapperParameters(p, o.mapper);
+  loadMapperParameters(p, o.mapper, o.mapper_params);
 
   validate(o);
   for (const auto& name : p.unreadParameters())
-    ROS_WARN("fuzzy_slam: parameter %s is not a fuzzy_slam parameter (typo?); ignored",
-             name.c_str());
+    ROS_ERROR(
+        "fuzzy_slam: parameter %s is not a fuzzy_slam parameter (typo?); ignored. GMapping, "
+        "hector_mapping and slam_toolbox names: docs/migration.md in the fuzzy_slam package",
+        name.c_str());
   return o;
 }
 

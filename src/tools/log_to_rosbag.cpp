@@ -3,7 +3,7 @@
 // as if it came from a robot:
 //   /scan       sensor_msgs/LaserScan in the laser frame, stamped with the log time
 //   /tf         odom -> base_link at every scan stamp (when the log has odometry)
-//   /tf_static  base_link -> laser (the log's laser mount)
+//   /tf_static  base_link -> laser (the log's laser mount), latched
 //
 //   log_to_rosbag INPUT OUTPUT.bag [--max-scans N] [--laser-frame F]
 //                 [--odom-frame F] [--base-frame F] [--scan-topic T]
@@ -14,6 +14,8 @@
 #include <rosbag/bag.h>
 #include <sensor_msgs/LaserScan.h>
 #include <tf2_msgs/TFMessage.h>
+
+#include <boost/make_shared.hpp>
 
 #include <cmath>
 #include <cstdlib>
@@ -84,6 +86,19 @@ Args parse(int argc, char** argv) {
   return a;
 }
 
+// The connection of /tf_static, latched as tf2's static broadcaster publishes
+// it: rosbag play then hands the one mount message to a nodelet that
+// subscribes after it was played (a slow start under bag.launch).
+boost::shared_ptr<ros::M_string> latchedConnection() {
+  auto h = boost::make_shared<ros::M_string>();
+  (*h)["type"] = ros::message_traits::datatype<tf2_msgs::TFMessage>();
+  (*h)["md5sum"] = ros::message_traits::md5sum<tf2_msgs::TFMessage>();
+  (*h)["message_definition"] = ros::message_traits::definition<tf2_msgs::TFMessage>();
+  (*h)["callerid"] = "/log_to_rosbag";
+  (*h)["latching"] = "1";
+  return h;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -105,15 +120,28 @@ int main(int argc, char** argv) {
 
   size_t scans = 0;
   double last_stamp = -1.0;
+  // Say where for the first few skipped scans, count the rest: a log of bad
+  // scans or a stalled clock must not flood the terminal.
+  constexpr size_t kSkipsShown = 10;
+  size_t skipped = 0;
+  auto skip = [&](const io::LogRecord& rec, const std::string& why) {
+    if (++skipped <= kSkipsShown)
+      std::cerr << "log_to_rosbag: " << args.input << ":" << rec.line << ": scan skipped: " << why
+                << (skipped == kSkipsShown ? " (further skips are only counted)" : "") << "\n";
+  };
   try {
     io::LogRecord rec;
     while ((args.max_scans == 0 || scans < args.max_scans) && reader->next(rec)) {
       const Scan& s = rec.scan;
+      if (!rec.rejected.empty()) {
+        skip(rec, rec.rejected);
+        continue;
+      }
       if (s.stamp <= 0.0 || s.stamp <= last_stamp) {
         // ros::Time cannot be negative, and the nodelet treats time going
         // backwards as a new run: say where instead of writing such a bag.
-        std::cerr << "log_to_rosbag: " << args.input << ":" << rec.line << ": stamp " << s.stamp
-                  << " is not after the previous one (" << last_stamp << "); scan skipped\n";
+        skip(rec, "stamp " + std::to_string(s.stamp) + " is not after the previous one (" +
+                      std::to_string(last_stamp) + ")");
         continue;
       }
       last_stamp = s.stamp;
@@ -123,7 +151,7 @@ int main(int argc, char** argv) {
         tf2_msgs::TFMessage mount;
         mount.transforms.push_back(
             toTransformStamped(s.sensor_pose, args.base_frame, args.laser_frame, stamp));
-        bag.write("/tf_static", stamp, mount);
+        bag.write("/tf_static", stamp, mount, latchedConnection());
       }
       if (rec.odom) {
         tf2_msgs::TFMessage odom;
@@ -142,6 +170,8 @@ int main(int argc, char** argv) {
     return 1;
   }
   bag.close();
+  if (skipped > 0)
+    std::cerr << "log_to_rosbag: " << args.input << ": " << skipped << " scans skipped in all\n";
   std::cout << "log_to_rosbag: wrote " << scans << " scans (" << reader->format() << ", "
             << (reader->hasOdometry() ? "with" : "without") << " odometry) to " << args.output
             << "\n";

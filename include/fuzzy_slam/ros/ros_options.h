@@ -5,9 +5,9 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
-#include "fuzzy_slam/io/occupancy_raster.h"
 #include "fuzzy_slam/mapper.h"
 #include "fuzzy_slam/pose2d.h"
 
@@ -56,26 +56,26 @@ struct RosOptions {
   double tf_timeout = 0.2;                 // s, how long a lookup may wait
   double transform_publish_period = 0.05;  // s; also how far ahead map->odom is stamped
   double map_update_interval = 2.0;        // s between map publications
-  // Thresholds on the combined fuzzy map (eq. 7) for the ternary OccupancyGrid
-  // and the saved PGM (params occupied_threshold, free_threshold).
-  io::OccupancyThresholds thresholds;
   int scan_queue_size = 10;
   // A cmd_vel older than this counts as zero (s) for the commanded-velocity model.
   double cmd_vel_timeout = 0.5;
   // Default directory/prefix of save_map when the request's path is empty.
   std::string map_file_prefix = "fuzzy_map";
 
-  // The mapper's own parameters, by the names of io::mapperParams()
-  // (~sensor/profile, ~registration/window_xy, ~mapper/motion_model, ...).
+  // The mapper's own parameters, by the names of mapperParameters()
+  // (~sensor/profile, ~registration/window_xy, ~mapper/motion_model, ...),
+  // and those of them that were set, as name/value pairs: the sensor setup
+  // (io/sensor_setup.h) applies them again over the profile it picks.
   MapperOptions mapper;
+  std::vector<std::pair<std::string, std::string>> mapper_params;
 };
 
 // Throws std::invalid_argument with a message naming the bad parameter.
 void validate(const RosOptions& o);
 
 // Reads all parameters under `private_nh`, checks their types and values, and
-// warns (ROS_WARN) about parameters it does not know (typos). Throws
-// std::invalid_argument on any invalid one.
+// logs an error (ROS_ERROR, not fatal) naming each parameter there it does not
+// know (typos). Throws std::invalid_argument on any invalid value.
 RosOptions loadRosOptions(const ros::NodeHandle& private_nh);
 
 }  // namespace ros_layer
