@@ -4,6 +4,7 @@
 #include <pluginlib/class_list_macros.hpp>
 
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 #include "fuzzy_slam/ros/graph_markers.h"
@@ -18,6 +19,13 @@ namespace {
 // Throttle period of repeated warnings (s): a broken input at 40 Hz must not
 // flood the log, but must stay visible.
 constexpr double kWarnPeriod = 5.0;
+// Scans in a row with one stamp before the clock counts as standing still (a
+// repeated stamp now and then is a driver's glitch, skipped with a warning).
+constexpr size_t kStalledScans = 5;
+// What to do when time stands still under /use_sim_time (issue 18 item 5).
+constexpr const char* kSimTimeFix =
+    "/use_sim_time is true (left by a bag replay?) and no /clock advances it; in driver mode run "
+    "`rosparam set /use_sim_time false` and restart fuzzy_slam";
 }  // namespace
 
 FuzzySlamNodelet::~FuzzySlamNodelet() {
@@ -77,6 +85,7 @@ void FuzzySlamNodelet::onInit() {
                                   : "scan topic");
   diagnostics_->add("scan input", this, &FuzzySlamNodelet::diagnoseInput);
   diagnostics_->add("mapping", this, &FuzzySlamNodelet::diagnoseMapping);
+  diagnostics_->add("tracking quality", this, &FuzzySlamNodelet::diagnoseQuality);
   if (options_.input_mode == InputMode::Driver)
     diagnostics_->add("hokuyo driver", this, &FuzzySlamNodelet::diagnoseDriver);
   // The ROS 1 updater publishes only when update() is called: once a second,
@@ -116,6 +125,9 @@ void FuzzySlamNodelet::onInit() {
 
 void FuzzySlamNodelet::driverScan(const mrpt::obs::CObservation2DRangeScan& obs) {
   const ros::Time stamp = ros::Time::now();
+  // Under /use_sim_time with no /clock, now() is 0: every scan would be stamped 0.
+  if (stamp.isZero() && ros::Time::isSimTime())
+    clockProblem(std::string("driver scans are stamped 0: ") + kSimTimeFix);
   CheckedScan c = fromMrptScan(obs, stamp.toSec(), options_.mapper.sensor.range_min);
   if (!c.ok()) {
     NODELET_WARN_THROTTLE(kWarnPeriod, "fuzzy_slam: driver scan dropped: %s", c.error.c_str());
@@ -183,13 +195,37 @@ bool FuzzySlamNodelet::checkTime(double stamp) {
     return true;
   }
   if (last_stamp_ && stamp == *last_stamp_) {
-    NODELET_WARN_THROTTLE(kWarnPeriod,
-                          "fuzzy_slam: scan with the same stamp %.6f as the last one "
-                          "skipped",
-                          stamp);
+    size_t stalled;
+    {
+      std::lock_guard<std::mutex> lock(stats_mutex_);
+      stalled = ++stats_.stalled_stamps;
+    }
+    if (stalled + 1 >= kStalledScans) {
+      char what[96];
+      std::snprintf(what, sizeof(what),
+                    "scan stamps do not advance (%zu scans stamped %.3f): ", stalled + 1, stamp);
+      clockProblem(what + std::string(ros::Time::isSimTime()
+                                          ? kSimTimeFix
+                                          : "the scan source's clock stands still"));
+    } else {
+      NODELET_WARN_THROTTLE(kWarnPeriod,
+                            "fuzzy_slam: scan with the same stamp %.6f as the last one "
+                            "skipped",
+                            stamp);
+    }
     return false;
   }
+  std::lock_guard<std::mutex> lock(stats_mutex_);
+  stats_.stalled_stamps = 0;
+  stats_.clock_problem.clear();
   return true;
+}
+
+void FuzzySlamNodelet::clockProblem(const std::string& why) {
+  NODELET_ERROR_THROTTLE(kWarnPeriod, "fuzzy_slam: %s", why.c_str());
+  std::lock_guard<std::mutex> lock(stats_mutex_);
+  stats_.clock_problem = why;
+  stats_.last_problem = why;
 }
 
 bool FuzzySlamNodelet::processScan(Scan scan, const std::string& laser_frame,
@@ -203,6 +239,7 @@ bool FuzzySlamNodelet::processScan(Scan scan, const std::string& laser_frame,
     NODELET_WARN_THROTTLE(kWarnPeriod, "fuzzy_slam: scan skipped: %s", why.c_str());
     std::lock_guard<std::mutex> lock(stats_mutex_);
     ++stats_.tf_skipped;
+    ++stats_.consecutive_tf_skipped;
     stats_.last_problem = why;
     return false;
   };
@@ -217,6 +254,10 @@ bool FuzzySlamNodelet::processScan(Scan scan, const std::string& laser_frame,
   if (tf_->hasOdometry()) {
     odom = tf_->odomPose(stamp, error);
     if (!odom) return skip(error);
+  }
+  {
+    std::lock_guard<std::mutex> lock(stats_mutex_);
+    stats_.consecutive_tf_skipped = 0;
   }
 
   std::lock_guard<std::mutex> lock(mapper_mutex_);
@@ -282,10 +323,22 @@ bool FuzzySlamNodelet::mapScan(PendingScan in) {
     mapper_->setCommandedVelocity(in.cmd.v, in.cmd.w);
 
   const MapperResult r = mapper_->addScan(scan, odom);
-  const bool placed =
-      r.status == MapperResult::Status::Registered || r.status == MapperResult::Status::Initialized;
+  // Placed by odometry alone while the tracking is failing: a pose all the same.
+  const bool placed = r.status == MapperResult::Status::Registered ||
+                      r.status == MapperResult::Status::Initialized ||
+                      r.status == MapperResult::Status::DeadReckoned;
+  const QualityReport recent = mapper_->quality().recent();
+  if (recent.verdict > quality_shown_)
+    NODELET_WARN_THROTTLE(kWarnPeriod, "fuzzy_slam: tracking quality %s: %s%s",
+                          toString(recent.verdict).c_str(), recent.reason.c_str(),
+                          mapper_->deadReckoning() ? "; placing scans by odometry" : "");
+  quality_shown_ = recent.verdict;
   {
     std::lock_guard<std::mutex> slock(stats_mutex_);
+    stats_.quality = recent;
+    stats_.quality_worst = mapper_->quality().worst();
+    stats_.dead_reckoned = mapper_->scansDeadReckoned();
+    stats_.dead_reckoning = mapper_->deadReckoning();
     stats_.last_processing_ms = r.processing_ms;
     stats_.total_processing_ms += r.processing_ms;
     if (placed) {
@@ -319,6 +372,7 @@ bool FuzzySlamNodelet::mapScan(PendingScan in) {
 void FuzzySlamNodelet::resetMapping(const std::string& why) {
   // Caller holds mapper_mutex_. The sensor stays as decided.
   mapper_->reset();
+  quality_shown_ = QualityVerdict::Good;
   pending_.clear();
   last_stamp_.reset();
   map_dirty_ = true;
@@ -458,10 +512,16 @@ void FuzzySlamNodelet::diagnoseInput(diagnostic_updater::DiagnosticStatusWrapper
   }
   const double silent =
       stats_.last_scan_wall.isZero() ? -1.0 : (now - stats_.last_scan_wall).toSec();
-  if (stats_.received == 0)
+  if (!stats_.clock_problem.empty())
+    stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, stats_.clock_problem);
+  else if (stats_.received == 0)
     stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "no scan received yet");
   else if (silent > 2.0)
     stat.summaryf(diagnostic_msgs::DiagnosticStatus::WARN, "no scan for %.1f s", silent);
+  else if (stats_.consecutive_tf_skipped > 0)
+    // Every scan since the last good one lacked a transform (laser mount, odometry).
+    stat.summaryf(diagnostic_msgs::DiagnosticStatus::WARN, "scans skipped: %s",
+                  stats_.last_problem.c_str());
   else if (stats_.rejected + stats_.tf_skipped > 0 && !stats_.last_problem.empty())
     stat.summaryf(diagnostic_msgs::DiagnosticStatus::OK, "%.1f Hz (last problem: %s)",
                   stats_.rate_hz, stats_.last_problem.c_str());
@@ -472,7 +532,10 @@ void FuzzySlamNodelet::diagnoseInput(diagnostic_updater::DiagnosticStatusWrapper
   stat.add("scans rejected (malformed)", stats_.rejected);
   stat.add("scans skipped (tf)", stats_.tf_skipped);
   stat.add("scans ignored while paused", stats_.paused);
+  stat.add("consecutive scans skipped (tf)", stats_.consecutive_tf_skipped);
   stat.add("time resets", stats_.time_resets);
+  stat.add("scans with a stamp that did not advance", stats_.stalled_stamps);
+  stat.add("clock problem", stats_.clock_problem);
   stat.add("last problem", stats_.last_problem);
 }
 
@@ -502,6 +565,29 @@ void FuzzySlamNodelet::diagnoseMapping(diagnostic_updater::DiagnosticStatusWrapp
            processed ? stats_.total_processing_ms / static_cast<double>(processed) : 0.0);
   stat.add("registration score", stats_.last_score);
   stat.add("paused", paused_ ? "true" : "false");
+}
+
+void FuzzySlamNodelet::diagnoseQuality(diagnostic_updater::DiagnosticStatusWrapper& stat) {
+  std::lock_guard<std::mutex> lock(stats_mutex_);
+  const QualityReport& q = stats_.quality;
+  const unsigned char level =
+      q.verdict == QualityVerdict::Good       ? diagnostic_msgs::DiagnosticStatus::OK
+      : q.verdict == QualityVerdict::Degraded ? diagnostic_msgs::DiagnosticStatus::WARN
+                                              : diagnostic_msgs::DiagnosticStatus::ERROR;
+  stat.summary(level, toString(q.verdict) + ": " + q.reason +
+                          (stats_.dead_reckoning ? "; placing scans by odometry" : ""));
+  const QualityFigures& f = q.figures;
+  stat.add("verdict", toString(q.verdict));
+  stat.add("registrations judged", f.registrations);
+  stat.add("failed share", f.failedShare());
+  stat.add("weak share", f.weakShare());
+  stat.add("implausible share", f.implausibleShare());
+  stat.add("refused", f.refused);
+  stat.add("reacquired after a gap", f.reacquired);
+  stat.add("placing scans by odometry", stats_.dead_reckoning ? "true" : "false");
+  stat.add("scans placed by odometry alone", stats_.dead_reckoned);
+  stat.add("worst verdict of the run", toString(stats_.quality_worst.verdict));
+  stat.add("worst window", stats_.quality_worst.reason);
 }
 
 void FuzzySlamNodelet::diagnoseDriver(diagnostic_updater::DiagnosticStatusWrapper& stat) {

@@ -81,6 +81,11 @@ class FuzzySlamNodelet : public nodelet::Nodelet {
   void diagnoseInput(diagnostic_updater::DiagnosticStatusWrapper& stat);
   void diagnoseMapping(diagnostic_updater::DiagnosticStatusWrapper& stat);
   void diagnoseDriver(diagnostic_updater::DiagnosticStatusWrapper& stat);
+  void diagnoseQuality(diagnostic_updater::DiagnosticStatusWrapper& stat);
+  // Scan stamps that stand still (issue 18 item 5): an ERROR, logged and on
+  // /diagnostics, naming the cause and what to do; cleared by a stamp that
+  // advances.
+  void clockProblem(const std::string& why);
 
   RosOptions options_;
   std::unique_ptr<TfBridge> tf_;
@@ -116,6 +121,8 @@ class FuzzySlamNodelet : public nodelet::Nodelet {
   SensorInputFilter sensor_filter_;
 
   std::atomic<bool> paused_{false};
+  // The verdict last said in the log: a warning when it worsens.
+  QualityVerdict quality_shown_ = QualityVerdict::Good;
 
   std::mutex cmd_mutex_;
   geometry_msgs::Twist last_cmd_;
@@ -135,6 +142,16 @@ class FuzzySlamNodelet : public nodelet::Nodelet {
     std::string last_problem;
     RangeFit sensor_fit;  // readings the sensor profile drops (a poor fit: wrong profile)
     size_t no_return_readings = 0;
+    // Scans in a row whose stamp did not advance, and what that means.
+    size_t stalled_stamps = 0;
+    std::string clock_problem;
+    // Scans in a row skipped for want of a transform (laser mount, odometry).
+    size_t consecutive_tf_skipped = 0;
+    // The mapper's self-check (tracking_quality.h): the last window, the
+    // run's worst, and the scans placed by odometry alone.
+    QualityReport quality, quality_worst;
+    size_t dead_reckoned = 0;
+    bool dead_reckoning = false;
   } stats_;
 };
 
