@@ -26,16 +26,18 @@ from bench_common import (LOOP_ON, MRPT_DATASETS, REPO, code_version, fmt, judge
 
 SECTION = '## Scale (bench/run_scale.sh)'
 
-# What each log's header, PARAM lines and ranges say, in one place: the sensor profile, the
-# settings the reader does not find by itself yet, and the laser's mount on the robot base
-# as the reader takes it (the references are laser poses, the loop anchors base poses).
+# What each log's header, PARAM lines and ranges say, in one place. The runs pass no sensor
+# options: the runner picks the profile and the no-return value from the first scans (as a new
+# user gets it); `sensor` is the profile it must pick (a run that picks another fails). `args`:
+# what the reader does not find by itself; the laser's mount on the robot base as the reader
+# takes it (the references are laser poses, the loop anchors base poses).
 LOGS = {
     'intel': dict(sensor='sick_lms', args=[],
                   why='180 beams over 180 deg; no-return 81.83 m (beyond sick_lms\'s 80 m)'),
     'infinite-corridor': dict(
-        sensor='sick_lms', args=['--param', 'sensor/range_max=50.9'],
+        sensor='sick_lms', args=[],
         why='180 beams over 180 deg, no PARAM lines; its no-returns read 51.01-51.16 m (about 4,700; '
-            'real readings end at 50.86 m) and the reader takes sick_lms\'s 80 m: range_max 50.9 m'),
+            'real readings end at 50.86 m): found by the runner in the first scans'),
     'belgioioso': dict(
         sensor='sick_lms', args=[], laser_on_base=[-0.04, 0.0, 0.0],
         why='361 beams, PARAM laser_front_laser_resolution 0.5 (180 deg); no-return 81.91 m; '
@@ -45,9 +47,9 @@ LOGS = {
         why='360 beams, PARAM laser_front_laser_resolution 0.5; no-return 81.83 / 81.91 m; '
             'PARAM robot_frontlaser_offset -0.04'),
     'orebro': dict(
-        sensor='sick_lms', args=['--param', 'sensor/range_max=32.7'],
+        sensor='sick_lms', args=[],
         why='181 beams, no PARAM lines (180 deg, 1 deg apart); its no-returns read 32.759-32.767 m '
-            '(968 of them; 32767 mm) and real readings end at 32.63 m: range_max 32.7 m'),
+            '(968 of them; 32767 mm): found by the runner in the first scans'),
     'seattle': dict(sensor='sick_lms', args=[],
                     why='361 beams, no PARAM lines (180 deg, 0.5 deg apart); no-return 81.87-81.91 m'),
     'urg04lx': dict(sensor='urg04lx', args=[], why='682 beams over 240 deg, 0 = no return'),
@@ -160,10 +162,10 @@ def with_twins(on_cases):
     every = []
     for c in on_cases:
         settings = LOGS[c['log']]
-        on = dict(c, args=['--sensor', settings['sensor']] + settings['args'] + c['args'] + LOOP_ON,
+        on = dict(c, args=settings['args'] + c['args'] + LOOP_ON,
                   laser_on_base=settings.get('laser_on_base'))
         off = dict(on, name=c['name'] + '_off', label=c['label'] + ', loop closure off', targets=[],
-                   args=['--sensor', settings['sensor']] + settings['args'] + c['args'])
+                   args=settings['args'] + c['args'])
         every += [on, off]
     return every
 
@@ -195,6 +197,9 @@ def known_cells(pgm_path):
 
 def measure(case, out, summary):
     """The figures of one run."""
+    if summary['sensor_profile'] != LOGS[case['log']]['sensor']:
+        raise RuntimeError('the runner picked sensor profile %s, not %s' % (summary['sensor_profile'],
+                                                                           LOGS[case['log']]['sensor']))
     fed = summary['scans_used'] + summary['scans_rejected']
     tv = summary['time_v']
     m = dict(fed=fed, cpu=summary['cpu_ms_per_scan'], process_cpu=1e3 * (tv['user_s'] + tv['sys_s']) / max(fed, 1),
@@ -381,10 +386,11 @@ def main():
         lines += ['', 'Failed: ' + '; '.join(failed) + '.']
     used = sorted({c['log'] for c in todo})
     lines += ['', 'The logs\' settings (`LOGS` in bench/run_scale.py: what each log\'s header, PARAM lines and '
-              'ranges say):', '', '| log | arguments | why |', '|---|---|---|']
+              'ranges say):', '', '| log | sensor profile, arguments | why |', '|---|---|---|']
     for log in used:
         st = LOGS[log]
-        lines.append('| %s | `%s` | %s |' % (log, ' '.join(['--sensor', st['sensor']] + st['args']), st['why']))
+        lines.append('| %s | %s (picked) %s | %s |' % (log, st['sensor'], ' '.join('`%s`' % x for x in st['args']),
+                                                    st['why']))
     lines += ['', 'Harder cases, made from the data under bench/out (never committed): every second scan dropped '
               '(`--keep-every 2`); the odometry error doubled (`bench/double_odometry_error.py`); %d laps of the '
               'simulated corridor loop with twice the simulator\'s odometry error (`bench/sim_long_loop.py`); '
