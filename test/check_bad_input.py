@@ -129,13 +129,15 @@ class BadInput(unittest.TestCase):
             del self.path_lengths[:]
         wait_for(lambda: self.path_lengths and self.path_lengths[-1] > 10, 30,
                  "a trajectory of more than 10 poses")
+        # A looping bag: a scan of two seconds ago, sent again as it was (its odometry is
+        # still in tf), so that the map after the reset starts consistent with the odometry.
+        old = self.source.last_scan
+        self.source.wait_scans(20)
         self.source.robot_stopped = True
         self.source.scans_enabled = False
         rospy.sleep(0.5)
         self.diag.wait_fresh()
         c0 = self.counters()
-        old = self.good_scan()
-        old.header.stamp = rospy.Time.now() - rospy.Duration(3.0)  # a looping bag
         self.inject.publish(old)
         self.wait_counter(INPUT, "time resets", c0["time resets"] + 1)
         # The reset dropped the old trajectory: the next path starts again.
