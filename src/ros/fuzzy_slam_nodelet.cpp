@@ -327,12 +327,19 @@ bool FuzzySlamNodelet::mapScan(PendingScan in) {
   const bool placed = r.status == MapperResult::Status::Registered ||
                       r.status == MapperResult::Status::Initialized ||
                       r.status == MapperResult::Status::DeadReckoned;
+  // A warning when the verdict is worse than the one last said, at most every
+  // kWarnPeriod: degraded then failing a second later is said twice.
   const QualityReport recent = mapper_->quality().recent();
-  if (recent.verdict > quality_shown_)
-    NODELET_WARN_THROTTLE(kWarnPeriod, "fuzzy_slam: tracking quality %s: %s%s",
-                          toString(recent.verdict).c_str(), recent.reason.c_str(),
-                          mapper_->deadReckoning() ? "; placing scans by odometry" : "");
-  quality_shown_ = recent.verdict;
+  const ros::WallTime now = ros::WallTime::now();
+  if (recent.verdict < quality_shown_) quality_shown_ = recent.verdict;
+  if (recent.verdict > quality_shown_ &&
+      (quality_said_.isZero() || (now - quality_said_).toSec() >= kWarnPeriod)) {
+    NODELET_WARN("fuzzy_slam: tracking quality %s: %s%s", toString(recent.verdict).c_str(),
+                 recent.reason.c_str(),
+                 mapper_->deadReckoning() ? "; placing scans by odometry" : "");
+    quality_shown_ = recent.verdict;
+    quality_said_ = now;
+  }
   {
     std::lock_guard<std::mutex> slock(stats_mutex_);
     stats_.quality = recent;

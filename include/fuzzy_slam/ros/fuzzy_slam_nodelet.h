@@ -121,8 +121,10 @@ class FuzzySlamNodelet : public nodelet::Nodelet {
   SensorInputFilter sensor_filter_;
 
   std::atomic<bool> paused_{false};
-  // The verdict last said in the log: a warning when it worsens.
+  // The verdict last said in the log (lowered as it improves) and when: a
+  // warning when it worsens.
   QualityVerdict quality_shown_ = QualityVerdict::Good;
+  ros::WallTime quality_said_;
 
   std::mutex cmd_mutex_;
   geometry_msgs::Twist last_cmd_;
