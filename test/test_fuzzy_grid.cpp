@@ -150,7 +150,7 @@ TEST(FuzzyGrid, KeepsTheWeightedMeanHitOfEachCell) {
   LocalFuzzyMap m;
   m.reset(0.05);
   m.hits = {{{0.01, 0.02}, 1.f}, {{0.04, 0.03}, 3.f}, {{0.2, 0.2}, 1.f}, {{-0.03, -0.07}, 0.5f}};
-  FuzzyGrid g(0.05);
+  FuzzyGrid g(0.05, 0.3, HitPositions::Kept);
   g.integrate(m);
   const GridWindow w(g, -5, -5, 10, 10);
   Point2D mean;
@@ -215,7 +215,7 @@ TEST(FuzzyGrid, FastWindowReadsMatchTheGenericOnesAcrossTileBorders) {
     g.integrate(m);
   }
   for (Layer layer : {Layer::OccupiedMean, Layer::OccupiedUnion}) {
-    // 16 tiles: read from the window's dense copy; 13 x 13 tiles: from the
+    // 161 x 161 cells: read from the window's dense copy; 781 x 781: from the
     // tiles themselves. Both read the same values.
     const GridWindow w(g, -80, -80, 80, 80, layer);
     const GridWindow large(g, -80, -80, 700, 700, layer);
@@ -225,13 +225,14 @@ TEST(FuzzyGrid, FastWindowReadsMatchTheGenericOnesAcrossTileBorders) {
             << x << "," << y;
         ASSERT_EQ(w.bilinear(x, y), large.bilinear(x, y)) << x << "," << y;
       }
-    // One tile, cells 0-63: the same inside, and nothing beyond its last cell
-    // centre (the window's edge), where the large window reads on.
+    // One tile, its cells 0 to S - 1: the same inside, and nothing beyond its
+    // last cell centre (the window's edge), where the large window reads on.
     const GridWindow one(g, 0, 0, 10, 10, layer);
-    for (double t = 0.03; t < 3.14; t += 0.0137)
-      ASSERT_NEAR(one.bilinear(t, 3.17 - t), large.bilinear(t, 3.17 - t), 1e-9) << t;
-    EXPECT_EQ(one.bilinear(3.3, 1.0), 0.0);
-    EXPECT_GT(large.bilinear(3.3, 1.0), 0.0);
+    const double last = (FuzzyGrid::kTileSize - 0.5) * 0.05;  // the last centre
+    for (double t = 0.03; t < last - 0.03; t += 0.0137)
+      ASSERT_NEAR(one.bilinear(t, last - t), large.bilinear(t, last - t), 1e-9) << t;
+    EXPECT_EQ(one.bilinear(last + 0.1, 0.3), 0.0);
+    EXPECT_GT(large.bilinear(last + 0.1, 0.3), 0.0);
     // Outside the window: nothing.
     EXPECT_EQ(w.bilinear(10.0, 0.0), 0.0);
     EXPECT_FALSE(w.known(10.0, 0.0));

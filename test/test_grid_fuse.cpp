@@ -80,10 +80,10 @@ TEST(GridFuse, MeanHitsMoveWithThePose) {
   m.reset(0.05);
   const std::vector<Point2D> pts = {{0.012, 0.031}, {1.27, -0.44}, {-2.03, 0.88}};
   for (const Point2D& p : pts) m.hits.push_back({p, 0.7f});
-  FuzzyGrid src(0.05);
+  FuzzyGrid src(0.05, 0.3, HitPositions::Kept);
   src.integrate(m);
   const Pose2D move(1.0, 0.5, 0.6);
-  FuzzyGrid dst(0.05);
+  FuzzyGrid dst(0.05, 0.3, HitPositions::Kept);
   dst.fuse(src, move);
   for (const Point2D& p : pts) {
     const Point2D q = move.transform(p);

@@ -17,7 +17,7 @@ namespace {
 struct Fixture {
   ConfidenceModel model{sensorProfile("urg04lx")};
   LocalMapBuilder builder{model, LocalMapOptions()};
-  FuzzyGrid grid{0.05};
+  FuzzyGrid grid{0.05, 0.3, HitPositions::Kept};  // the hit refinement reads them
   World world = officeWorld();
   Fixture() {
     for (const Pose2D& p : {Pose2D(0, 0, 0), Pose2D(0.5, 0.2, 0.5)})

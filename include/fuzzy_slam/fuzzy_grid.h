@@ -1,13 +1,15 @@
 // FuzzyGrid: the global fuzzy map. Per cell it keeps the occupied confidence
-// mu_o and the space confidence mu_s of the paper, on a sparse set of square
-// tiles so that it grows in every direction and its memory follows the area
-// seen, not a bounding box fixed in advance.
+// mu_o and the space confidence mu_s of the paper, on a sparse set of small
+// square tiles so that it grows in every direction and its memory follows the
+// area seen, not a bounding box fixed in advance (a long free ray touches
+// many tiles only along a line: small tiles hold few cells nobody saw).
 //
 // Cell convention (used by writing AND by reading: a half-cell slip between
 // the two is a registration bias): cell (i, j) covers [i*res, (i+1)*res) x
 // [j*res, (j+1)*res) and its centre is ((i+0.5)*res, (j+0.5)*res).
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <memory>
@@ -32,6 +34,10 @@ namespace fuzzy_slam {
 // in bench/RESULTS.md).
 enum class Layer { Occupied, Space, Combined, Known, OccupiedUnion, OccupiedMean };
 enum class Interpolation { Nearest, Bilinear };
+// Whether a grid keeps the sub-cell hit positions (Cell::hit_*): only the
+// hit refinement of registration reads them (RegistrationOptions::
+// hit_refine_iterations), so by default they cost no memory.
+enum class HitPositions { Dropped, Kept };
 
 // The bilinear blend of every bilinear read of a layer: c00 at cell (i, j),
 // c10 at (i + 1, j), c01 at (i, j + 1), c11 at (i + 1, j + 1), and (fx, fy)
@@ -81,9 +87,11 @@ class FuzzyGrid {
     float hit_w = 0.f, hit_x = 0.f, hit_y = 0.f;
   };
 
-  explicit FuzzyGrid(double resolution = 0.05, double unknown_level = 0.3);
+  explicit FuzzyGrid(double resolution = 0.05, double unknown_level = 0.3,
+                     HitPositions hits = HitPositions::Dropped);
 
   double resolution() const { return resolution_; }
+  bool keepsHits() const { return keep_hits_; }
   double unknownLevel() const { return unknown_; }
   void setUnknownLevel(double u) { unknown_ = u; }
 
@@ -102,7 +110,8 @@ class FuzzyGrid {
   // obstacle cells taking precedence over the free cone's sliver in them.
   void integrate(const LocalFuzzyMap& local);
 
-  // Record a hit point (map frame) with weight w in the cell holding it.
+  // Record a hit point (map frame) with weight w in the cell holding it (a
+  // grid that drops hit positions ignores it).
   void addHit(const Point2D& q, float w);
 
   // Fuzzy union with another grid whose frame sits at `pose` in this one
@@ -130,13 +139,34 @@ class FuzzyGrid {
   bool bounds(int& min_ix, int& min_iy, int& max_ix, int& max_iy) const;
   DenseLayer crop(Layer layer, int ix0, int iy0, int width, int height) const;
   DenseLayer cropAll(Layer layer) const;
+  // The value a cell nobody saw reads as in `layer` (u for Combined, else 0).
+  float unseenValue(Layer layer) const {
+    return layer == Layer::Combined ? static_cast<float>(unknown_) : 0.f;
+  }
+  // Visit every cell of every tile, tile by tile: fn(ix, iy, value, known)
+  // with the cell's value in `layer`. Cells outside the tiles are unseen
+  // (unseenValue). Writers of whole-map images fill with that and visit: no
+  // dense float copy of a layer (a 6000 x 6000 map is 144 MB per layer).
+  template <typename Fn>
+  void forEachCell(Layer layer, Fn&& fn) const {
+    for (const auto& [key, tile] : tiles_) {
+      const int x0 = static_cast<int>(key >> 32) * kTileSize;
+      const int y0 = static_cast<int32_t>(key & 0xffffffff) * kTileSize;
+      for (int k = 0; k < Tile::kCells; ++k)
+        fn(x0 + (k & (kTileSize - 1)), y0 + (k >> kTileBits), tile->value(layer, k, unknown_),
+           tile->known(k));
+    }
+  }
 
   void clear();
   bool empty() const { return tiles_.empty(); }
   friend class GridWindow;
   size_t tileCount() const { return tiles_.size(); }
   size_t memoryBytes() const;
-  static constexpr int kTileBits = 6;  // 64 x 64 cells per tile
+  // 16 x 16 cells per tile: 74-79 % of a tile's cells are seen on the shared
+  // logs, against 48-55 % with 64 x 64 (Decisions: grid tiles, in
+  // bench/RESULTS.md).
+  static constexpr int kTileBits = 4;
   static constexpr int kTileSize = 1 << kTileBits;
 
  private:
@@ -145,14 +175,45 @@ class FuzzyGrid {
   // registration reads only occ_mean, so each touches the memory it needs.
   struct Tile {
     static constexpr int kCells = kTileSize * kTileSize;
-    float occ_peak[kCells], space_peak[kCells], occ_evidence[kCells], space_evidence[kCells];
-    float hit_w[kCells], hit_x[kCells], hit_y[kCells];
-    float occ_count[kCells], occ_mean[kCells];
+    struct HitSums {
+      float w[kCells] = {}, x[kCells] = {}, y[kCells] = {};
+    };
+    float occ_peak[kCells] = {}, space_peak[kCells] = {}, occ_evidence[kCells] = {},
+          space_evidence[kCells] = {};
+    float occ_count[kCells] = {}, occ_mean[kCells] = {};
+    std::unique_ptr<HitSums> hits;  // only in a grid that keeps hit positions
     Cell get(int k) const {
-      return {occ_peak[k], space_peak[k], occ_evidence[k], space_evidence[k], occ_count[k],
-              occ_mean[k], hit_w[k],      hit_x[k],        hit_y[k]};
+      Cell c{occ_peak[k],       space_peak[k], occ_evidence[k],
+             space_evidence[k], occ_count[k],  occ_mean[k]};
+      if (hits) c.hit_w = hits->w[k], c.hit_x = hits->x[k], c.hit_y = hits->y[k];
+      return c;
     }
     bool known(int k) const { return occ_evidence[k] + space_evidence[k] > 0.f; }
+    // mu_o, mu_s (the integration's formulas above) and the layers of cell k.
+    float occupied(int k) const {
+      const float e = occ_evidence[k] + space_evidence[k];
+      return e > 0.f ? occ_peak[k] * occ_evidence[k] / e : 0.f;
+    }
+    float space(int k) const {
+      const float e = occ_evidence[k] + space_evidence[k];
+      return e > 0.f ? space_peak[k] * space_evidence[k] / e : 0.f;
+    }
+    float value(Layer layer, int k, double unknown) const {
+      switch (layer) {
+        case Layer::Occupied:
+          return occupied(k);
+        case Layer::Space:
+          return space(k);
+        case Layer::Known:
+          return known(k) ? 1.f : 0.f;
+        case Layer::OccupiedUnion:
+          return occ_peak[k];
+        case Layer::OccupiedMean:
+          return occ_mean[k];
+        default:  // eq. (7); an unseen cell gives u
+          return std::min(std::max(static_cast<float>(unknown), occupied(k)), 1.f - space(k));
+      }
+    }
   };
   static int cellOf(int ix, int iy) {
     return (iy & (kTileSize - 1)) * kTileSize + (ix & (kTileSize - 1));
@@ -184,6 +245,7 @@ class FuzzyGrid {
 
   double resolution_;
   double unknown_;
+  bool keep_hits_;
   std::unordered_map<int64_t, std::unique_ptr<Tile>> tiles_;
   int min_tx_ = 0, min_ty_ = 0, max_tx_ = -1, max_ty_ = -1;
   // Cache of the last tile touched: integration and reads are local.
@@ -225,7 +287,7 @@ class GridWindow {
                                fy);
       } else {
         const int ci = i & (S - 1), cj = j & (S - 1);
-        if (ci < S - 1 && cj < S - 1) {  // the four cells share a tile (63 of 64 reads)
+        if (ci < S - 1 && cj < S - 1) {  // the four cells share a tile (most reads)
           const int a = i >> FuzzyGrid::kTileBits, b = j >> FuzzyGrid::kTileBits;
           if (a >= tw_ || b >= th_) return 0.0;
           const FuzzyGrid::Tile* t = tiles_[static_cast<size_t>(b) * tw_ + a];
@@ -239,8 +301,9 @@ class GridWindow {
   // The mean hit position of cell (i, j), if it holds any hit.
   bool hitMean(int i, int j, Point2D& m) const {
     const auto [t, k] = ref(i, j);
-    if (!t || !(t->hit_w[k] > 0.f)) return false;
-    m.x = i * res_ + t->hit_x[k] / t->hit_w[k], m.y = j * res_ + t->hit_y[k] / t->hit_w[k];
+    if (!t || !t->hits || !(t->hits->w[k] > 0.f)) return false;
+    const FuzzyGrid::Tile::HitSums& h = *t->hits;
+    m.x = i * res_ + h.x[k] / h.w[k], m.y = j * res_ + h.y[k] / h.w[k];
     return true;
   }
   double resolution() const { return res_; }
@@ -276,7 +339,7 @@ class GridWindow {
   // read without the tile lookup: the same values, less CPU (Decisions: dense
   // registration window). A large one (a long-range scanner's footprint)
   // would cost more to copy than its reads save.
-  static constexpr long kDenseCells = 1L << 18;  // 64 tiles, 1 MiB
+  static constexpr long kDenseCells = 1L << 18;  // 1 MiB
   std::vector<float> dense_;
   int dense_width_ = 0, dense_height_ = 0;
   float (FuzzyGrid::Tile::*values_)[FuzzyGrid::Tile::kCells];  // the layer read

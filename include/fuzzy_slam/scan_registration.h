@@ -82,6 +82,12 @@ struct RegistrationReference {
   DenseLayer sharp;     // unsmoothed
 };
 
+// What a reference grid must keep for this registration: the hit positions
+// only for the hit refinement (hit_refine_iterations > 0).
+inline HitPositions hitPositionsFor(const RegistrationOptions& o) {
+  return o.hit_refine_iterations > 0 ? HitPositions::Kept : HitPositions::Dropped;
+}
+
 // At most n of `points`, evenly spaced along the scan (keeps the geometry's
 // spread); all of them when there are no more than n.
 std::vector<WeightedPoint> uniformSubsample(const std::vector<WeightedPoint>& points, size_t n);

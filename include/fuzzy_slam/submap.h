@@ -15,7 +15,8 @@
 namespace fuzzy_slam {
 
 struct Submap {
-  Submap(double resolution, double unknown_level) : grid(resolution, unknown_level) {}
+  Submap(double resolution, double unknown_level, HitPositions hits)
+      : grid(resolution, unknown_level, hits) {}
 
   size_t node = 0;          // pose graph node of the anchor
   Pose2D origin;            // anchor base pose in the grid frame

@@ -23,8 +23,8 @@ double DenseLayer::sampleBilinear(double x, double y, double outside) const {
   return bilinearBlend(&data[static_cast<size_t>(cy) * width + cx], width, u - cx, v - cy);
 }
 
-FuzzyGrid::FuzzyGrid(double resolution, double unknown_level)
-    : resolution_(resolution), unknown_(unknown_level) {}
+FuzzyGrid::FuzzyGrid(double resolution, double unknown_level, HitPositions hits)
+    : resolution_(resolution), unknown_(unknown_level), keep_hits_(hits == HitPositions::Kept) {}
 
 int FuzzyGrid::cellIndex(double coord) const {
   return static_cast<int>(std::floor(coord / resolution_));
@@ -66,39 +66,47 @@ std::optional<FuzzyGrid::Cell> FuzzyGrid::cell(int ix, int iy) const {
 }
 
 void FuzzyGrid::integrate(const LocalFuzzyMap& local) {
-  static_assert(kTileSize % LocalFuzzyMap::kTileSize == 0, "a local tile lies in one tile");
   constexpr int L = LocalFuzzyMap::kTileSize;
+  // A local tile is a block of whole tiles, or lies in one.
+  constexpr int B = L < kTileSize ? L : kTileSize;
+  static_assert(L % B == 0 && kTileSize % B == 0, "local and global tiles nest");
   local.forEachTile([&](int tx, int ty, const LocalCell* cells) {
-    Tile* t = nullptr;  // created at the first cell with evidence
-    for (int cy = 0; cy < L; ++cy)
-      for (int cx = 0; cx < L; ++cx) {
-        const LocalCell& l = cells[cy * L + cx];
-        if (l.occupied <= 0.f && l.space <= 0.f) continue;
-        const int ix = tx * L + cx, iy = ty * L + cy;
-        if (!t) t = tileFor(ix, iy, true);
-        const int k = cellOf(ix, iy);
-        if (l.occupied > 0.f) {
-          // Obstacle evidence overrides the free cone's sliver in the same cell.
-          t->occ_peak[k] = std::max(t->occ_peak[k], l.occupied);
-          t->occ_evidence[k] += l.occupied_shape;
-          t->occ_count[k] += 1.f;
-          t->occ_mean[k] = t->occ_evidence[k] / t->occ_count[k];
-        } else {
-          t->space_peak[k] = std::max(t->space_peak[k], l.space);
-          t->space_evidence[k] += l.space;
-        }
+    for (int by = 0; by < L; by += B)
+      for (int bx = 0; bx < L; bx += B) {
+        Tile* t = nullptr;  // created at the first cell with evidence
+        for (int cy = by; cy < by + B; ++cy)
+          for (int cx = bx; cx < bx + B; ++cx) {
+            const LocalCell& l = cells[cy * L + cx];
+            if (l.occupied <= 0.f && l.space <= 0.f) continue;
+            const int ix = tx * L + cx, iy = ty * L + cy;
+            if (!t) t = tileFor(ix, iy, true);
+            const int k = cellOf(ix, iy);
+            if (l.occupied > 0.f) {
+              // Obstacle evidence overrides the free cone's sliver in the same cell.
+              t->occ_peak[k] = std::max(t->occ_peak[k], l.occupied);
+              t->occ_evidence[k] += l.occupied_shape;
+              t->occ_count[k] += 1.f;
+              t->occ_mean[k] = t->occ_evidence[k] / t->occ_count[k];
+            } else {
+              t->space_peak[k] = std::max(t->space_peak[k], l.space);
+              t->space_evidence[k] += l.space;
+            }
+          }
       }
   });
-  for (const LocalFuzzyMap::Hit& h : local.hits) addHit(h.p, h.w);
+  if (keep_hits_)
+    for (const LocalFuzzyMap::Hit& h : local.hits) addHit(h.p, h.w);
 }
 
 void FuzzyGrid::addHit(const Point2D& q, float w) {
+  if (!keep_hits_) return;
   const int ix = cellIndex(q.x), iy = cellIndex(q.y);
   Tile* t = tileFor(ix, iy, true);
+  if (!t->hits) t->hits = std::make_unique<Tile::HitSums>();
   const int k = cellOf(ix, iy);
-  t->hit_w[k] += w;
-  t->hit_x[k] += w * static_cast<float>(q.x - ix * resolution_);
-  t->hit_y[k] += w * static_cast<float>(q.y - iy * resolution_);
+  t->hits->w[k] += w;
+  t->hits->x[k] += w * static_cast<float>(q.x - ix * resolution_);
+  t->hits->y[k] += w * static_cast<float>(q.y - iy * resolution_);
 }
 
 void FuzzyGrid::fuse(const FuzzyGrid& other, const Pose2D& pose) {
@@ -230,61 +238,38 @@ void FuzzyGrid::fuse(const FuzzyGrid& other, const Pose2D& pose) {
 
 void FuzzyGrid::fuseHits(const FuzzyGrid& other, const Pose2D& pose) {
   // Each cell's mean hit moves as a point with the cell's total weight.
+  if (!keep_hits_) return;
   for (const auto& [key, tile] : other.tiles_) {
+    if (!tile->hits) continue;
+    const Tile::HitSums& h = *tile->hits;
     const int tx = static_cast<int>(key >> 32), ty = static_cast<int32_t>(key & 0xffffffff);
     for (int k = 0; k < Tile::kCells; ++k) {
-      const float w = tile->hit_w[k];
+      const float w = h.w[k];
       if (!(w > 0.f)) continue;
       const int i = tx * kTileSize + (k & (kTileSize - 1)), j = ty * kTileSize + (k >> kTileBits);
-      const Point2D m{i * other.resolution_ + tile->hit_x[k] / w,
-                      j * other.resolution_ + tile->hit_y[k] / w};
+      const Point2D m{i * other.resolution_ + h.x[k] / w, j * other.resolution_ + h.y[k] / w};
       addHit(pose.transform(m), w);
     }
   }
 }
 
-static inline float occOf(const FuzzyGrid::Cell& c) {
-  const float e = c.occ_evidence + c.space_evidence;
-  return e > 0.f ? c.occ_peak * c.occ_evidence / e : 0.f;
-}
-static inline float spaceOf(const FuzzyGrid::Cell& c) {
-  const float e = c.occ_evidence + c.space_evidence;
-  return e > 0.f ? c.space_peak * c.space_evidence / e : 0.f;
-}
-
 float FuzzyGrid::occupied(int ix, int iy) const {
-  const std::optional<Cell> c = cell(ix, iy);
-  return c ? occOf(*c) : 0.f;
+  const Tile* t = tileFor(ix, iy);
+  return t ? t->occupied(cellOf(ix, iy)) : 0.f;
 }
 
 float FuzzyGrid::space(int ix, int iy) const {
-  const std::optional<Cell> c = cell(ix, iy);
-  return c ? spaceOf(*c) : 0.f;
+  const Tile* t = tileFor(ix, iy);
+  return t ? t->space(cellOf(ix, iy)) : 0.f;
 }
 
 float FuzzyGrid::combined(int ix, int iy) const {
-  const std::optional<Cell> c = cell(ix, iy);
-  const float o = c ? occOf(*c) : 0.f, s = c ? spaceOf(*c) : 0.f;
-  // Eq. (7)
-  return std::min(std::max(static_cast<float>(unknown_), o), 1.f - s);
+  return value(Layer::Combined, ix, iy);
 }
 
 float FuzzyGrid::value(Layer layer, int ix, int iy) const {
-  switch (layer) {
-    case Layer::Occupied:
-      return occupied(ix, iy);
-    case Layer::Space:
-      return space(ix, iy);
-    case Layer::Combined:
-      return combined(ix, iy);
-    case Layer::Known:
-      return known(ix, iy) ? 1.f : 0.f;
-    case Layer::OccupiedUnion:
-      return peakAt(ix, iy);
-    case Layer::OccupiedMean:
-      return meanAt(ix, iy);
-  }
-  return 0.f;
+  const Tile* t = tileFor(ix, iy);
+  return t ? t->value(layer, cellOf(ix, iy), unknown_) : unseenValue(layer);
 }
 
 bool FuzzyGrid::known(int ix, int iy) const {
@@ -328,8 +313,7 @@ DenseLayer FuzzyGrid::crop(Layer layer, int ix0, int iy0, int width, int height)
   DenseLayer d;
   d.ix0 = ix0, d.iy0 = iy0, d.width = std::max(width, 0), d.height = std::max(height, 0);
   d.resolution = resolution_;
-  const float fill = layer == Layer::Combined ? static_cast<float>(unknown_) : 0.f;
-  d.data.assign(static_cast<size_t>(d.width) * d.height, fill);
+  d.data.assign(static_cast<size_t>(d.width) * d.height, unseenValue(layer));
   // Walk tile by tile so each tile is looked up once.
   for (int ty = floorDiv(iy0, kTileBits); ty <= floorDiv(iy0 + d.height - 1, kTileBits); ++ty)
     for (int tx = floorDiv(ix0, kTileBits); tx <= floorDiv(ix0 + d.width - 1, kTileBits); ++tx) {
@@ -341,30 +325,8 @@ DenseLayer FuzzyGrid::crop(Layer layer, int ix0, int iy0, int width, int height)
       const int x_lo = std::max(ix0, tx * kTileSize),
                 x_hi = std::min(ix0 + d.width, (tx + 1) * kTileSize);
       for (int iy = y_lo; iy < y_hi; ++iy)
-        for (int ix = x_lo; ix < x_hi; ++ix) {
-          const Cell c = t.get(cellOf(ix, iy));
-          float v;
-          switch (layer) {
-            case Layer::Occupied:
-              v = occOf(c);
-              break;
-            case Layer::Space:
-              v = spaceOf(c);
-              break;
-            case Layer::Known:
-              v = c.occ_evidence + c.space_evidence > 0.f ? 1.f : 0.f;
-              break;
-            case Layer::OccupiedUnion:
-              v = c.occ_peak;
-              break;
-            case Layer::OccupiedMean:
-              v = c.occ_mean;
-              break;
-            default:  // eq. (7); an unseen cell gives u, like the fill
-              v = std::min(std::max(static_cast<float>(unknown_), occOf(c)), 1.f - spaceOf(c));
-          }
-          d.at(ix - ix0, iy - iy0) = v;
-        }
+        for (int ix = x_lo; ix < x_hi; ++ix)
+          d.at(ix - ix0, iy - iy0) = t.value(layer, cellOf(ix, iy), unknown_);
     }
   return d;
 }
@@ -387,7 +349,13 @@ void FuzzyGrid::clear() {
 }
 
 size_t FuzzyGrid::memoryBytes() const {
-  return tiles_.size() * (sizeof(Tile) + sizeof(void*) * 4) + sizeof(*this);
+  // Per tile its cells, its hash node (key, pointer, link) and the
+  // allocator's headers of both; the bucket array.
+  constexpr size_t kNode = 3 * sizeof(void*) + 2 * 16;
+  size_t hits = 0;
+  for (const auto& kv : tiles_) hits += kv.second->hits ? sizeof(Tile::HitSums) + 16 : 0;
+  return tiles_.size() * (sizeof(Tile) + kNode) + tiles_.bucket_count() * sizeof(void*) + hits +
+         sizeof(*this);
 }
 
 GridWindow::GridWindow(const FuzzyGrid& grid, int min_ix, int min_iy, int max_ix, int max_iy,

@@ -35,8 +35,10 @@ Mapper::Mapper(MapperOptions options)
       registration_(options_.registration),
       unmeasured_registration_(unmeasuredOptions(options_)),
       predictor_(options_.motion_model, options_.max_prediction_gap),
-      grid_(options_.local_map.resolution, options_.unknown_level),
-      previous_(options_.local_map.resolution, options_.unknown_level) {}
+      grid_(options_.local_map.resolution, options_.unknown_level,
+            hitPositionsFor(options_.registration)),
+      previous_(options_.local_map.resolution, options_.unknown_level,
+                hitPositionsFor(options_.registration)) {}
 
 void Mapper::reset() {
   grid_.clear();
@@ -77,7 +79,8 @@ Pose2D Mapper::startSubmap(const Pose2D& base, double stamp) {
     if (closeLoops(submaps_.size() - 1, stamp)) corrected = graph_.nodes()[node];
   }
   // The new submap's grid frame is the map frame as it is now.
-  Submap s(options_.local_map.resolution, options_.unknown_level);
+  Submap s(options_.local_map.resolution, options_.unknown_level,
+           hitPositionsFor(options_.registration));
   s.node = node;
   s.origin = corrected;
   s.first_scan = trajectory_.size();

@@ -1,5 +1,6 @@
 #include "fuzzy_slam/io/layer_images.h"
 
+#include <algorithm>
 #include <cmath>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -8,17 +9,28 @@
 namespace fuzzy_slam {
 namespace io {
 
-void writeLayerPng(const std::string& path, const FuzzyGrid& grid, Layer layer) {
-  const DenseLayer d = grid.cropAll(layer);
-  cv::Mat img(std::max(d.height, 1), std::max(d.width, 1), CV_8UC1, cv::Scalar(0));
-  for (int cy = 0; cy < d.height; ++cy) {
-    unsigned char* row = img.ptr<unsigned char>(d.height - 1 - cy);  // image up = +y
-    for (int cx = 0; cx < d.width; ++cx) {
-      const double v = std::min(1.0, std::max(0.0, static_cast<double>(d.at(cx, cy))));
-      row[cx] = static_cast<unsigned char>(std::lround(255.0 * v));
-    }
+cv::Mat layerImage(const FuzzyGrid& grid, Layer layer, int& ix0, int& iy0) {
+  auto grey = [](float v) {
+    return static_cast<unsigned char>(
+        std::lround(255.0 * std::clamp(static_cast<double>(v), 0.0, 1.0)));
+  };
+  int x1, y1;
+  if (!grid.bounds(ix0, iy0, x1, y1)) {
+    ix0 = iy0 = 0;
+    return cv::Mat(1, 1, CV_8UC1, cv::Scalar(0));
   }
-  writeImage(path, img);
+  const int w = x1 - ix0 + 1, h = y1 - iy0 + 1;
+  cv::Mat img(h, w, CV_8UC1, cv::Scalar(grey(grid.unseenValue(layer))));
+  grid.forEachCell(layer, [&](int ix, int iy, float v, bool) {
+    const int cx = ix - ix0, cy = iy - iy0;
+    if (cx >= 0 && cy >= 0 && cx < w && cy < h) img.at<unsigned char>(h - 1 - cy, cx) = grey(v);
+  });
+  return img;
+}
+
+void writeLayerPng(const std::string& path, const FuzzyGrid& grid, Layer layer) {
+  int ix0, iy0;
+  writeImage(path, layerImage(grid, layer, ix0, iy0));
 }
 
 void writeImage(const std::string& path, const cv::Mat& img) {

@@ -59,20 +59,15 @@ void writeSubmapsCsv(const std::string& path, const Mapper& mapper) {
 }
 
 void writeLoopsPng(const std::string& path, const Mapper& mapper) {
-  const FuzzyGrid& grid = mapper.map();
-  const DenseLayer d = grid.cropAll(Layer::Occupied);
-  const int w = std::max(d.width, 1), h = std::max(d.height, 1);
-  cv::Mat img(h, w, CV_8UC3, cv::Scalar(255, 255, 255));
-  for (int cy = 0; cy < d.height; ++cy)
-    for (int cx = 0; cx < d.width; ++cx) {
-      const double v = std::min(1.0, std::max(0.0, static_cast<double>(d.at(cx, cy))));
-      const auto g = static_cast<unsigned char>(std::lround(255.0 * (1.0 - v)));
-      img.at<cv::Vec3b>(d.height - 1 - cy, cx) = cv::Vec3b(g, g, g);
-    }
+  // The occupied layer, dark on white.
+  int ix0, iy0;
+  const cv::Mat occupied = layerImage(mapper.map(), Layer::Occupied, ix0, iy0);
+  cv::Mat img;
+  cv::cvtColor(255 - occupied, img, cv::COLOR_GRAY2BGR);
+  const double res = mapper.map().resolution();
   auto px = [&](const Pose2D& p) {
-    return cv::Point(
-        static_cast<int>(std::lround(p.x / d.resolution - 0.5 - d.ix0)),
-        d.height - 1 - static_cast<int>(std::lround(p.y / d.resolution - 0.5 - d.iy0)));
+    return cv::Point(static_cast<int>(std::lround(p.x / res - 0.5 - ix0)),
+                     img.rows - 1 - static_cast<int>(std::lround(p.y / res - 0.5 - iy0)));
   };
   const auto& traj = mapper.trajectory();
   for (size_t i = 1; i < traj.size(); ++i)

@@ -48,16 +48,18 @@ nav_msgs::OccupancyGrid toFuzzyLayerGrid(const FuzzyGrid& grid, Layer layer,
   nav_msgs::OccupancyGrid msg;
   msg.header.frame_id = frame;
   msg.header.stamp = stamp;
-  DenseLayer w;
-  w.resolution = grid.resolution();
-  if (!grid.empty()) w = grid.cropAll(layer);
-  msg.info = mapMetaData(w.width, w.height, w.resolution, w.ix0 * w.resolution,
-                         w.iy0 * w.resolution, stamp);
-  msg.data.resize(static_cast<size_t>(w.width) * w.height);
-  for (int cy = 0; cy < w.height; ++cy)
-    for (int cx = 0; cx < w.width; ++cx)
-      msg.data[static_cast<size_t>(cy) * w.width + cx] =
-          fuzzyCell(w.at(cx, cy), grid.known(w.ix0 + cx, w.iy0 + cy));
+  int x0 = 0, y0 = 0, x1 = -1, y1 = -1;
+  grid.bounds(x0, y0, x1, y1);
+  const int w = x1 - x0 + 1, h = y1 - y0 + 1;
+  const double res = grid.resolution();
+  msg.info = mapMetaData(w, h, res, x0 * res, y0 * res, stamp);
+  // Cell by cell from the tiles: no dense float copy of the layer.
+  msg.data.assign(static_cast<size_t>(w) * h, kUnknownCell);
+  grid.forEachCell(layer, [&](int ix, int iy, float v, bool known) {
+    const int cx = ix - x0, cy = iy - y0;
+    if (known && cx >= 0 && cy >= 0 && cx < w && cy < h)
+      msg.data[static_cast<size_t>(cy) * w + cx] = fuzzyCell(v, true);
+  });
   return msg;
 }
 

@@ -208,7 +208,8 @@ int main(int argc, char** argv) {
 
     // The map scan i registers against: every scan (built once), its
     // neighbours without itself, or the other passes.
-    FuzzyGrid grid(options.local_map.resolution, options.unknown_level);
+    FuzzyGrid grid(options.local_map.resolution, options.unknown_level,
+                   hitPositionsFor(options.registration));
     mrpt::maps::CSimplePointsMap cloud;
     LocalFuzzyMap local;
     constexpr double kOtherPassRadius = 5.0;  // m

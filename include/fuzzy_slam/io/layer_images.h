@@ -11,6 +11,9 @@
 namespace fuzzy_slam {
 namespace io {
 
+// The seen area of `layer` as such an image (1 x 1 for an empty grid); the
+// cell of pixel (row, col) is (ix0 + col, iy0 + rows - 1 - row).
+cv::Mat layerImage(const FuzzyGrid& grid, Layer layer, int& ix0, int& iy0);
 // Throws std::runtime_error naming the file when it cannot be written.
 void writeLayerPng(const std::string& path, const FuzzyGrid& grid, Layer layer);
 // Writes `img` (format by the extension); throws std::runtime_error naming
