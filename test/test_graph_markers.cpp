@@ -44,19 +44,20 @@ TEST(GraphMarkers, NodesAndEdgesOfARoundTrip) {
     if (i > 0) odom = odom.compose(route[i - 1].between(route[i]));
     m.addScan(makeScan(w, route[i], LaserSpec(), 0.005, static_cast<uint32_t>(i), 0.1 * i), odom);
   }
-  ASSERT_GT(m.poseGraph().nodes().size(), 3u);
+  ASSERT_GT(m.submapGraph().poseGraph().nodes().size(), 3u);
   const auto a = ros_layer::toGraphMarkers(m, "map", ros::Time(5.0));
   const auto* nodes = find(a, "nodes");
   const auto* seq = find(a, "sequential_edges");
   ASSERT_TRUE(nodes && seq);
-  EXPECT_EQ(nodes->points.size(), m.poseGraph().nodes().size());
+  EXPECT_EQ(nodes->points.size(), m.submapGraph().poseGraph().nodes().size());
   EXPECT_EQ(nodes->header.frame_id, "map");
-  EXPECT_EQ(seq->points.size(), 2 * (m.poseGraph().edges().size() - m.poseGraph().loopEdgeCount()));
+  EXPECT_EQ(seq->points.size(), 2 * (m.submapGraph().poseGraph().edges().size() -
+                                     m.submapGraph().poseGraph().loopEdgeCount()));
   // Node markers sit at the node poses.
-  EXPECT_NEAR(nodes->points.back().x, m.poseGraph().nodes().back().x, 1e-9);
-  EXPECT_NEAR(nodes->points.back().y, m.poseGraph().nodes().back().y, 1e-9);
-  ASSERT_GT(m.poseGraph().loopEdgeCount(), 0u);
+  EXPECT_NEAR(nodes->points.back().x, m.submapGraph().poseGraph().nodes().back().x, 1e-9);
+  EXPECT_NEAR(nodes->points.back().y, m.submapGraph().poseGraph().nodes().back().y, 1e-9);
+  ASSERT_GT(m.submapGraph().poseGraph().loopEdgeCount(), 0u);
   const auto* loops = find(a, "loop_edges");
   ASSERT_TRUE(loops);
-  EXPECT_EQ(loops->points.size(), 2 * m.poseGraph().loopEdgeCount());
+  EXPECT_EQ(loops->points.size(), 2 * m.submapGraph().poseGraph().loopEdgeCount());
 }

@@ -54,11 +54,11 @@ Mapper drive(const World& w, const std::vector<Pose2D>& truth, MapperOptions o) 
 // Every accepted loop edge against the truth of its two anchors.
 double worstLoopError(const Mapper& m, const std::vector<Pose2D>& truth) {
   double worst = 0.0;
-  for (const PoseGraphEdge& e : m.poseGraph().edges()) {
+  for (const PoseGraphEdge& e : m.submapGraph().poseGraph().edges()) {
     if (e.kind != EdgeKind::Loop) continue;
     const Submap* a = nullptr;
     const Submap* b = nullptr;
-    for (const Submap& s : m.submaps()) {
+    for (const Submap& s : m.submapGraph().submaps()) {
       if (s.node == e.from) a = &s;
       if (s.node == e.to) b = &s;
     }
@@ -235,13 +235,13 @@ TEST(LoopClosure, ClosesASquareLoopWithDriftingOdometry) {
   const World w = pillaredHall();
   const auto truth = squareRoute(Pose2D(0, 0, 0), 10.0, 4, 4.0);
   const Mapper on = drive(w, truth, loopOptions());
-  ASSERT_GT(on.poseGraph().loopEdgeCount(), 0u);
+  ASSERT_GT(on.submapGraph().poseGraph().loopEdgeCount(), 0u);
   EXPECT_LT(worstLoopError(on, truth), 0.25);  // a wrong loop is > ambiguity_distance off
   const Pose2D end = on.trajectory().back().base_pose;
   const Pose2D ref = truth.front().between(truth.back());
   EXPECT_LT(std::hypot(end.x - ref.x, end.y - ref.y), 0.1);
   EXPECT_LT(std::abs(normalizeAngle(end.theta - ref.theta)), 2.0 * M_PI / 180);
-  EXPECT_GT(on.optimizations(), 0u);
+  EXPECT_GT(on.submapGraph().optimizations(), 0u);
   // The global map is the union of the submaps: the rebuilt map still has
   // the walls where they are (registration against it keeps working).
   EXPECT_EQ(on.registrationFailures(), 0u);
@@ -253,18 +253,18 @@ TEST(LoopClosure, FinishClosesTheLastSubmap) {
   const World w = pillaredHall();
   const auto truth = squareRoute(Pose2D(0, 0, 0), 10.0, 4, 2.4);
   Mapper m = drive(w, truth, loopOptions());
-  const size_t last = m.submaps().back().node;
+  const size_t last = m.submapGraph().submaps().back().node;
   auto loopsIntoLast = [&]() {
     size_t n = 0;
-    for (const PoseGraphEdge& e : m.poseGraph().edges())
+    for (const PoseGraphEdge& e : m.submapGraph().poseGraph().edges())
       n += e.kind == EdgeKind::Loop && e.to == last;
     return n;
   };
   ASSERT_EQ(loopsIntoLast(), 0u);
-  const size_t before = m.optimizations();
+  const size_t before = m.submapGraph().optimizations();
   EXPECT_TRUE(m.finish());
   EXPECT_GT(loopsIntoLast(), 0u);
-  EXPECT_EQ(m.optimizations(), before + 1);
+  EXPECT_EQ(m.submapGraph().optimizations(), before + 1);
   EXPECT_LT(worstLoopError(m, truth), 0.25);
   const Pose2D end = m.trajectory().back().base_pose;
   const Pose2D ref = truth.front().between(truth.back());
@@ -278,14 +278,14 @@ TEST(LoopClosure, RefreshMapBringsALaggingMapUpToDate) {
   MapperOptions o = loopOptions();
   o.loop_closure.rebuild_shift = 1e9;
   Mapper m = drive(pillaredHall(), squareRoute(Pose2D(0, 0, 0), 10.0, 4, 4.0), o);
-  ASSERT_GT(m.optimizations(), 0u);
-  EXPECT_EQ(m.mapRebuilds(), 0u);
+  ASSERT_GT(m.submapGraph().optimizations(), 0u);
+  EXPECT_EQ(m.submapGraph().renders(), 0u);
   const uint64_t version = m.mapVersion();
   EXPECT_TRUE(m.refreshMap());
-  EXPECT_EQ(m.mapRebuilds(), 1u);
+  EXPECT_EQ(m.submapGraph().renders(), 1u);
   EXPECT_GT(m.mapVersion(), version);
   EXPECT_FALSE(m.refreshMap());
-  EXPECT_EQ(m.mapRebuilds(), 1u);
+  EXPECT_EQ(m.submapGraph().renders(), 1u);
 }
 
 TEST(LoopClosure, AcceptsNoWrongLoopInAFeaturelessCorridor) {
@@ -304,9 +304,9 @@ TEST(LoopClosure, AcceptsNoWrongLoopInAFeaturelessCorridor) {
   // default one that continues an accepted loop is only verified nearby).
   o.loop_closure.track_neighbours = -1;
   const Mapper m = drive(w, truth, o);
-  ASSERT_FALSE(m.loopCandidates().empty());
+  ASSERT_FALSE(m.submapGraph().loopCandidates().empty());
   size_t ambiguous = 0;
-  for (const auto& c : m.loopCandidates())
+  for (const auto& c : m.submapGraph().loopCandidates())
     ambiguous += c.reason.find("ambiguous") != std::string::npos;
   EXPECT_GT(ambiguous, 0u) << "the corridor's middle must be seen as ambiguous";
   EXPECT_LT(worstLoopError(m, truth), 0.25);

@@ -79,7 +79,7 @@ class FuzzyGrid {
     float space_peak = 0.f;    // max over time of M_s (eq. 6 extended over time)
     float occ_evidence = 0.f;  // sum of the shape factors of the obstacle evidence
     float space_evidence = 0.f;
-    float occ_count = 0.f;  // scans that gave obstacle evidence (fractional after fuse)
+    float occ_count = 0.f;  // scans that gave obstacle evidence
     float occ_mean = 0.f;   // occ_evidence / occ_count: Layer::OccupiedMean
     // Sub-cell hit position: the sum of the hit weights falling in the cell
     // and their weighted offsets from its lower-left corner (m), so the mean
@@ -114,12 +114,9 @@ class FuzzyGrid {
   // grid that drops hit positions ignores it).
   void addHit(const Point2D& q, float w);
 
-  // Fuzzy union with another grid whose frame sits at `pose` in this one
-  // (loop closure rebuilds the global map from its submaps this way): per
-  // cell the peaks take the max and the evidences add, as if the other
-  // grid's scans had been integrated here. The other grid is read bilinearly
-  // at each cell centre (exact for a whole-cell shift without rotation).
-  void fuse(const FuzzyGrid& other, const Pose2D& pose);
+  // Write cell (ix, iy) as `c` (a grid made from another representation of
+  // one, e.g. a MatchingLayer).
+  void setCell(int ix, int iy, const Cell& c);
 
   // Occupied and space confidence of a cell (0 where unseen).
   float occupied(int ix, int iy) const;
@@ -233,7 +230,6 @@ class FuzzyGrid {
     return lookupTile(key);
   }
   const Tile* lookupTile(int64_t key) const;
-  void fuseHits(const FuzzyGrid& other, const Pose2D& pose);
   float peakAt(int ix, int iy) const {
     const Tile* t = tileFor(ix, iy);
     return t ? t->occ_peak[cellOf(ix, iy)] : 0.f;

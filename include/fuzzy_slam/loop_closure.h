@@ -76,6 +76,12 @@ struct LoopClosureOptions {
   // (Decisions: map rebuilds); Mapper::finish() rebuilds for any move left.
   double rebuild_shift = 0.1;
   double rebuild_radius = 5.0;
+  // A closed submap keeps no matching layer (it is no loop target) when at
+  // least this fraction of the cells it saw lie in tiles that older submaps'
+  // layers already cover, where the graph now puts them: a robot driving the
+  // same building again adds scans, not layers, so memory follows the area
+  // (Decisions: matching layers, in bench/RESULTS.md). 1: every submap keeps one.
+  double layer_coverage = 0.9;
 };
 // Throws std::invalid_argument naming the bad loop_closure/* parameter.
 void validate(const LoopClosureOptions& o);

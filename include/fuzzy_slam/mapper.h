@@ -17,7 +17,7 @@
 #include "fuzzy_slam/pose_graph.h"
 #include "fuzzy_slam/scan.h"
 #include "fuzzy_slam/scan_registration.h"
-#include "fuzzy_slam/submap.h"
+#include "fuzzy_slam/submap_graph.h"
 
 namespace fuzzy_slam {
 
@@ -85,22 +85,6 @@ struct MapperResult {
   double processing_ms = 0.0;
 };
 
-// One loop candidate tried, accepted or not (for logs and pictures).
-struct LoopCandidate {
-  double stamp = 0.0;        // of the scan that finished the query submap
-  size_t query_submap = 0;   // the finished submap
-  size_t target_submap = 0;  // the older one it was matched against
-  bool accepted = false;
-  std::string reason;
-  Pose2D predicted;  // query anchor in the target's grid frame, by the estimate
-  LoopMatch match;
-  // The loop edge it makes (accepted) or would have made: the query anchor in
-  // the target anchor's frame, and the stamps of the two anchor scans (to
-  // check edges against a reference trajectory).
-  Pose2D edge;
-  double query_anchor_stamp = 0.0, target_anchor_stamp = 0.0;
-};
-
 struct TrajectoryEntry {
   double stamp;
   Pose2D laser_pose;
@@ -119,12 +103,12 @@ class Mapper {
   void reset();
   // End of the input (a log's last scan): with loop closure, the current
   // submap is closed like every other one (loop detection, optimization), so
-  // the last scans get their loops too, and the map is rebuilt from the
-  // submaps where the graph has moved them. Returns whether the graph changed.
+  // the last scans get their loops too, and the map is drawn again where the
+  // graph has moved the submaps. Returns whether the graph changed.
   bool finish();
-  // With loop closure the live map is rebuilt only when a submap moved more
-  // than loop_closure.rebuild_shift; this rebuilds it for any move left
-  // (before the map is saved). Returns whether it rebuilt.
+  // With loop closure the live map is drawn again only when a submap moved
+  // more than loop_closure.rebuild_shift; this does it for any move left
+  // (before the map is saved). Returns whether it did.
   bool refreshMap();
 
   const FuzzyGrid& map() const { return grid_; }
@@ -138,18 +122,32 @@ class Mapper {
   size_t registrationFailures() const { return failures_; }
   // Increments whenever the map changes (for publishers).
   uint64_t mapVersion() const { return map_version_; }
-
-  // Loop closure (empty when loop_closure.enabled is false).
-  const std::vector<Submap>& submaps() const { return submaps_; }
-  const PoseGraph& poseGraph() const { return graph_; }
-  const std::vector<LoopCandidate>& loopCandidates() const { return loop_log_; }
-  size_t optimizations() const { return optimizations_; }
-  size_t mapRebuilds() const { return rebuilds_; }
+  // Submaps, pose graph and loops (empty when loop_closure.enabled is false).
+  const SubmapGraph& submapGraph() const { return graph_; }
 
  private:
+  // The steps of addScan.
+  // Why `scan` is not used (a message), or empty.
+  std::string rejection(const Scan& scan) const;
   // The base's turn rate (rad/s) during the scan's sweep (0 for a scan with
   // no time_increment or no motion to go by).
   double sweepTurnRate(const Scan& scan, const Pose2D& predicted) const;
+  // Register the scan's points against the reference from the prediction;
+  // sets res's status, registration and message; returns the base pose.
+  Pose2D registerScan(const Scan& scan, const std::vector<WeightedPoint>& points, bool measured,
+                      uint64_t index, MapperResult& res);
+  // Loop closure: extend the path and start a submap when one is due (which
+  // may optimize the graph and move the map frame under the robot: `base`
+  // and the mapper's poses are carried along). Returns whether one started.
+  bool placeInGraph(Pose2D& base, double stamp, const MapperResult& res);
+  bool mapUpdateDue(const MapperResult& res, const Pose2D& base, bool new_submap) const;
+  void integrate(const Scan& scan, const std::vector<WeightedPoint>& points,
+                 const MapperResult& res);
+  // The trajectory where the graph now puts it, and the map drawn again when
+  // a submap moved more than rebuild_shift.
+  void applyGraph();
+  void renderMap();
+
   MapperOptions options_;
   LocalMapBuilder builder_;
   ScanRegistration registration_;
@@ -168,27 +166,7 @@ class Mapper {
   size_t consecutive_failures_ = 0;
   uint64_t scan_count_ = 0;
   uint64_t map_version_ = 0;
-
-  // Loop closure: start a submap at `base` (closing the current one first,
-  // with loop detection and optimization); returns the possibly corrected
-  // base pose of the scan that starts it.
-  Pose2D startSubmap(const Pose2D& base, double stamp);
-  bool detectLoops(size_t query, double stamp);
-  // detectLoops, then, when it accepted a loop, the optimization that refuses
-  // the new loop edges the graph disagrees with (LoopClosureOptions::
-  // max_loop_chi2) and applyGraph(): true when the graph changed.
-  bool closeLoops(size_t query, double stamp);
-  void applyGraph();
-  void rebuildMap();
-  double staleness() const;
-  std::vector<Submap> submaps_;
-  PoseGraph graph_;
-  std::vector<LoopCandidate> loop_log_;
-  std::vector<Pose2D>
-      grid_frame_base_;               // per trajectory entry: base pose in its submap's grid frame
-  std::vector<size_t> entry_submap_;  // per trajectory entry: its submap
-  double path_length_ = 0.0;
-  size_t optimizations_ = 0, rebuilds_ = 0;
+  SubmapGraph graph_;
   bool finished_ = false;  // finish() ran and no scan came since
 };
 

@@ -109,147 +109,15 @@ void FuzzyGrid::addHit(const Point2D& q, float w) {
   t->hits->y[k] += w * static_cast<float>(q.y - iy * resolution_);
 }
 
-void FuzzyGrid::fuse(const FuzzyGrid& other, const Pose2D& pose) {
-  if (other.tiles_.empty()) return;
-  fuseHits(other, pose);
-  const int x0 = other.min_tx_ * kTileSize, y0 = other.min_ty_ * kTileSize;
-  const int x1 = (other.max_tx_ + 1) * kTileSize - 1, y1 = (other.max_ty_ + 1) * kTileSize - 1;
-  // A table of the other grid's tiles: O(1) reads in the inner loop.
-  const int tx0 = x0 >> kTileBits, ty0 = y0 >> kTileBits;
-  const int tw = (x1 >> kTileBits) - tx0 + 1, th = (y1 >> kTileBits) - ty0 + 1;
-  std::vector<const Tile*> table(static_cast<size_t>(tw) * th, nullptr);
-  for (int b = 0; b < th; ++b)
-    for (int a = 0; a < tw; ++a) {
-      auto it = other.tiles_.find(tileKey(tx0 + a, ty0 + b));
-      if (it != other.tiles_.end()) table[static_cast<size_t>(b) * tw + a] = it->second.get();
-    }
-  auto src = [&](int i, int j) -> CellRef {
-    const int a = (i >> kTileBits) - tx0, b = (j >> kTileBits) - ty0;
-    if (a < 0 || b < 0 || a >= tw || b >= th) return {};
-    return {table[static_cast<size_t>(b) * tw + a], cellOf(i, j)};
-  };
-  // Each cell of this grid reads the other grid's cells (i, j), (i+1, j),
-  // (i, j+1), (i+1, j+1) with (i, j) = floor of its centre's position there;
-  // it is visited once, from the other grid's tile holding (i, j). Tiles
-  // that are empty but have a non-empty neighbour at +x / +y still own the
-  // cells on their border.
-  const double r = other.resolution_;
-  const Pose2D inv = pose.inverse();
-  const double c = std::cos(inv.theta), s = std::sin(inv.theta);
-  const double inv_r = 1.0 / r;
-  const bool axis_aligned = inv.theta == 0.0;
-  for (int b = -1; b < th; ++b)
-    for (int a = -1; a < tw; ++a) {
-      auto at = [&](int aa, int bb) {
-        return aa >= 0 && bb >= 0 && aa < tw && bb < th && table[static_cast<size_t>(bb) * tw + aa];
-      };
-      if (!at(a, b) && !at(a + 1, b) && !at(a, b + 1) && !at(a + 1, b + 1)) continue;
-      const int i0 = (tx0 + a) * kTileSize, j0 = (ty0 + b) * kTileSize;
-      // The owned region of the other grid (metric), moved into this frame.
-      const double ox0 = (i0 + 0.5) * r, oy0 = (j0 + 0.5) * r;
-      const double ox1 = ox0 + kTileSize * r, oy1 = oy0 + kTileSize * r;
-      double bx0 = 1e300, by0 = 1e300, bx1 = -1e300, by1 = -1e300;
-      for (int k = 0; k < 4; ++k) {
-        const Point2D q = pose.transform({k & 1 ? ox1 : ox0, k & 2 ? oy1 : oy0});
-        bx0 = std::min(bx0, q.x), bx1 = std::max(bx1, q.x);
-        by0 = std::min(by0, q.y), by1 = std::max(by1, q.y);
-      }
-      const int ix_lo = cellIndex(bx0) - 1, ix_hi = cellIndex(bx1) + 1;
-      const Tile* own = at(a, b) ? table[static_cast<size_t>(b) * tw + a] : nullptr;
-      const double du = c * resolution_ * inv_r, dv = s * resolution_ * inv_r;
-      for (int iy = cellIndex(by0) - 1; iy <= cellIndex(by1) + 1; ++iy) {
-        const double py = cellCentre(iy);
-        // Bilinear read at each cell's centre, shared cell-centre convention;
-        // u and v step linearly along the row.
-        const double u0 = (inv.x + c * cellCentre(ix_lo) - s * py) * inv_r - 0.5;
-        const double v0 = (inv.y + s * cellCentre(ix_lo) + c * py) * inv_r - 0.5;
-        // The stretch of the row whose reads fall in the owned tile (a cell
-        // of margin each side; the exact test below settles the edges).
-        double t_lo = 0, t_hi = ix_hi - ix_lo;
-        auto clip = [&](double w0, double dw, double lo, double hi) {
-          if (std::abs(dw) < 1e-12) {
-            if (w0 < lo - 1 || w0 > hi + 1) t_hi = -1;
-            return;
-          }
-          double ta = (lo - 1 - w0) / dw, tb = (hi + 1 - w0) / dw;
-          if (ta > tb) std::swap(ta, tb);
-          t_lo = std::max(t_lo, ta), t_hi = std::min(t_hi, tb);
-        };
-        clip(u0, du, i0, i0 + kTileSize);
-        clip(v0, dv, j0, j0 + kTileSize);
-        if (t_hi < t_lo) continue;
-        const int k0 = static_cast<int>(std::floor(t_lo)), k1 = static_cast<int>(std::ceil(t_hi));
-        double u = u0 + k0 * du, v = v0 + k0 * dv;
-        for (int ix = ix_lo + k0; ix <= ix_lo + k1; ++ix, u += du, v += dv) {
-          // Without rotation, snap reads that are a rounding error away from
-          // a cell centre, so that a whole-cell move copies cells exactly.
-          double us = u, vs = v;
-          if (axis_aligned) {
-            const double ru = std::nearbyint(u), rv = std::nearbyint(v);
-            if (std::abs(u - ru) < 1e-6) us = ru;
-            if (std::abs(v - rv) < 1e-6) vs = rv;
-          }
-          int i = static_cast<int>(us), j = static_cast<int>(vs);  // floor, fast
-          i -= us < i, j -= vs < j;
-          if (i < i0 || j < j0 || i >= i0 + kTileSize || j >= j0 + kTileSize) continue;  // not ours
-          const double fx = us - i, fy = vs - j;
-          CellRef n[4];
-          if (i < i0 + kTileSize - 1 && j < j0 + kTileSize - 1) {  // one tile (most reads)
-            if (!own) continue;
-            const int k00 = (j - j0) * kTileSize + (i - i0);
-            n[0] = {own, k00};
-            if (fx > 0) n[1] = {own, k00 + 1};
-            if (fy > 0) n[2] = {own, k00 + kTileSize};
-            if (fx > 0 && fy > 0) n[3] = {own, k00 + kTileSize + 1};
-          } else {
-            n[0] = src(i, j);
-            if (fx > 0) n[1] = src(i + 1, j);
-            if (fy > 0) n[2] = src(i, j + 1);
-            if (fx > 0 && fy > 0) n[3] = src(i + 1, j + 1);
-          }
-          if (!n[0].t && !n[1].t && !n[2].t && !n[3].t) continue;
-          const double w[4] = {(1 - fx) * (1 - fy), fx * (1 - fy), (1 - fx) * fy, fx * fy};
-          // The evidences first: most reads of a submap's tiles fall on cells
-          // it never saw, which need nothing else.
-          double oe = 0, se = 0;
-          for (int k = 0; k < 4; ++k)
-            if (const Tile* t = n[k].t)
-              oe += w[k] * t->occ_evidence[n[k].k], se += w[k] * t->space_evidence[n[k].k];
-          if (oe + se <= 0) continue;
-          double op = 0, sp = 0, oc = 0;
-          for (int k = 0; k < 4; ++k)
-            if (const Tile* t = n[k].t)
-              op += w[k] * t->occ_peak[n[k].k], sp += w[k] * t->space_peak[n[k].k],
-                  oc += w[k] * t->occ_count[n[k].k];
-          Tile* d = tileFor(ix, iy, true);
-          const int q = cellOf(ix, iy);
-          d->occ_peak[q] = std::max(d->occ_peak[q], static_cast<float>(op));
-          d->space_peak[q] = std::max(d->space_peak[q], static_cast<float>(sp));
-          d->occ_evidence[q] += static_cast<float>(oe);
-          d->space_evidence[q] += static_cast<float>(se);
-          // Counts resample like the evidence, so the fused mean is the
-          // resampling-weighted mean of the submaps' views.
-          d->occ_count[q] += static_cast<float>(oc);
-          if (d->occ_count[q] > 0.f) d->occ_mean[q] = d->occ_evidence[q] / d->occ_count[q];
-        }
-      }
-    }
-}
-
-void FuzzyGrid::fuseHits(const FuzzyGrid& other, const Pose2D& pose) {
-  // Each cell's mean hit moves as a point with the cell's total weight.
-  if (!keep_hits_) return;
-  for (const auto& [key, tile] : other.tiles_) {
-    if (!tile->hits) continue;
-    const Tile::HitSums& h = *tile->hits;
-    const int tx = static_cast<int>(key >> 32), ty = static_cast<int32_t>(key & 0xffffffff);
-    for (int k = 0; k < Tile::kCells; ++k) {
-      const float w = h.w[k];
-      if (!(w > 0.f)) continue;
-      const int i = tx * kTileSize + (k & (kTileSize - 1)), j = ty * kTileSize + (k >> kTileBits);
-      const Point2D m{i * other.resolution_ + h.x[k] / w, j * other.resolution_ + h.y[k] / w};
-      addHit(pose.transform(m), w);
-    }
+void FuzzyGrid::setCell(int ix, int iy, const Cell& c) {
+  Tile* t = tileFor(ix, iy, true);
+  const int k = cellOf(ix, iy);
+  t->occ_peak[k] = c.occ_peak, t->space_peak[k] = c.space_peak;
+  t->occ_evidence[k] = c.occ_evidence, t->space_evidence[k] = c.space_evidence;
+  t->occ_count[k] = c.occ_count, t->occ_mean[k] = c.occ_mean;
+  if (keep_hits_ && (c.hit_w > 0.f || t->hits)) {
+    if (!t->hits) t->hits = std::make_unique<Tile::HitSums>();
+    t->hits->w[k] = c.hit_w, t->hits->x[k] = c.hit_x, t->hits->y[k] = c.hit_y;
   }
 }
 

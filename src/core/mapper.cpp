@@ -38,7 +38,9 @@ Mapper::Mapper(MapperOptions options)
       grid_(options_.local_map.resolution, options_.unknown_level,
             hitPositionsFor(options_.registration)),
       previous_(options_.local_map.resolution, options_.unknown_level,
-                hitPositionsFor(options_.registration)) {}
+                hitPositionsFor(options_.registration)),
+      graph_(options_.loop_closure, options_.registration, builder_, options_.unknown_level,
+             options_.seed) {}
 
 void Mapper::reset() {
   grid_.clear();
@@ -50,43 +52,9 @@ void Mapper::reset() {
   integrated_ = failures_ = consecutive_failures_ = 0;
   scan_count_ = 0;
   last_stamp_.reset();
-  submaps_.clear();
   graph_.clear();
-  loop_log_.clear();
-  grid_frame_base_.clear();
-  entry_submap_.clear();
-  path_length_ = 0.0;
-  optimizations_ = rebuilds_ = 0;
   finished_ = false;
   ++map_version_;
-}
-
-Pose2D Mapper::startSubmap(const Pose2D& base, double stamp) {
-  const LoopClosureOptions& lc = options_.loop_closure;
-  Pose2D corrected = base;
-  const size_t node = graph_.addNode(base);
-  if (!submaps_.empty()) {
-    Submap& prev = submaps_.back();
-    prev.path_end = path_length_;
-    PoseGraphEdge e;
-    e.from = prev.node;
-    e.to = node;
-    // The motion the scan-to-map poses give (Decisions: sequential edges, in
-    // bench/RESULTS.md).
-    e.measurement = prev.anchor().between(base);
-    e.information = sequentialInformation(e.measurement, lc);
-    graph_.addEdge(e);
-    if (closeLoops(submaps_.size() - 1, stamp)) corrected = graph_.nodes()[node];
-  }
-  // The new submap's grid frame is the map frame as it is now.
-  Submap s(options_.local_map.resolution, options_.unknown_level,
-           hitPositionsFor(options_.registration));
-  s.node = node;
-  s.origin = corrected;
-  s.first_scan = trajectory_.size();
-  s.path_start = s.path_end = path_length_;
-  submaps_.push_back(std::move(s));
-  return corrected;
 }
 
 namespace {
@@ -96,133 +64,35 @@ constexpr double kFinalRebuildShift = 0.005;
 }  // namespace
 
 bool Mapper::finish() {
-  if (!options_.loop_closure.enabled || submaps_.empty() || trajectory_.empty()) return false;
+  if (!options_.loop_closure.enabled || graph_.submaps().empty() || trajectory_.empty())
+    return false;
   if (finished_) return false;  // nothing mapped since the last finish()
   finished_ = true;
-  Submap& last = submaps_.back();
-  last.path_end = path_length_;
-  const bool changed = closeLoops(submaps_.size() - 1, trajectory_.back().stamp);
+  const bool changed = graph_.finish(trajectory_.back().stamp);
+  if (changed) applyGraph();
   refreshMap();
   return changed;
 }
 
 bool Mapper::refreshMap() {
-  if (!options_.loop_closure.enabled || staleness() <= kFinalRebuildShift) return false;
-  rebuildMap();
-  return true;
-}
-
-bool Mapper::detectLoops(size_t query, double stamp) {
-  const LoopClosureOptions& lc = options_.loop_closure;
-  const Submap& q = submaps_[query];
-  const Pose2D qa = q.anchor();
-  std::vector<std::pair<double, size_t>> near;
-  for (size_t j = 0; j < query; ++j) {
-    const Submap& t = submaps_[j];
-    if (q.path_start - t.path_end < lc.min_path_separation || t.grid.empty()) continue;
-    const Pose2D ta = t.anchor();
-    const double d = std::hypot(ta.x - qa.x, ta.y - qa.y);
-    if (d <= lc.search_radius) near.emplace_back(d, j);
-  }
-  std::sort(near.begin(), near.end());
-  if (near.size() > static_cast<size_t>(lc.max_candidates)) near.resize(lc.max_candidates);
-  const LoopDetector detector(lc, options_.registration);
-  bool any = false;
-  for (const auto& [d, j] : near) {
-    const Submap& t = submaps_[j];
-    LoopCandidate c;
-    c.stamp = stamp;
-    c.query_submap = query;
-    c.target_submap = j;
-    c.predicted = t.correction.inverse().compose(qa);
-    // Node k is submap k: a loop edge from near j into the previous submap
-    // means the estimate is already consistent here.
-    bool tracked = false;
-    if (lc.track_neighbours >= 0 && query > 0)
-      for (const PoseGraphEdge& e : graph_.edges())
-        if (e.kind == EdgeKind::Loop && e.to == submaps_[query - 1].node &&
-            std::abs(static_cast<long>(e.from) - static_cast<long>(t.node)) <= lc.track_neighbours)
-          tracked = true;
-    const uint64_t seed = options_.seed * 1000003ULL + query * 1009ULL + j * 7ULL;
-    c.match = tracked ? detector.track(q.points, t.grid, c.predicted, seed)
-                      : detector.match(q.points, t.grid, c.predicted, seed);
-    c.accepted = c.match.accepted;
-    c.reason = c.match.reason;
-    c.edge = t.origin.between(c.match.pose);
-    c.query_anchor_stamp = trajectory_[q.first_scan].stamp;
-    c.target_anchor_stamp = trajectory_[t.first_scan].stamp;
-    if (c.accepted) {
-      PoseGraphEdge e;
-      e.from = t.node;
-      e.to = q.node;
-      e.measurement = c.edge;
-      e.information = loopInformation(c.match.cov, lc);
-      e.kind = EdgeKind::Loop;
-      graph_.addEdge(e);
-      any = true;
-    }
-    loop_log_.push_back(std::move(c));
-  }
-  return any;
-}
-
-bool Mapper::closeLoops(size_t query, double stamp) {
-  const size_t first_edge = graph_.edges().size(), first_logged = loop_log_.size();
-  if (!detectLoops(query, stamp)) return false;
-  const LoopClosureOptions& lc = options_.loop_closure;
-  const auto refused = graph_.optimizeRefusing(first_edge, lc.max_loop_chi2, lc.graph);
-  ++optimizations_;
-  // The k-th edge detectLoops added is its k-th accepted candidate.
-  std::vector<LoopCandidate*> added;
-  for (size_t i = first_logged; i < loop_log_.size(); ++i)
-    if (loop_log_[i].accepted) added.push_back(&loop_log_[i]);
-  for (const auto& r : refused) {
-    LoopCandidate& c = *added.at(r.index - first_edge);
-    c.accepted = false;
-    c.reason = "inconsistent with the pose graph: chi2 " + std::to_string(r.chi2) +
-               " after the optimization, above max_loop_chi2";
-  }
-  if (refused.size() == added.size()) return false;  // the graph is as it was
-  applyGraph();
+  if (!options_.loop_closure.enabled || graph_.staleness() <= kFinalRebuildShift) return false;
+  renderMap();
   return true;
 }
 
 void Mapper::applyGraph() {
-  const LoopClosureOptions& lc = options_.loop_closure;
-  for (Submap& s : submaps_) s.correction = graph_.nodes()[s.node].compose(s.origin.inverse());
   for (size_t i = 0; i < trajectory_.size(); ++i) {
     TrajectoryEntry& t = trajectory_[i];
     const Pose2D sensor = t.base_pose.between(t.laser_pose);
-    t.base_pose = submaps_[entry_submap_[i]].correction.compose(grid_frame_base_[i]);
+    t.base_pose = graph_.correctedBase(i);
     t.laser_pose = t.base_pose.compose(sensor);
   }
-  // Rebuild the global map when a submap moved enough to matter.
-  if (staleness() > lc.rebuild_shift) rebuildMap();
+  // Draw the global map again when a submap moved enough to matter.
+  if (graph_.staleness() > options_.loop_closure.rebuild_shift) renderMap();
 }
 
-double Mapper::staleness() const {
-  // How far the submaps now sit from where the global map has them: the
-  // largest shift plus rotation times the lever arm rebuild_radius.
-  const LoopClosureOptions& lc = options_.loop_closure;
-  double worst = 0.0;
-  for (const Submap& s : submaps_) {
-    const Pose2D a = s.correction.compose(s.origin), b = s.fused_correction.compose(s.origin);
-    worst =
-        std::max(worst, std::hypot(a.x - b.x, a.y - b.y) +
-                            lc.rebuild_radius * std::abs(normalizeAngleDiff(a.theta - b.theta)));
-  }
-  return worst;
-}
-
-void Mapper::rebuildMap() {
-  // The union of the submaps placed by their corrections (fuzzy union:
-  // peaks max, evidences add), the same map the scans would have made there.
-  grid_.clear();
-  for (Submap& s : submaps_) {
-    grid_.fuse(s.grid, s.correction);
-    s.fused_correction = s.correction;
-  }
-  ++rebuilds_;
+void Mapper::renderMap() {
+  graph_.render(grid_);
   ++map_version_;
 }
 
@@ -261,143 +131,135 @@ double Mapper::sweepTurnRate(const Scan& scan, const Pose2D& predicted) const {
   return turn / dt;
 }
 
+std::string Mapper::rejection(const Scan& scan) const {
+  if (last_stamp_ && scan.stamp < *last_stamp_)
+    return "scan time went backwards (" + std::to_string(scan.stamp) + " < " +
+           std::to_string(*last_stamp_) + ")";
+  if (scan.countValid() < options_.min_valid_readings)
+    return "too few valid readings (" + std::to_string(scan.countValid()) + " < " +
+           std::to_string(options_.min_valid_readings) + ")";
+  return {};
+}
+
+Pose2D Mapper::registerScan(const Scan& scan, const std::vector<WeightedPoint>& points,
+                            bool measured, uint64_t index, MapperResult& res) {
+  const Pose2D& predicted = res.predicted_base_pose;
+  if (grid_.empty()) {
+    res.status = MapperResult::Status::Initialized;
+    return predicted;
+  }
+  const FuzzyGrid& reference =
+      options_.reference == RegistrationReferenceKind::PreviousScan ? previous_ : grid_;
+  // Only measured motion (odometry) earns the small window; a velocity
+  // model's guess, or none, searches the wide one (MapperOptions). An
+  // optimum at the window's edge is kept as it is: searching again around
+  // it finds false optima in corridors, refusing it loses runs (Decisions:
+  // optimum at the window's edge).
+  const ScanRegistration& reg = measured ? registration_ : unmeasured_registration_;
+  res.registration = reg.registerScan(points, reference, predicted.compose(scan.sensor_pose),
+                                      options_.seed + index);
+  // A registered scan takes the registration's pose as it is, not fused
+  // with the odometry: the covariance's scale is not calibrated enough to
+  // weigh the two (Decisions: no odometry fusion).
+  if (res.registration.ok) {
+    res.status = MapperResult::Status::Registered;
+    consecutive_failures_ = 0;
+    return res.registration.pose.compose(scan.sensor_pose.inverse());
+  }
+  // Keep the prediction (dead reckoning) and leave the map alone: a wrong
+  // pose must not be written into it, unless registration has failed for
+  // so long that the robot must be somewhere the map does not cover.
+  res.status = MapperResult::Status::RegistrationFailed;
+  res.message = res.registration.failure;
+  ++failures_;
+  ++consecutive_failures_;
+  if (options_.max_consecutive_failures > 0 &&
+      consecutive_failures_ >= options_.max_consecutive_failures) {
+    res.reanchored = true;
+    res.message += "; written at the predicted pose after " +
+                   std::to_string(consecutive_failures_) + " failures in a row";
+    consecutive_failures_ = 0;
+  }
+  return predicted;
+}
+
+bool Mapper::placeInGraph(Pose2D& base, double stamp, const MapperResult& res) {
+  if (!options_.loop_closure.enabled) return false;
+  if (!trajectory_.empty()) graph_.extendPath(trajectory_.back().base_pose, base);
+  if (!graph_.submapDue(res.status == MapperResult::Status::RegistrationFailed)) return false;
+  if (graph_.startSubmap(base, stamp, trajectory_.size())) {
+    // An optimization moved the map frame under the robot: carry the
+    // mapper's other poses along.
+    applyGraph();
+    const Pose2D corrected = graph_.poseGraph().nodes()[graph_.current().node];
+    const Pose2D delta = corrected.compose(base.inverse());
+    if (last_update_pose_) last_update_pose_ = delta.compose(*last_update_pose_);
+    base = corrected;
+  }
+  return true;
+}
+
+bool Mapper::mapUpdateDue(const MapperResult& res, const Pose2D& base, bool new_submap) const {
+  if (new_submap) return true;  // a submap starts with its anchor scan
+  if (res.reanchored) return true;
+  if (res.status == MapperResult::Status::RegistrationFailed) return false;
+  if (!last_update_pose_) return true;
+  const Pose2D d = last_update_pose_->between(base);
+  return d.norm() >= std::max(options_.map_update_distance, update_distance_) ||
+         std::abs(d.theta) >= options_.map_update_angle;
+}
+
+void Mapper::integrate(const Scan& scan, const std::vector<WeightedPoint>& points,
+                       const MapperResult& res) {
+  builder_.build(scan, res.laser_pose, scratch_);
+  grid_.integrate(scratch_);
+  if (options_.loop_closure.enabled) graph_.addScan(scan, res.laser_pose, scratch_, points);
+  last_update_pose_ = res.base_pose;
+  if (options_.map_update_range_fraction > 0)
+    update_distance_ = options_.map_update_range_fraction * medianRange(scan);
+  ++integrated_;
+  ++map_version_;
+}
+
 MapperResult Mapper::addScan(const Scan& input, const std::optional<Pose2D>& odom) {
   const auto t0 = std::chrono::steady_clock::now();
-  Scan scan = input;
-  applyRatedRange(scan, options_.sensor);
-  finished_ = false;  // a scan after finish() reopens the last submap
   MapperResult res;
-  auto finish = [&]() {
+  auto done = [&]() {
     res.processing_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     return res;
   };
-  if (last_stamp_ && scan.stamp < *last_stamp_) {
-    res.message = "scan time went backwards (" + std::to_string(scan.stamp) + " < " +
-                  std::to_string(*last_stamp_) + ")";
-    return finish();
-  }
-  if (scan.countValid() < options_.min_valid_readings) {
-    res.message = "too few valid readings (" + std::to_string(scan.countValid()) + " < " +
-                  std::to_string(options_.min_valid_readings) + ")";
-    return finish();
-  }
+  Scan scan = input;
+  applyRatedRange(scan, options_.sensor);
+  finished_ = false;  // a scan after finish() reopens the last submap
+  res.message = rejection(scan);
+  if (!res.message.empty()) return done();
   last_stamp_ = scan.stamp;
   const uint64_t index = scan_count_++;
 
-  const Pose2D predicted = predictor_.predict(scan.stamp, odom);
-  res.predicted_base_pose = predicted;
-  Pose2D base = predicted;
-  // One deskewed scan for both the registration points and the local map:
-  // a map drawn from the raw scan disagrees with points that were deskewed
-  // (Decisions: deskewing, in bench/RESULTS.md).
-  if (options_.deskew) deskewScan(scan, sweepTurnRate(scan, predicted));
+  // Predict; one deskewed scan for both the registration points and the
+  // local map: a map drawn from the raw scan disagrees with points that were
+  // deskewed (Decisions: deskewing, in bench/RESULTS.md).
+  res.predicted_base_pose = predictor_.predict(scan.stamp, odom);
+  if (options_.deskew) deskewScan(scan, sweepTurnRate(scan, res.predicted_base_pose));
   const std::vector<WeightedPoint> points = builder_.hitPoints(scan);
-
-  if (grid_.empty()) {
-    res.status = MapperResult::Status::Initialized;
-  } else {
-    const FuzzyGrid& reference =
-        options_.reference == RegistrationReferenceKind::PreviousScan ? previous_ : grid_;
-    // Only measured motion (odometry) earns the small window; a velocity
-    // model's guess, or none, searches the wide one (MapperOptions). An
-    // optimum at the window's edge is kept as it is: searching again around
-    // it finds false optima in corridors, refusing it loses runs (Decisions:
-    // optimum at the window's edge).
-    const bool measured = predictor_.model() == MotionModel::Odometry && odom;
-    const ScanRegistration& reg = measured ? registration_ : unmeasured_registration_;
-    res.registration = reg.registerScan(points, reference, predicted.compose(scan.sensor_pose),
-                                        options_.seed + index);
-    // A registered scan takes the registration's pose as it is, not fused
-    // with the odometry: the covariance's scale is not calibrated enough to
-    // weigh the two (Decisions: no odometry fusion).
-    if (res.registration.ok) {
-      res.status = MapperResult::Status::Registered;
-      base = res.registration.pose.compose(scan.sensor_pose.inverse());
-      consecutive_failures_ = 0;
-    } else {
-      // Keep the prediction (dead reckoning) and leave the map alone: a wrong
-      // pose must not be written into it, unless registration has failed for
-      // so long that the robot must be somewhere the map does not cover.
-      res.status = MapperResult::Status::RegistrationFailed;
-      res.message = res.registration.failure;
-      ++failures_;
-      ++consecutive_failures_;
-      if (options_.max_consecutive_failures > 0 &&
-          consecutive_failures_ >= options_.max_consecutive_failures) {
-        res.reanchored = true;
-        res.message += "; written at the predicted pose after " +
-                       std::to_string(consecutive_failures_) + " failures in a row";
-        consecutive_failures_ = 0;
-      }
-    }
-  }
-  bool new_submap = false;
-  if (options_.loop_closure.enabled) {
-    if (!trajectory_.empty()) {
-      const Pose2D d = trajectory_.back().base_pose.between(base);
-      path_length_ += d.norm();
-      submaps_.back().turned += std::abs(d.theta);
-    }
-    const LoopClosureOptions& lc = options_.loop_closure;
-    // A dead-reckoned pose (failed registration) does not anchor a submap.
-    new_submap =
-        submaps_.empty() || (res.status != MapperResult::Status::RegistrationFailed &&
-                             (path_length_ - submaps_.back().path_start >= lc.submap_distance ||
-                              submaps_.back().turned >= lc.submap_angle));
-    if (new_submap) {
-      const Pose2D corrected = startSubmap(base, scan.stamp);
-      // An optimization moved the map frame under the robot: carry the
-      // mapper's other poses along.
-      const Pose2D delta = corrected.compose(base.inverse());
-      if (last_update_pose_) last_update_pose_ = delta.compose(*last_update_pose_);
-      base = corrected;
-    }
-  }
+  const bool measured = predictor_.model() == MotionModel::Odometry && odom;
+  Pose2D base = registerScan(scan, points, measured, index, res);
+  const bool new_submap = placeInGraph(base, scan.stamp, res);
   res.base_pose = base;
   res.laser_pose = base.compose(scan.sensor_pose);
-
-  const bool update = [&]() {
-    if (new_submap) return true;  // a submap starts with its anchor scan
-    if (res.reanchored) return true;
-    if (res.status == MapperResult::Status::RegistrationFailed) return false;
-    if (!last_update_pose_) return true;
-    const Pose2D d = last_update_pose_->between(base);
-    return d.norm() >= std::max(options_.map_update_distance, update_distance_) ||
-           std::abs(d.theta) >= options_.map_update_angle;
-  }();
-  if (update) {
-    builder_.build(scan, res.laser_pose, scratch_);
-    grid_.integrate(scratch_);
-    if (options_.loop_closure.enabled) {
-      // The current submap's grid frame is the map frame (a submap starts
-      // after every optimization), so the same local map goes in.
-      Submap& cur = submaps_.back();
-      cur.grid.integrate(scratch_);
-      ++cur.scans;
-      const Pose2D rel = cur.origin.between(res.laser_pose);
-      for (const WeightedPoint& wp : points) cur.points.push_back({rel.transform(wp.p), wp.w});
-    }
-    last_update_pose_ = base;
-    if (options_.map_update_range_fraction > 0)
-      update_distance_ = options_.map_update_range_fraction * medianRange(scan);
-    ++integrated_;
-    ++map_version_;
-    res.map_updated = true;
-  }
+  res.map_updated = mapUpdateDue(res, base, new_submap);
+  if (res.map_updated) integrate(scan, points, res);
   if (options_.reference == RegistrationReferenceKind::PreviousScan &&
       res.status != MapperResult::Status::RegistrationFailed) {
-    if (!update) builder_.build(scan, res.laser_pose, scratch_);
+    if (!res.map_updated) builder_.build(scan, res.laser_pose, scratch_);
     previous_.clear();
     previous_.integrate(scratch_);
   }
   predictor_.update(scan.stamp, base, odom);
   trajectory_.push_back({scan.stamp, res.laser_pose, base, res.registration.score});
-  if (options_.loop_closure.enabled) {
-    grid_frame_base_.push_back(base);
-    entry_submap_.push_back(submaps_.size() - 1);
-  }
-  return finish();
+  if (options_.loop_closure.enabled) graph_.addEntry(base);
+  return done();
 }
 
 }  // namespace fuzzy_slam

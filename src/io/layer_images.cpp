@@ -9,21 +9,27 @@
 namespace fuzzy_slam {
 namespace io {
 
-cv::Mat layerImage(const FuzzyGrid& grid, Layer layer, int& ix0, int& iy0) {
-  auto grey = [](float v) {
-    return static_cast<unsigned char>(
-        std::lround(255.0 * std::clamp(static_cast<double>(v), 0.0, 1.0)));
+cv::Mat layerImage(const FuzzyGrid& grid, Layer layer, int& ix0, int& iy0, LayerImageStyle style) {
+  auto grey = [&](float v) {
+    const long g = std::lround(255.0 * std::clamp(static_cast<double>(v), 0.0, 1.0));
+    return static_cast<unsigned char>(style.dark_on_white ? 255 - g : g);
   };
+  const int type = style.colour ? CV_8UC3 : CV_8UC1;
   int x1, y1;
   if (!grid.bounds(ix0, iy0, x1, y1)) {
     ix0 = iy0 = 0;
-    return cv::Mat(1, 1, CV_8UC1, cv::Scalar(0));
+    return cv::Mat(1, 1, type, cv::Scalar::all(grey(0.f)));
   }
   const int w = x1 - ix0 + 1, h = y1 - iy0 + 1;
-  cv::Mat img(h, w, CV_8UC1, cv::Scalar(grey(grid.unseenValue(layer))));
+  cv::Mat img(h, w, type, cv::Scalar::all(grey(grid.unseenValue(layer))));
   grid.forEachCell(layer, [&](int ix, int iy, float v, bool) {
     const int cx = ix - ix0, cy = iy - iy0;
-    if (cx >= 0 && cy >= 0 && cx < w && cy < h) img.at<unsigned char>(h - 1 - cy, cx) = grey(v);
+    if (cx < 0 || cy < 0 || cx >= w || cy >= h) return;
+    const unsigned char g = grey(v);
+    if (style.colour)
+      img.at<cv::Vec3b>(h - 1 - cy, cx) = cv::Vec3b(g, g, g);
+    else
+      img.at<unsigned char>(h - 1 - cy, cx) = g;
   });
   return img;
 }

@@ -20,7 +20,7 @@ void writeLoopsCsv(const std::string& path, const Mapper& mapper) {
        "predicted_x,predicted_y,predicted_theta,found_x,found_y,found_theta,correction_m,"
        "query_anchor_stamp,target_anchor_stamp,edge_x,edge_y,edge_theta,reason\n";
   char buf[512];
-  for (const LoopCandidate& c : mapper.loopCandidates()) {
+  for (const LoopCandidate& c : mapper.submapGraph().loopCandidates()) {
     const LoopMatch& m = c.match;
     std::snprintf(
         buf, sizeof buf, "%.6f,%zu,%zu,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.5f,%.4f,%.4f,%.5f,%.4f,",
@@ -43,9 +43,9 @@ void writeSubmapsCsv(const std::string& path, const Mapper& mapper) {
   if (!f) throw std::runtime_error(path + ": cannot write");
   f << "submap,first_stamp,last_stamp,scans\n";
   // A submap holds the trajectory's scans from its first one up to the next
-  // submap's first (its `scans` counts only those integrated into it).
+  // submap's first.
   const auto& traj = mapper.trajectory();
-  const auto& subs = mapper.submaps();
+  const auto& subs = mapper.submapGraph().submaps();
   char buf[128];
   for (size_t k = 0; k < subs.size(); ++k) {
     const size_t first = subs[k].first_scan;
@@ -61,9 +61,7 @@ void writeSubmapsCsv(const std::string& path, const Mapper& mapper) {
 void writeLoopsPng(const std::string& path, const Mapper& mapper) {
   // The occupied layer, dark on white.
   int ix0, iy0;
-  const cv::Mat occupied = layerImage(mapper.map(), Layer::Occupied, ix0, iy0);
-  cv::Mat img;
-  cv::cvtColor(255 - occupied, img, cv::COLOR_GRAY2BGR);
+  cv::Mat img = layerImage(mapper.map(), Layer::Occupied, ix0, iy0, {true, true});
   const double res = mapper.map().resolution();
   auto px = [&](const Pose2D& p) {
     return cv::Point(static_cast<int>(std::lround(p.x / res - 0.5 - ix0)),
@@ -73,13 +71,13 @@ void writeLoopsPng(const std::string& path, const Mapper& mapper) {
   for (size_t i = 1; i < traj.size(); ++i)
     cv::line(img, px(traj[i - 1].base_pose), px(traj[i].base_pose), cv::Scalar(170, 170, 170), 1,
              cv::LINE_AA);
-  const auto& submaps = mapper.submaps();
-  const auto& nodes = mapper.poseGraph().nodes();
-  for (const LoopCandidate& c : mapper.loopCandidates())
+  const auto& submaps = mapper.submapGraph().submaps();
+  const auto& nodes = mapper.submapGraph().poseGraph().nodes();
+  for (const LoopCandidate& c : mapper.submapGraph().loopCandidates())
     if (!c.accepted && c.query_submap < submaps.size() && c.target_submap < submaps.size())
       cv::line(img, px(nodes[submaps[c.query_submap].node]),
                px(nodes[submaps[c.target_submap].node]), cv::Scalar(80, 80, 255), 1, cv::LINE_AA);
-  for (const PoseGraphEdge& e : mapper.poseGraph().edges())
+  for (const PoseGraphEdge& e : mapper.submapGraph().poseGraph().edges())
     cv::line(img, px(nodes[e.from]), px(nodes[e.to]),
              e.kind == EdgeKind::Loop ? cv::Scalar(0, 170, 0) : cv::Scalar(200, 120, 0),
              e.kind == EdgeKind::Loop ? 2 : 1, cv::LINE_AA);

@@ -254,10 +254,10 @@ bool FuzzySlamNodelet::processScan(Scan scan, const std::string& laser_frame,
   }
   tf_->setEstimate(r.base_pose, odom);
   publishPose(r, stamp);
-  if (mapper_->optimizations() != optimizations_seen_) {
+  if (mapper_->submapGraph().optimizations() != optimizations_seen_) {
     // A loop was closed: the corrected map and map -> odom go out now, not
     // at the next timer tick.
-    optimizations_seen_ = mapper_->optimizations();
+    optimizations_seen_ = mapper_->submapGraph().optimizations();
     publishMaps(true);
     tf_->broadcast(ros::Time::now(), ros::Duration(options_.transform_publish_period));
   }
@@ -272,7 +272,7 @@ void FuzzySlamNodelet::resetMapping(const std::string& why) {
   map_dirty_ = true;
   map_published_ = false;
   tf_->clearEstimate();
-  graph_sent_ = SIZE_MAX;
+  graph_sent_.reset();
   optimizations_seen_ = 0;
   {
     std::lock_guard<std::mutex> lock(stats_mutex_);
@@ -334,13 +334,10 @@ void FuzzySlamNodelet::publishMaps(bool force) {
     out.sent = version;
   }
   if (graph_pub_) {
-    const PoseGraph& g = mapper_->poseGraph();
-    const size_t signature = g.nodes().size() + 7919 * g.edges().size() +
-                             104729 * mapper_->optimizations() +
-                             15485863 * mapper_->loopCandidates().size();
-    if (force || signature != graph_sent_) {
+    const uint64_t version = mapper_->submapGraph().version();
+    if (force || version != graph_sent_) {
       graph_pub_.publish(toGraphMarkers(*mapper_, options_.map_frame, stamp));
-      graph_sent_ = signature;
+      graph_sent_ = version;
     }
   }
   published_version_ = version;

@@ -37,7 +37,7 @@ visualization_msgs::MarkerArray toGraphMarkers(const Mapper& mapper, const std::
   clear.header.stamp = stamp;
   clear.action = visualization_msgs::Marker::DELETEALL;
   out.markers.push_back(clear);
-  const PoseGraph& g = mapper.poseGraph();
+  const PoseGraph& g = mapper.submapGraph().poseGraph();
   if (g.nodes().empty()) return out;
 
   using visualization_msgs::Marker;
@@ -52,8 +52,8 @@ visualization_msgs::MarkerArray toGraphMarkers(const Mapper& mapper, const std::
   }
   Marker rejected =
       marker("rejected_loops", Marker::LINE_LIST, 0.015, 0.9f, 0.2f, 0.2f, frame, stamp);
-  const auto& submaps = mapper.submaps();
-  for (const LoopCandidate& c : mapper.loopCandidates()) {
+  const auto& submaps = mapper.submapGraph().submaps();
+  for (const LoopCandidate& c : mapper.submapGraph().loopCandidates()) {
     if (c.accepted || c.query_submap >= submaps.size() || c.target_submap >= submaps.size())
       continue;
     rejected.points.push_back(point(g.nodes()[submaps[c.query_submap].node]));

@@ -278,16 +278,17 @@ int main(int argc, char** argv) {
   summary.scans_integrated = mapper.scansIntegrated();
   summary.ms_per_scan_median = io::percentile(ms, 50);
   summary.ms_per_scan_p95 = io::percentile(ms, 95);
+  const SubmapGraph& graph = mapper.submapGraph();
   summary.global_map_memory_mb = mapper.map().memoryBytes() / (1024.0 * 1024.0);
-  summary.map_memory_mb = summary.global_map_memory_mb;
-  for (const Submap& sm : mapper.submaps())
-    summary.map_memory_mb += sm.grid.memoryBytes() / (1024.0 * 1024.0);
+  summary.map_memory_mb =
+      summary.global_map_memory_mb +
+      (options.loop_closure.enabled ? graph.memoryBytes() / (1024.0 * 1024.0) : 0.0);
   summary.loop_closure = options.loop_closure.enabled;
-  summary.submaps = mapper.submaps().size();
-  summary.loop_candidates = mapper.loopCandidates().size();
-  summary.loops_accepted = mapper.poseGraph().loopEdgeCount();
-  summary.optimizations = mapper.optimizations();
-  summary.map_rebuilds = mapper.mapRebuilds();
+  summary.submaps = graph.submaps().size();
+  summary.loop_candidates = graph.loopCandidates().size();
+  summary.loops_accepted = graph.poseGraph().loopEdgeCount();
+  summary.optimizations = graph.optimizations();
+  summary.map_rebuilds = graph.renders();
 
   try {
     std::vector<io::StampedPose2D> laser;

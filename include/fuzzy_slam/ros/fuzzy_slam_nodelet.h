@@ -72,8 +72,8 @@ class FuzzySlamNodelet : public nodelet::Nodelet {
 
   ros::Publisher scan_pub_, map_pub_, map_metadata_pub_, pose_pub_, path_pub_;
   ros::Publisher fuzzy_map_pub_, fuzzy_occupied_pub_, fuzzy_space_pub_;
-  ros::Publisher graph_pub_;  // loop closure's pose graph (MarkerArray), when enabled
-  size_t graph_sent_ = SIZE_MAX;  // size signature of the graph last published
+  ros::Publisher graph_pub_;            // loop closure's pose graph (MarkerArray), when enabled
+  std::optional<uint64_t> graph_sent_;  // SubmapGraph::version() last published
   size_t optimizations_seen_ = 0;
   ros::Subscriber scan_sub_, cmd_vel_sub_;
   ros::ServiceServer dynamic_map_srv_, save_map_srv_, reset_srv_, pause_srv_;

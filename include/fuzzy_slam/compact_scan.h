@@ -1,0 +1,43 @@
+// CompactScan: an integrated scan as a submap keeps it, so that the global
+// map can be drawn again from it wherever the pose graph moves its submap (the
+// same local map of eqs. 5-6, at the new pose). Ranges are kept in 16-bit
+// steps of 1 mm (2 mm when the rated range exceeds 65 m): lossless for logs
+// that record millimetres or centimetres; a reading keeps its kind (a hit, a
+// no-return, invalid).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "fuzzy_slam/pose2d.h"
+#include "fuzzy_slam/scan.h"
+
+namespace fuzzy_slam {
+
+class CompactScan {
+ public:
+  // `scan` as integrated (deskewed: a regular fan measured at one instant),
+  // the laser at `laser_pose` (its submap's grid frame).
+  CompactScan(const Scan& scan, const Pose2D& laser_pose);
+
+  // The scan back, into `out` (its ranges' memory reused): the fan, the range
+  // limits and the ranges; no stamp, mount or sweep timing.
+  void decode(Scan& out) const;
+  const Pose2D& laserPose() const { return laser_pose_; }
+  size_t memoryBytes() const { return sizeof(*this) + ranges_.capacity() * sizeof(uint16_t); }
+
+ private:
+  static constexpr uint16_t kInvalid = 0, kNoReturn = 0xffff;
+  // Whole millimetres over 1000: the float a reader makes of the logged
+  // decimal (2.43 -> 2.43f, not 2430 * 0.001f).
+  float metres(uint16_t code) const {
+    return static_cast<float>(static_cast<double>(code) * mm_per_step_ / 1000.0);
+  }
+  Pose2D laser_pose_;
+  double angle_min_, angle_increment_, range_min_, range_max_;
+  int mm_per_step_;
+  std::vector<uint16_t> ranges_;
+};
+
+}  // namespace fuzzy_slam

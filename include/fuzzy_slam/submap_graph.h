@@ -1,0 +1,143 @@
+// SubmapGraph: the global layer of loop closure. The path is cut into
+// submaps, each anchored at a pose-graph node; a submap keeps its integrated
+// scans (CompactScan) and, once closed, a compact matching layer for loop
+// detection (MatchingLayer). A closed submap is matched against older ones
+// (LoopDetector), accepted loops become edges, the graph is optimized, and
+// the global fuzzy map is drawn again from the scans at the optimized poses:
+// memory follows the scans and the area, not one full grid per submap.
+//
+// Frames: a submap's "grid frame" is the map frame as it was when the
+// submap started (the mapper starts a submap after every optimization, so
+// the open submap's grid frame is the map frame); an optimization moves the
+// whole submap rigidly by `correction` (grid frame -> map frame).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "fuzzy_slam/fuzzy_grid.h"
+#include "fuzzy_slam/local_fuzzy_map.h"
+#include "fuzzy_slam/local_map_builder.h"
+#include "fuzzy_slam/loop_closure.h"
+#include "fuzzy_slam/pose_graph.h"
+#include "fuzzy_slam/scan.h"
+#include "fuzzy_slam/scan_registration.h"
+#include "fuzzy_slam/submap.h"
+
+namespace fuzzy_slam {
+
+// One loop candidate tried, accepted or not (for logs and pictures).
+struct LoopCandidate {
+  double stamp = 0.0;        // of the scan that finished the query submap
+  size_t query_submap = 0;   // the finished submap
+  size_t target_submap = 0;  // the older one it was matched against
+  bool accepted = false;
+  std::string reason;
+  Pose2D predicted;  // query anchor in the target's grid frame, by the estimate
+  LoopMatch match;
+  // The loop edge it makes (accepted) or would have made: the query anchor in
+  // the target anchor's frame, and the stamps of the two anchor scans (to
+  // check edges against a reference trajectory).
+  Pose2D edge;
+  double query_anchor_stamp = 0.0, target_anchor_stamp = 0.0;
+};
+
+class SubmapGraph {
+ public:
+  // `builder` draws the scans (the mapper's own); `fine` is the mapper's
+  // registration (loop matches are polished with it); `seed` seeds the loop
+  // searches.
+  SubmapGraph(const LoopClosureOptions& options, const RegistrationOptions& fine,
+              const LocalMapBuilder& builder, double unknown_level, uint64_t seed);
+
+  void clear();
+
+  // The path, scan by scan: the base moved from `from` to `to` (map frame).
+  void extendPath(const Pose2D& from, const Pose2D& to);
+  // Whether the next scan starts a submap: the first one, or after
+  // submap_distance of path or submap_angle of turning (never at a
+  // dead-reckoned pose: a failed registration does not anchor a submap).
+  bool submapDue(bool dead_reckoned) const;
+  // Start a submap whose anchor is the base pose `base` of trajectory entry
+  // `entry` (stamp `stamp`), closing the current one first (loop detection,
+  // optimization). Returns whether the graph moved; the anchor is then
+  // nodes()[current().node], the corrected base pose.
+  bool startSubmap(const Pose2D& base, double stamp, size_t entry);
+  // The base pose of trajectory entry `entry` (added in order, every placed
+  // scan), and its pose now that the graph may have moved its submap.
+  void addEntry(const Pose2D& base);
+  Pose2D correctedBase(size_t entry) const;
+  // A scan integrated into the map (deskewed, as drawn, with the laser at
+  // `laser_pose` in the map frame, its local map `local` and hit points
+  // `points` in the sensor frame): kept in the open submap.
+  void addScan(const Scan& scan, const Pose2D& laser_pose, const LocalFuzzyMap& local,
+               const std::vector<WeightedPoint>& points);
+  // End of the input: the open submap is closed like the others (its loops,
+  // the optimization), until the next addScan() reopens it. Returns whether
+  // the graph moved.
+  bool finish(double stamp);
+
+  // How far the submaps now sit from where the map drawn with render() has
+  // them: the largest shift plus rotation times the lever arm rebuild_radius.
+  double staleness() const;
+  // Draw `map` again: every submap's scans at the poses the graph gives
+  // (the same integration as live, in the same order).
+  void render(FuzzyGrid& map);
+
+  const std::vector<Submap>& submaps() const { return submaps_; }
+  const Submap& current() const { return submaps_.back(); }
+  const PoseGraph& poseGraph() const { return graph_; }
+  const std::vector<LoopCandidate>& loopCandidates() const { return loop_log_; }
+  size_t optimizations() const { return optimizations_; }
+  size_t renders() const { return renders_; }
+  // Increments whenever the graph changes (a node, an edge, a candidate, an
+  // optimization): publishers compare it instead of the graph itself.
+  uint64_t version() const { return version_; }
+  // Everything the graph keeps: scans, matching layers, the open submap's
+  // grid and points, the pose graph.
+  size_t memoryBytes() const;
+
+ private:
+  // The older submaps the closed submap `query` is matched against, nearest
+  // first: anchors within search_radius, min_path_separation of path behind,
+  // each as the submap that holds the matching layer standing for it
+  // (Submap::layer_holder); at most max_candidates.
+  std::vector<size_t> selectLoopCandidates(size_t query) const;
+  bool detectLoops(size_t query, double stamp);
+  // Close the open submap `query`: its matching layer, then detectLoops and,
+  // when it accepted a loop, the optimization that refuses the new loop edges
+  // the graph disagrees with (LoopClosureOptions::max_loop_chi2): true when
+  // the graph changed.
+  bool closeSubmap(size_t query, double stamp);
+  // The closed submap's matching layer, made from its grid, unless older
+  // layers cover it (LoopClosureOptions::layer_coverage).
+  void keepLayer(size_t query);
+  void applyGraph();
+
+  LoopClosureOptions options_;
+  RegistrationOptions fine_;
+  LocalMapBuilder builder_;
+  uint64_t seed_;
+  std::vector<Submap> submaps_;
+  PoseGraph graph_;
+  std::vector<LoopCandidate> loop_log_;
+  // The open submap: its full grid (the matching layer is made from it when
+  // it closes) and its hit points in the anchor frame (the query of its loop
+  // detection).
+  FuzzyGrid open_grid_;
+  std::vector<WeightedPoint> open_points_;
+  std::vector<Pose2D>
+      grid_frame_base_;               // per trajectory entry: base pose in its submap's grid frame
+  std::vector<size_t> entry_submap_;  // per trajectory entry: its submap
+  double path_length_ = 0.0;
+  size_t optimizations_ = 0, renders_ = 0;
+  uint64_t version_ = 0;
+  // Scratch space of the loop matches and the rendering.
+  FuzzyGrid target_;
+  LocalFuzzyMap local_;
+  Scan scan_;
+};
+
+}  // namespace fuzzy_slam

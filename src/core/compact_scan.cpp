@@ -1,0 +1,58 @@
+#include "fuzzy_slam/compact_scan.h"
+
+#include <cmath>
+#include <limits>
+
+namespace fuzzy_slam {
+
+CompactScan::CompactScan(const Scan& scan, const Pose2D& laser_pose)
+    : laser_pose_(laser_pose),
+      angle_min_(scan.angle_min),
+      angle_increment_(scan.angle_increment),
+      range_min_(scan.range_min),
+      range_max_(scan.range_max),
+      mm_per_step_(scan.range_max > 65.0 ? 2 : 1) {
+  ranges_.resize(scan.ranges.size());
+  Scan probe;  // one reading, to check that a code decodes to the same kind
+  probe.range_min = range_min_, probe.range_max = range_max_;
+  probe.ranges.resize(1);
+  for (size_t k = 0; k < scan.ranges.size(); ++k) {
+    if (scan.isMaxRange(k)) {
+      ranges_[k] = kNoReturn;
+      continue;
+    }
+    if (!scan.isValid(k)) {
+      ranges_[k] = kInvalid;
+      continue;
+    }
+    const long code = std::lround(scan.ranges[k] * 1000.0 / mm_per_step_);
+    // A valid reading stays valid: a rounding onto range_max or below
+    // range_min steps back inside.
+    uint16_t best = kInvalid;
+    for (long c : {code, code - 1, code + 1}) {
+      if (c <= kInvalid || c >= kNoReturn) continue;
+      probe.ranges[0] = metres(static_cast<uint16_t>(c));
+      if (probe.isValid(0)) {
+        best = static_cast<uint16_t>(c);
+        break;
+      }
+    }
+    ranges_[k] = best;
+  }
+}
+
+void CompactScan::decode(Scan& out) const {
+  out.angle_min = angle_min_, out.angle_increment = angle_increment_;
+  out.range_min = range_min_, out.range_max = range_max_;
+  out.sensor_pose = Pose2D();
+  out.time_increment = out.stamp_beam = 0.0;
+  out.ranges.resize(ranges_.size());
+  for (size_t k = 0; k < ranges_.size(); ++k) {
+    const uint16_t c = ranges_[k];
+    out.ranges[k] = c == kNoReturn  ? std::numeric_limits<float>::infinity()
+                    : c == kInvalid ? std::numeric_limits<float>::quiet_NaN()
+                                    : metres(c);
+  }
+}
+
+}  // namespace fuzzy_slam

@@ -1,0 +1,293 @@
+#include "fuzzy_slam/submap_graph.h"
+
+#include <algorithm>
+#include <cmath>
+#include <unordered_map>
+
+namespace fuzzy_slam {
+
+SubmapGraph::SubmapGraph(const LoopClosureOptions& options, const RegistrationOptions& fine,
+                         const LocalMapBuilder& builder, double unknown_level, uint64_t seed)
+    : options_(options),
+      fine_(fine),
+      builder_(builder),
+      seed_(seed),
+      open_grid_(builder.options().resolution, unknown_level, hitPositionsFor(fine)),
+      target_(builder.options().resolution, unknown_level) {}
+
+void SubmapGraph::clear() {
+  submaps_.clear();
+  graph_.clear();
+  loop_log_.clear();
+  open_grid_.clear();
+  open_points_.clear();
+  grid_frame_base_.clear();
+  entry_submap_.clear();
+  path_length_ = 0.0;
+  optimizations_ = renders_ = 0;
+  ++version_;
+}
+
+void SubmapGraph::extendPath(const Pose2D& from, const Pose2D& to) {
+  const Pose2D d = from.between(to);
+  path_length_ += d.norm();
+  if (!submaps_.empty()) submaps_.back().turned += std::abs(d.theta);
+}
+
+bool SubmapGraph::submapDue(bool dead_reckoned) const {
+  if (submaps_.empty()) return true;
+  const Submap& s = submaps_.back();
+  return !dead_reckoned && (path_length_ - s.path_start >= options_.submap_distance ||
+                            s.turned >= options_.submap_angle);
+}
+
+bool SubmapGraph::startSubmap(const Pose2D& base, double stamp, size_t entry) {
+  const size_t node = graph_.addNode(base);
+  bool moved = false;
+  Pose2D anchor = base;
+  if (!submaps_.empty()) {
+    Submap& prev = submaps_.back();
+    prev.path_end = path_length_;
+    PoseGraphEdge e;
+    e.from = prev.node;
+    e.to = node;
+    // The motion the scan-to-map poses give (Decisions: sequential edges, in
+    // bench/RESULTS.md).
+    e.measurement = prev.anchor().between(base);
+    e.information = sequentialInformation(e.measurement, options_);
+    graph_.addEdge(e);
+    moved = closeSubmap(submaps_.size() - 1, stamp);
+    if (moved) anchor = graph_.nodes()[node];
+  }
+  // The new submap's grid frame is the map frame as it is now.
+  Submap s;
+  s.node = node;
+  s.origin = anchor;
+  s.first_scan = entry;
+  s.first_stamp = stamp;
+  s.path_start = s.path_end = path_length_;
+  submaps_.push_back(std::move(s));
+  open_grid_.clear();
+  open_points_.clear();
+  ++version_;
+  return moved;
+}
+
+void SubmapGraph::addEntry(const Pose2D& base) {
+  grid_frame_base_.push_back(base);
+  entry_submap_.push_back(submaps_.size() - 1);
+}
+
+Pose2D SubmapGraph::correctedBase(size_t entry) const {
+  return submaps_[entry_submap_[entry]].correction.compose(grid_frame_base_[entry]);
+}
+
+void SubmapGraph::addScan(const Scan& scan, const Pose2D& laser_pose, const LocalFuzzyMap& local,
+                          const std::vector<WeightedPoint>& points) {
+  // The open submap's grid frame is the map frame: the local map goes in as
+  // it is.
+  Submap& cur = submaps_.back();
+  cur.scans.emplace_back(scan, laser_pose);
+  open_grid_.integrate(local);
+  const Pose2D rel = cur.origin.between(laser_pose);
+  for (const WeightedPoint& wp : points) open_points_.push_back({rel.transform(wp.p), wp.w});
+}
+
+bool SubmapGraph::finish(double stamp) {
+  if (submaps_.empty()) return false;
+  submaps_.back().path_end = path_length_;
+  return closeSubmap(submaps_.size() - 1, stamp);
+}
+
+std::vector<size_t> SubmapGraph::selectLoopCandidates(size_t query) const {
+  const Submap& q = submaps_[query];
+  const Pose2D qa = q.anchor();
+  // The nearest anchor of each layer holder: a submap without a layer of its
+  // own is stood for by its holder.
+  std::unordered_map<size_t, double> nearest;
+  for (size_t j = 0; j < query; ++j) {
+    const Submap& t = submaps_[j];
+    if (q.path_start - t.path_end < options_.min_path_separation) continue;
+    if (submaps_[t.layer_holder].layer.empty()) continue;
+    const Pose2D ta = t.anchor();
+    const double d = std::hypot(ta.x - qa.x, ta.y - qa.y);
+    if (d > options_.search_radius) continue;
+    auto [it, added] = nearest.emplace(t.layer_holder, d);
+    if (!added) it->second = std::min(it->second, d);
+  }
+  std::vector<std::pair<double, size_t>> near;
+  for (const auto& [holder, d] : nearest) near.emplace_back(d, holder);
+  std::sort(near.begin(), near.end());
+  if (near.size() > static_cast<size_t>(options_.max_candidates))
+    near.resize(options_.max_candidates);
+  std::vector<size_t> out;
+  for (const auto& dj : near) out.push_back(dj.second);
+  return out;
+}
+
+bool SubmapGraph::detectLoops(size_t query, double stamp) {
+  const Submap& q = submaps_[query];
+  const Pose2D qa = q.anchor();
+  const LoopDetector detector(options_, fine_);
+  bool any = false;
+  for (const size_t j : selectLoopCandidates(query)) {
+    const Submap& t = submaps_[j];
+    LoopCandidate c;
+    c.stamp = stamp;
+    c.query_submap = query;
+    c.target_submap = j;
+    c.predicted = t.correction.inverse().compose(qa);
+    // Node k is submap k: a loop edge from near j into the previous submap
+    // means the estimate is already consistent here.
+    bool tracked = false;
+    if (options_.track_neighbours >= 0 && query > 0)
+      for (const PoseGraphEdge& e : graph_.edges())
+        if (e.kind == EdgeKind::Loop && e.to == submaps_[query - 1].node &&
+            std::abs(static_cast<long>(e.from) - static_cast<long>(t.node)) <=
+                options_.track_neighbours)
+          tracked = true;
+    const uint64_t seed = seed_ * 1000003ULL + query * 1009ULL + j * 7ULL;
+    t.layer.expand(target_);
+    c.match = tracked ? detector.track(open_points_, target_, c.predicted, seed)
+                      : detector.match(open_points_, target_, c.predicted, seed);
+    c.accepted = c.match.accepted;
+    c.reason = c.match.reason;
+    c.edge = t.origin.between(c.match.pose);
+    c.query_anchor_stamp = q.first_stamp;
+    c.target_anchor_stamp = t.first_stamp;
+    if (c.accepted) {
+      PoseGraphEdge e;
+      e.from = t.node;
+      e.to = q.node;
+      e.measurement = c.edge;
+      e.information = loopInformation(c.match.cov, options_);
+      e.kind = EdgeKind::Loop;
+      graph_.addEdge(e);
+      any = true;
+    }
+    loop_log_.push_back(std::move(c));
+    ++version_;
+  }
+  return any;
+}
+
+void SubmapGraph::keepLayer(size_t query) {
+  Submap& q = submaps_[query];
+  q.layer_holder = query;
+  MatchingLayer layer(open_grid_, fine_.match_layer);
+  const double tile = FuzzyGrid::kTileSize * open_grid_.resolution();
+  auto centre = [&](int tx, int ty) { return Point2D{(tx + 0.5) * tile, (ty + 0.5) * tile}; };
+  double reach = 0.0;
+  layer.forEachTile([&](int tx, int ty, size_t) {
+    const Point2D c = centre(tx, ty);
+    reach = std::max(reach, std::hypot(c.x - q.origin.x, c.y - q.origin.y));
+  });
+  // The tiles of q's grid frame that older layers cover where the graph now
+  // puts them (a tile counts where its centre lands), each with one submap
+  // that covers it.
+  std::unordered_map<int64_t, size_t> covered;
+  auto key = [](int64_t tx, int64_t ty) { return (tx << 32) ^ static_cast<uint32_t>(ty); };
+  const Pose2D qa = q.anchor();
+  for (size_t j = 0; j < query && options_.layer_coverage < 1.0; ++j) {
+    const Submap& t = submaps_[j];
+    if (t.layer.empty()) continue;
+    const Pose2D ta = t.anchor();
+    if (std::hypot(ta.x - qa.x, ta.y - qa.y) > reach + t.layer_reach + tile) continue;
+    const Pose2D to_q = q.correction.inverse().compose(t.correction);
+    t.layer.forEachTile([&](int tx, int ty, size_t) {
+      const Point2D c = to_q.transform(centre(tx, ty));
+      covered.emplace(key(static_cast<int64_t>(std::floor(c.x / tile)),
+                          static_cast<int64_t>(std::floor(c.y / tile))),
+                      j);
+    });
+  }
+  size_t seen = 0, in = 0;
+  std::unordered_map<size_t, size_t> by_holder;  // seen cells each older layer covers
+  layer.forEachTile([&](int tx, int ty, size_t n) {
+    seen += n;
+    auto it = covered.find(key(tx, ty));
+    if (it == covered.end()) return;
+    in += n;
+    by_holder[it->second] += n;
+  });
+  if (options_.layer_coverage < 1.0 && seen > 0 &&
+      static_cast<double>(in) >= options_.layer_coverage * static_cast<double>(seen)) {
+    // The older layer that covers most of it stands for it.
+    size_t best = 0;
+    for (const auto& [j, n] : by_holder)
+      if (n > best || (n == best && j < q.layer_holder)) best = n, q.layer_holder = j;
+    q.layer = MatchingLayer();
+    q.layer_reach = 0.0;
+    return;
+  }
+  q.layer = std::move(layer);
+  q.layer_reach = reach;
+}
+
+bool SubmapGraph::closeSubmap(size_t query, double stamp) {
+  keepLayer(query);
+  const size_t first_edge = graph_.edges().size(), first_logged = loop_log_.size();
+  if (!detectLoops(query, stamp)) return false;
+  const auto refused = graph_.optimizeRefusing(first_edge, options_.max_loop_chi2, options_.graph);
+  ++optimizations_;
+  ++version_;
+  // The k-th edge detectLoops added is its k-th accepted candidate.
+  std::vector<LoopCandidate*> added;
+  for (size_t i = first_logged; i < loop_log_.size(); ++i)
+    if (loop_log_[i].accepted) added.push_back(&loop_log_[i]);
+  for (const auto& r : refused) {
+    LoopCandidate& c = *added.at(r.index - first_edge);
+    c.accepted = false;
+    c.reason = "inconsistent with the pose graph: chi2 " + std::to_string(r.chi2) +
+               " after the optimization, above max_loop_chi2";
+  }
+  if (refused.size() == added.size()) return false;  // the graph is as it was
+  applyGraph();
+  return true;
+}
+
+void SubmapGraph::applyGraph() {
+  for (Submap& s : submaps_) s.correction = graph_.nodes()[s.node].compose(s.origin.inverse());
+}
+
+double SubmapGraph::staleness() const {
+  double worst = 0.0;
+  for (const Submap& s : submaps_) {
+    const Pose2D a = s.correction.compose(s.origin), b = s.rendered_correction.compose(s.origin);
+    worst = std::max(worst,
+                     std::hypot(a.x - b.x, a.y - b.y) +
+                         options_.rebuild_radius * std::abs(normalizeAngleDiff(a.theta - b.theta)));
+  }
+  return worst;
+}
+
+void SubmapGraph::render(FuzzyGrid& map) {
+  map.clear();
+  for (Submap& s : submaps_) {
+    for (const CompactScan& cs : s.scans) {
+      cs.decode(scan_);
+      builder_.build(scan_, s.correction.compose(cs.laserPose()), local_);
+      map.integrate(local_);
+    }
+    s.rendered_correction = s.correction;
+  }
+  ++renders_;
+}
+
+size_t SubmapGraph::memoryBytes() const {
+  size_t n = sizeof(*this) + open_grid_.memoryBytes() + target_.memoryBytes() +
+             open_points_.capacity() * sizeof(WeightedPoint) +
+             submaps_.capacity() * sizeof(Submap) + graph_.nodes().capacity() * sizeof(Pose2D) +
+             graph_.edges().capacity() * sizeof(PoseGraphEdge) +
+             loop_log_.capacity() * sizeof(LoopCandidate) +
+             grid_frame_base_.capacity() * sizeof(Pose2D) +
+             entry_submap_.capacity() * sizeof(size_t);
+  for (const Submap& s : submaps_) {
+    n += s.layer.memoryBytes() - sizeof(MatchingLayer);
+    for (const CompactScan& cs : s.scans) n += cs.memoryBytes();
+    n += (s.scans.capacity() - s.scans.size()) * sizeof(CompactScan);
+  }
+  return n;
+}
+
+}  // namespace fuzzy_slam

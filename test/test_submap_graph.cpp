@@ -1,0 +1,245 @@
+// The global layer of loop closure on its own: a submap's compact scans and
+// matching layer keep what rendering and loop matching read; the map drawn
+// again from the kept scans is the live map; a robot driving the same rooms
+// again adds scans, not matching layers.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "fuzzy_slam/compact_scan.h"
+#include "fuzzy_slam/mapper.h"
+#include "fuzzy_slam/matching_layer.h"
+#include "fuzzy_slam/submap_graph.h"
+#include "synthetic_world.h"
+
+using namespace fuzzy_slam;
+using namespace fuzzy_slam::testing;
+
+namespace {
+// Ranges in whole millimetres, as the logs record them.
+Scan inMillimetres(Scan s) {
+  for (float& r : s.ranges)
+    if (std::isfinite(r)) r = static_cast<float>(std::round(r * 1000.0) / 1000.0);
+  return s;
+}
+
+enum class Kind { Hit, NoReturn, Invalid };
+Kind kindOf(const Scan& s, size_t k) {
+  return s.isValid(k) ? Kind::Hit : s.isMaxRange(k) ? Kind::NoReturn : Kind::Invalid;
+}
+}  // namespace
+
+TEST(CompactScan, KeepsEveryReadingAndItsKind) {
+  Scan s;
+  s.angle_min = -1.2, s.angle_increment = 0.01, s.range_min = 0.02, s.range_max = 4.095;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const float inf = std::numeric_limits<float>::infinity();
+  s.ranges = {1.234f, 2.43f, 0.f, nan, inf, 4.095f, 4.0949f, 0.01f, 0.02f, 3.0001f};
+  const CompactScan c(s, Pose2D(1, 2, 0.3));
+  Scan d;
+  c.decode(d);
+  EXPECT_EQ(d.angle_min, s.angle_min);
+  EXPECT_EQ(d.angle_increment, s.angle_increment);
+  EXPECT_EQ(d.range_min, s.range_min);
+  EXPECT_EQ(d.range_max, s.range_max);
+  EXPECT_DOUBLE_EQ(c.laserPose().theta, 0.3);
+  ASSERT_EQ(d.ranges.size(), s.ranges.size());
+  for (size_t k = 0; k < s.ranges.size(); ++k) {
+    ASSERT_EQ(kindOf(d, k), kindOf(s, k)) << "reading " << k << " = " << s.ranges[k];
+    // Within a step (1 mm): a reading that rounds onto range_max steps back.
+    if (kindOf(s, k) == Kind::Hit) EXPECT_NEAR(d.ranges[k], s.ranges[k], 0.001) << k;
+  }
+  // Whole millimetres come back as the same floats; a reading rounded onto
+  // range_max stays a hit.
+  EXPECT_EQ(d.ranges[0], 1.234f);
+  EXPECT_EQ(d.ranges[1], 2.43f);
+  EXPECT_EQ(d.ranges[8], 0.02f);
+  EXPECT_LT(d.ranges[6], 4.095f);
+  // Beyond 65 m of rated range the steps are 2 mm: centimetres still exact.
+  s.range_max = 80.0;
+  s.ranges = {2.43f, 71.25f, 12.345f, 81.91f};
+  CompactScan(s, Pose2D()).decode(d);
+  EXPECT_EQ(d.ranges[0], 2.43f);
+  EXPECT_EQ(d.ranges[1], 71.25f);
+  EXPECT_NEAR(d.ranges[2], 12.345f, 0.001);
+  EXPECT_EQ(kindOf(d, 3), Kind::NoReturn);
+  EXPECT_LT(c.memoryBytes(), sizeof(CompactScan) + 2 * s.ranges.size() + 64);
+}
+
+TEST(MatchingLayer, KeepsTheRegistrationLayerOfEverySeenCellIn8Bits) {
+  const World w = officeWorld();
+  const LocalMapBuilder builder(ConfidenceModel(sensorProfile("urg04lx")), LocalMapOptions());
+  FuzzyGrid grid(0.05);
+  for (const Pose2D& p : {Pose2D(0, 0, 0), Pose2D(0.5, 0.2, 0.5), Pose2D(-0.4, 0.3, -0.4)})
+    grid.integrate(builder.build(makeScan(w, p, LaserSpec(), 0.01, 3), p));
+  const MatchingLayer layer(grid, Layer::OccupiedMean);
+  FuzzyGrid expanded(0.05);
+  layer.expand(expanded);
+  int x0, y0, x1, y1;
+  ASSERT_TRUE(grid.bounds(x0, y0, x1, y1));
+  size_t seen = 0, walls = 0;
+  for (int iy = y0 - 2; iy <= y1 + 2; ++iy)
+    for (int ix = x0 - 2; ix <= x1 + 2; ++ix) {
+      const float v = grid.value(Layer::OccupiedMean, ix, iy);
+      ASSERT_EQ(expanded.known(ix, iy), grid.known(ix, iy)) << ix << "," << iy;
+      if (!grid.known(ix, iy)) {
+        ASSERT_EQ(layer.value(ix, iy), -1.f);
+        continue;
+      }
+      ++seen;
+      walls += v > 0.5f;
+      ASSERT_NEAR(layer.value(ix, iy), v, 0.5 / 254 + 1e-6);
+      ASSERT_EQ(expanded.value(Layer::OccupiedMean, ix, iy), layer.value(ix, iy));
+      ASSERT_EQ(expanded.value(Layer::OccupiedUnion, ix, iy), layer.value(ix, iy));
+    }
+  EXPECT_EQ(layer.seenCells(), seen);
+  EXPECT_GT(walls, 100u);
+  EXPECT_LT(static_cast<double>(layer.memoryBytes()) / seen, 2.0) << "bytes per seen cell";
+}
+
+namespace {
+struct Drive {
+  const World world = officeWorld();
+  const LocalMapBuilder builder{ConfidenceModel(sensorProfile("urg04lx")), LocalMapOptions()};
+  FuzzyGrid live{0.05};
+  SubmapGraph graph;
+  size_t moved = 0;
+  explicit Drive(const LoopClosureOptions& lc)
+      : graph(lc, RegistrationOptions(), builder, 0.3, 1) {}
+  // The robot at `route` (the laser at the base), every scan integrated, as
+  // the mapper drives the graph.
+  void along(const std::vector<Pose2D>& route) {
+    for (size_t i = 0; i < route.size(); ++i) {
+      if (i > 0) graph.extendPath(route[i - 1], route[i]);
+      if (graph.submapDue(false)) moved += graph.startSubmap(route[i], 0.1 * i, i);
+      const Scan s = inMillimetres(makeScan(world, route[i], LaserSpec(), 0.01, i));
+      LocalFuzzyMap local;
+      builder.build(s, route[i], local);
+      live.integrate(local);
+      graph.addScan(s, route[i], local, builder.hitPoints(s));
+      graph.addEntry(route[i]);
+    }
+  }
+};
+}  // namespace
+
+TEST(SubmapGraph, DrawsTheLiveMapAgainFromItsScans) {
+  LoopClosureOptions lc;
+  lc.enabled = true;
+  lc.submap_distance = 1.0;
+  Drive d(lc);
+  std::vector<Pose2D> route;
+  for (int i = 0; i <= 45; ++i)
+    route.push_back(Pose2D(-2.0 + 0.1 * i, 0.05 * std::sin(0.3 * i), 0.02 * i));
+  d.along(route);
+  ASSERT_GE(d.graph.submaps().size(), 4u);
+  EXPECT_EQ(d.moved, 0u) << "no loop on a straight 4.5 m";
+  EXPECT_EQ(d.graph.staleness(), 0.0);
+  FuzzyGrid drawn(0.05);
+  d.graph.render(drawn);
+  EXPECT_EQ(d.graph.renders(), 1u);
+  int x0, y0, x1, y1;
+  ASSERT_TRUE(d.live.bounds(x0, y0, x1, y1));
+  size_t cells = 0;
+  for (int iy = y0 - 1; iy <= y1 + 1; ++iy)
+    for (int ix = x0 - 1; ix <= x1 + 1; ++ix) {
+      const auto a = d.live.cell(ix, iy), b = drawn.cell(ix, iy);
+      ASSERT_EQ(a.has_value() && d.live.known(ix, iy), b.has_value() && drawn.known(ix, iy));
+      if (!a || !b) continue;
+      ++cells;
+      ASSERT_EQ(a->occ_peak, b->occ_peak) << ix << "," << iy;
+      ASSERT_EQ(a->space_peak, b->space_peak);
+      ASSERT_EQ(a->occ_evidence, b->occ_evidence);
+      ASSERT_EQ(a->space_evidence, b->space_evidence);
+      ASSERT_EQ(a->occ_count, b->occ_count);
+      ASSERT_EQ(a->occ_mean, b->occ_mean);
+    }
+  EXPECT_GT(cells, 10000u);
+  // Each closed submap has a matching layer, or an older one stands for it.
+  const auto& subs = d.graph.submaps();
+  EXPECT_FALSE(subs.front().layer.empty());
+  for (size_t k = 0; k + 1 < subs.size(); ++k) {
+    EXPECT_LE(subs[k].layer_holder, k);
+    EXPECT_FALSE(subs[subs[k].layer_holder].layer.empty()) << k;
+    EXPECT_EQ(subs[k].layer.empty(), subs[k].layer_holder != k);
+  }
+  EXPECT_TRUE(d.graph.current().layer.empty());
+}
+
+TEST(SubmapGraph, VersionChangesWithTheGraph) {
+  LoopClosureOptions lc;
+  lc.enabled = true;
+  lc.submap_distance = 0.5;
+  Drive d(lc);
+  const uint64_t v0 = d.graph.version();
+  d.along({Pose2D(0, 0, 0), Pose2D(0.3, 0, 0)});
+  const uint64_t v1 = d.graph.version();
+  EXPECT_GT(v1, v0);
+  d.along({Pose2D(0.35, 0, 0)});  // no new submap: the graph is as it was
+  EXPECT_EQ(d.graph.version(), v1);
+  d.graph.clear();
+  EXPECT_GT(d.graph.version(), v1);
+  EXPECT_TRUE(d.graph.submaps().empty());
+}
+
+namespace {
+// Laps round the office's inner loop: 3 m, 1 m, 3 m, 1 m, turning left.
+std::vector<Pose2D> officeLaps(int laps) {
+  std::vector<Pose2D> route{Pose2D(-1.5, -0.5, 0.0)};
+  for (int lap = 0; lap < laps; ++lap)
+    for (int side = 0; side < 4; ++side) {
+      const int steps = side % 2 == 0 ? 30 : 10;
+      for (int i = 0; i < steps; ++i) route.push_back(route.back().compose({0.1, 0, 0}));
+      for (int i = 0; i < 9; ++i) route.push_back(route.back().compose({0, 0, 10.0 * M_PI / 180}));
+    }
+  return route;
+}
+
+// Matching layers and the graph's memory after each of `laps` laps, driven
+// by the mapper with loop closure.
+struct LapMemory {
+  std::vector<size_t> layers, bytes;
+};
+LapMemory lapMemory(double layer_coverage, int laps) {
+  MapperOptions o;
+  o.loop_closure.enabled = true;
+  o.loop_closure.submap_distance = 1.0;
+  o.loop_closure.min_path_separation = 3.0;
+  o.loop_closure.layer_coverage = layer_coverage;
+  Mapper m(o);
+  const World w = officeWorld();
+  const std::vector<Pose2D> lap = officeLaps(1);
+  LapMemory out;
+  Pose2D truth = lap.front(), odom;
+  size_t i = 0;
+  for (int l = 0; l < laps; ++l) {
+    for (size_t k = 1; k < lap.size(); ++k) {
+      const Pose2D step = lap[k - 1].between(lap[k]);
+      truth = truth.compose(step);
+      odom = odom.compose(step);
+      m.addScan(makeScan(w, truth, LaserSpec(), 0.005, static_cast<uint32_t>(i), 0.1 * i), odom);
+      ++i;
+    }
+    size_t layers = 0;
+    for (const Submap& s : m.submapGraph().submaps()) layers += !s.layer.empty();
+    out.layers.push_back(layers);
+    out.bytes.push_back(m.submapGraph().memoryBytes());
+  }
+  return out;
+}
+}  // namespace
+
+TEST(SubmapGraph, DrivingTheSameRoomsAgainAddsScansNotLayers) {
+  const LapMemory covered = lapMemory(LoopClosureOptions().layer_coverage, 4);
+  const LapMemory every = lapMemory(1.0, 4);
+  for (size_t l = 0; l < 4; ++l)
+    std::printf("lap %zu: %zu layers, %zu bytes (every submap a layer: %zu, %zu bytes)\n", l + 1,
+                covered.layers[l], covered.bytes[l], every.layers[l], every.bytes[l]);
+  // Later laps see what the first one saw: at most a layer or two more (the
+  // first lap's end, and its submaps' edges).
+  EXPECT_LE(covered.layers[3], covered.layers[0] + 2);
+  EXPECT_GE(every.layers[3], 3 * every.layers[0]) << "the contrast: a layer per submap";
+  // The memory of laps 2-4 together grows by less than the first lap's.
+  EXPECT_LT(covered.bytes[3] - covered.bytes[0], covered.bytes[0]);
+}
