@@ -2,6 +2,7 @@
 // JSON) and the mapper parameter table.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -117,6 +118,33 @@ TEST(MapServerFiles, FuzzyGridRoundTrip) {
   EXPECT_EQ(back.data, r.data);
   EXPECT_NEAR(back.origin_x, r.origin_x, 1e-6);
   EXPECT_NEAR(back.origin_y, r.origin_y, 1e-6);
+}
+
+TEST(MapServerFiles, CoarseRasterKeepsEveryWallAndFitsTheBound) {
+  const FuzzyGrid grid = arcGrid();
+  const OccupancyRaster fine = occupancyFrom(grid);
+  const size_t cells = static_cast<size_t>(fine.width) * fine.height;
+  EXPECT_EQ(occupancyStep(grid, 0), 1);
+  EXPECT_EQ(occupancyStep(grid, cells), 1);
+  const int step = occupancyStep(grid, cells / 5);
+  EXPECT_GE(step, 3);
+  const OccupancyRaster coarse = occupancyFrom(grid, OccupancyThresholds(), step);
+  EXPECT_LE(static_cast<size_t>(coarse.width) * coarse.height, cells / 5);
+  EXPECT_DOUBLE_EQ(coarse.resolution, fine.resolution * step);
+  EXPECT_DOUBLE_EQ(coarse.origin_x, fine.origin_x);
+  EXPECT_DOUBLE_EQ(coarse.origin_y, fine.origin_y);
+  // Each coarse cell: occupied if any of its fine cells is, else free if any
+  // is, else unknown.
+  for (int cy = 0; cy < coarse.height; ++cy)
+    for (int cx = 0; cx < coarse.width; ++cx) {
+      int want = -1;
+      for (int y = cy * step; y < std::min(fine.height, (cy + 1) * step); ++y)
+        for (int x = cx * step; x < std::min(fine.width, (cx + 1) * step); ++x) {
+          const int v = fine.at(x, y);
+          if (v == 100 || (v == 0 && want == -1)) want = v;
+        }
+      ASSERT_EQ(coarse.at(cx, cy), want) << cx << "," << cy;
+    }
 }
 
 TEST(MapServerFiles, UnwritablePathNamesTheFile) {

@@ -243,3 +243,65 @@ TEST(SubmapGraph, DrivingTheSameRoomsAgainAddsScansNotLayers) {
   // The memory of laps 2-4 together grows by less than the first lap's.
   EXPECT_LT(covered.bytes[3] - covered.bytes[0], covered.bytes[0]);
 }
+
+namespace {
+// Every cell of `a` and `b` the same (known cells and all fields).
+void expectSameMap(const FuzzyGrid& a, const FuzzyGrid& b) {
+  int x0, y0, x1, y1;
+  ASSERT_TRUE(a.bounds(x0, y0, x1, y1));
+  int bx0, by0, bx1, by1;
+  ASSERT_TRUE(b.bounds(bx0, by0, bx1, by1));
+  EXPECT_EQ(x0, bx0);
+  EXPECT_EQ(y0, by0);
+  EXPECT_EQ(x1, bx1);
+  EXPECT_EQ(y1, by1);
+  for (int iy = y0 - 1; iy <= y1 + 1; ++iy)
+    for (int ix = x0 - 1; ix <= x1 + 1; ++ix) {
+      ASSERT_EQ(a.known(ix, iy), b.known(ix, iy)) << ix << "," << iy;
+      if (!a.known(ix, iy)) continue;
+      const auto p = *a.cell(ix, iy), q = *b.cell(ix, iy);
+      ASSERT_EQ(p.occ_peak, q.occ_peak) << ix << "," << iy;
+      ASSERT_EQ(p.space_peak, q.space_peak);
+      ASSERT_EQ(p.occ_evidence, q.occ_evidence);
+      ASSERT_EQ(p.space_evidence, q.space_evidence);
+      ASSERT_EQ(p.occ_count, q.occ_count);
+      ASSERT_EQ(p.occ_mean, q.occ_mean);
+    }
+}
+}  // namespace
+
+TEST(SubmapGraph, ARebuildInPartsEndsAsTheWholeRender) {
+  // A closed loop moves the submaps; the live map is drawn again around the
+  // robot at once and the rest later: once all is drawn it is, cell for
+  // cell, the map every scan gives at the optimized poses.
+  MapperOptions o;
+  o.loop_closure.enabled = true;
+  o.loop_closure.submap_distance = 1.0;
+  o.loop_closure.min_path_separation = 3.0;
+  o.local_map.space_max_range = 2.0;   // a reach well inside the office: parts
+  o.loop_closure.rebuild_shift = 0.0;  // every move of the graph is drawn again
+  Mapper m(o);
+  const World w = officeWorld();
+  const std::vector<Pose2D> lap = officeLaps(2);
+  Pose2D odom;
+  size_t partial = 0;
+  for (size_t k = 0; k < lap.size(); ++k) {
+    if (k > 0) odom = odom.compose(lap[k - 1].between(lap[k]).compose(Pose2D(0.002, 0, 0.002)));
+    // In whole millimetres, as the kept scans (CompactScan) give them back.
+    m.addScan(
+        inMillimetres(makeScan(w, lap[k], LaserSpec(), 0.005, static_cast<uint32_t>(k), 0.1 * k)),
+        odom);
+    partial += m.submapGraph().stale();
+  }
+  std::printf("%zu optimizations, %zu renders, %zu scans mapped with parts stale\n",
+              m.submapGraph().optimizations(), m.submapGraph().renders(), partial);
+  ASSERT_GT(m.submapGraph().optimizations(), 0u);
+  EXPECT_GT(partial, 0u) << "some scans mapped while parts were stale";
+  m.refreshMap();
+  EXPECT_FALSE(m.submapGraph().stale());
+  // The whole render into a grid of its own (render() only notes what it
+  // drew: nothing is stale by now).
+  FuzzyGrid whole(o.local_map.resolution, o.unknown_level);
+  const_cast<SubmapGraph&>(m.submapGraph()).render(whole);
+  expectSameMap(m.map(), whole);
+}

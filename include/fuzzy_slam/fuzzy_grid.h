@@ -109,6 +109,29 @@ class FuzzyGrid {
   // often is cleared. For a single scan this is the paper's M_o and M_s with
   // obstacle cells taking precedence over the free cone's sliver in them.
   void integrate(const LocalFuzzyMap& local);
+  // The same into the tiles (tx, ty) that write(tx, ty) allows only: a
+  // region drawn again (SubmapGraph) gets, cell for cell, what integrating
+  // every scan would have given it.
+  template <typename Write>
+  void integrate(const LocalFuzzyMap& local, Write&& write) {
+    integrateInto(local, write);
+  }
+  // Remove the tiles (tx, ty) whose key (tileKey) is in `keys`.
+  template <typename Keys>
+  void eraseTiles(const Keys& keys) {
+    for (const int64_t k : keys) tiles_.erase(k);
+    last_tile_ = nullptr;
+  }
+  // Visit every tile: fn(tx, ty).
+  template <typename Fn>
+  void forEachTile(Fn&& fn) const {
+    for (const auto& kv : tiles_)
+      fn(static_cast<int>(kv.first >> 32), static_cast<int32_t>(kv.first & 0xffffffff));
+  }
+  bool hasTile(int tx, int ty) const { return tiles_.count(tileKey(tx, ty)) > 0; }
+  static int64_t tileKey(int tx, int ty) {
+    return (static_cast<int64_t>(tx) << 32) ^ static_cast<uint32_t>(ty);
+  }
 
   // Record a hit point (map frame) with weight w in the cell holding it (a
   // grid that drops hit positions ignores it).
@@ -220,9 +243,8 @@ class FuzzyGrid {
     const Tile* t = nullptr;
     int k = 0;
   };
-  static int64_t tileKey(int tx, int ty) {
-    return (static_cast<int64_t>(tx) << 32) ^ static_cast<uint32_t>(ty);
-  }
+  template <typename Write>
+  void integrateInto(const LocalFuzzyMap& local, Write& write);
   Tile* tileFor(int ix, int iy, bool create);
   const Tile* tileFor(int ix, int iy) const {
     const int64_t key = tileKey(ix >> kTileBits, iy >> kTileBits);
@@ -340,5 +362,42 @@ class GridWindow {
   int dense_width_ = 0, dense_height_ = 0;
   float (FuzzyGrid::Tile::*values_)[FuzzyGrid::Tile::kCells];  // the layer read
 };
+
+template <typename Write>
+void FuzzyGrid::integrateInto(const LocalFuzzyMap& local, Write& write) {
+  constexpr int L = LocalFuzzyMap::kTileSize;
+  // A local tile is a block of whole tiles, or lies in one.
+  constexpr int B = L < kTileSize ? L : kTileSize;
+  static_assert(L % B == 0 && kTileSize % B == 0, "local and global tiles nest");
+  local.forEachTile([&](int tx, int ty, const LocalCell* cells) {
+    for (int by = 0; by < L; by += B)
+      for (int bx = 0; bx < L; bx += B) {
+        const int bix = tx * L + bx, biy = ty * L + by;
+        if (!write(bix >> kTileBits, biy >> kTileBits)) continue;
+        Tile* t = nullptr;  // created at the first cell with evidence
+        for (int cy = by; cy < by + B; ++cy)
+          for (int cx = bx; cx < bx + B; ++cx) {
+            const LocalCell& l = cells[cy * L + cx];
+            if (l.occupied <= 0.f && l.space <= 0.f) continue;
+            const int ix = tx * L + cx, iy = ty * L + cy;
+            if (!t) t = tileFor(ix, iy, true);
+            const int k = cellOf(ix, iy);
+            if (l.occupied > 0.f) {
+              // Obstacle evidence overrides the free cone's sliver in the same cell.
+              t->occ_peak[k] = std::max(t->occ_peak[k], l.occupied);
+              t->occ_evidence[k] += l.occupied_shape;
+              t->occ_count[k] += 1.f;
+              t->occ_mean[k] = t->occ_evidence[k] / t->occ_count[k];
+            } else {
+              t->space_peak[k] = std::max(t->space_peak[k], l.space);
+              t->space_evidence[k] += l.space;
+            }
+          }
+      }
+  });
+  if (keep_hits_)
+    for (const LocalFuzzyMap::Hit& h : local.hits)
+      if (write(cellIndex(h.p.x) >> kTileBits, cellIndex(h.p.y) >> kTileBits)) addHit(h.p, h.w);
+}
 
 }  // namespace fuzzy_slam

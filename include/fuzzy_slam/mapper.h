@@ -107,8 +107,9 @@ class Mapper {
   // graph has moved the submaps. Returns whether the graph changed.
   bool finish();
   // With loop closure the live map is drawn again only when a submap moved
-  // more than loop_closure.rebuild_shift; this does it for any move left
-  // (before the map is saved). Returns whether it did.
+  // more than loop_closure.rebuild_shift, and at once only around the robot;
+  // this draws the rest, and for any move left (before the map is saved).
+  // Returns whether it drew.
   bool refreshMap();
 
   const FuzzyGrid& map() const { return grid_; }
@@ -139,14 +140,16 @@ class Mapper {
   // Loop closure: extend the path and start a submap when one is due (which
   // may optimize the graph and move the map frame under the robot: `base`
   // and the mapper's poses are carried along). Returns whether one started.
-  bool placeInGraph(Pose2D& base, double stamp, const MapperResult& res);
+  bool placeInGraph(Pose2D& base, const Pose2D& sensor, double stamp, const MapperResult& res);
   bool mapUpdateDue(const MapperResult& res, const Pose2D& base, bool new_submap) const;
   void integrate(const Scan& scan, const std::vector<WeightedPoint>& points,
                  const MapperResult& res);
-  // The trajectory where the graph now puts it, and the map drawn again when
-  // a submap moved more than rebuild_shift.
+  // The trajectory where the graph now puts it, and the map marked to be
+  // drawn again when a submap moved more than rebuild_shift.
   void applyGraph();
-  void renderMap();
+  // Draw what is stale of the map around the laser at `laser` (what its
+  // registration and integration read and write).
+  void renderNear(const Pose2D& laser);
 
   MapperOptions options_;
   LocalMapBuilder builder_;

@@ -4,6 +4,7 @@
 // detection matches newer submaps against.
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 #include <vector>
 
@@ -13,12 +14,44 @@
 
 namespace fuzzy_slam {
 
+// An axis-aligned box (m); empty until a point is added.
+struct Box {
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+  bool empty() const { return x1 < x0; }
+  void add(double x, double y) {
+    x0 = std::min(x0, x), y0 = std::min(y0, y), x1 = std::max(x1, x), y1 = std::max(y1, y);
+  }
+  void add(const Box& b) {
+    if (!b.empty()) add(b.x0, b.y0), add(b.x1, b.y1);
+  }
+  bool intersects(const Box& b) const {
+    return !empty() && !b.empty() && x0 <= b.x1 && b.x0 <= x1 && y0 <= b.y1 && b.y0 <= y1;
+  }
+  bool contains(const Box& b) const {
+    return !b.empty() && x0 <= b.x0 && b.x1 <= x1 && y0 <= b.y0 && b.y1 <= y1;
+  }
+  // The box around this one moved by `pose`.
+  Box moved(const Pose2D& pose) const {
+    Box out;
+    if (empty()) return out;
+    for (int k = 0; k < 4; ++k) {
+      const Point2D q = pose.transform({k & 1 ? x1 : x0, k & 2 ? y1 : y0});
+      out.add(q.x, q.y);
+    }
+    return out;
+  }
+};
+
 struct Submap {
-  size_t node = 0;                 // pose graph node of the anchor
-  Pose2D origin;                   // anchor base pose in the grid frame
-  Pose2D correction;               // grid frame -> map frame (identity until optimized)
-  Pose2D rendered_correction;      // the correction the global map was last drawn with
+  size_t node = 0;    // pose graph node of the anchor
+  Pose2D origin;      // anchor base pose in the grid frame
+  Pose2D correction;  // grid frame -> map frame (identity until optimized)
+  // The correction the global map was last drawn with, or, once its region
+  // is marked stale (SubmapGraph::markMoved), is being drawn again with.
+  Pose2D rendered_correction;
   std::vector<CompactScan> scans;  // laser poses in the grid frame
+  std::vector<Box> footprints;     // of each scan's local map, grid frame
+  Box extent;                      // their union
   MatchingLayer layer;             // empty while open, and when older ones cover it
   double layer_reach = 0.0;        // m: the farthest tile centre of `layer` from the anchor
   // The submap whose layer stands for this one as a loop target: itself, or

@@ -15,6 +15,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <unordered_set>
 #include <vector>
 
 #include "fuzzy_slam/fuzzy_grid.h"
@@ -85,6 +86,18 @@ class SubmapGraph {
   // Draw `map` again: every submap's scans at the poses the graph gives
   // (the same integration as live, in the same order).
   void render(FuzzyGrid& map);
+  // A rebuild in parts: mark the tiles of `map` that the moved submaps
+  // covered or cover now as stale (their scans now drawn at the new poses);
+  // renderNear() draws the stale part that registration at `at` reads
+  // (every tile a scan from there can reach, with a margin, so that the next
+  // scans find it drawn); renderStale() draws all of it (output: save,
+  // finish). Every part is drawn from every scan that reaches it, in order:
+  // once all is drawn the map is the one render() gives. Return whether they
+  // drew.
+  void markMoved(const FuzzyGrid& map);
+  bool renderNear(FuzzyGrid& map, const Point2D& at);
+  bool renderStale(FuzzyGrid& map);
+  bool stale() const { return pending_; }
 
   const std::vector<Submap>& submaps() const { return submaps_; }
   const Submap& current() const { return submaps_.back(); }
@@ -115,6 +128,12 @@ class SubmapGraph {
   // layers cover it (LoopClosureOptions::layer_coverage).
   void keepLayer(size_t query);
   void applyGraph();
+  // Draw the tiles of `map` in the tile range [tx0, tx1] x [ty0, ty1] (all
+  // of them for nullptr) that are stale or not yet drawn.
+  struct TileRange {
+    int tx0, ty0, tx1, ty1;
+  };
+  void renderRegion(FuzzyGrid& map, const TileRange* region);
 
   LoopClosureOptions options_;
   RegistrationOptions fine_;
@@ -133,6 +152,14 @@ class SubmapGraph {
   std::vector<size_t> entry_submap_;  // per trajectory entry: its submap
   double path_length_ = 0.0;
   size_t optimizations_ = 0, renders_ = 0;
+  // The rebuild in parts: tiles drawn with submaps where they no longer are
+  // (FuzzyGrid::tileKey), whether moved submaps may still write into tiles
+  // not drawn yet, the region drawn since the last markMoved, and the
+  // farthest a scan's local map reaches from its laser (m).
+  std::unordered_set<int64_t> stale_;
+  bool pending_ = false;
+  Box drawn_;
+  double reach_ = 0.0;
   uint64_t version_ = 0;
   // Scratch space of the loop matches and the rendering.
   FuzzyGrid target_;

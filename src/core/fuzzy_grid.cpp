@@ -66,36 +66,8 @@ std::optional<FuzzyGrid::Cell> FuzzyGrid::cell(int ix, int iy) const {
 }
 
 void FuzzyGrid::integrate(const LocalFuzzyMap& local) {
-  constexpr int L = LocalFuzzyMap::kTileSize;
-  // A local tile is a block of whole tiles, or lies in one.
-  constexpr int B = L < kTileSize ? L : kTileSize;
-  static_assert(L % B == 0 && kTileSize % B == 0, "local and global tiles nest");
-  local.forEachTile([&](int tx, int ty, const LocalCell* cells) {
-    for (int by = 0; by < L; by += B)
-      for (int bx = 0; bx < L; bx += B) {
-        Tile* t = nullptr;  // created at the first cell with evidence
-        for (int cy = by; cy < by + B; ++cy)
-          for (int cx = bx; cx < bx + B; ++cx) {
-            const LocalCell& l = cells[cy * L + cx];
-            if (l.occupied <= 0.f && l.space <= 0.f) continue;
-            const int ix = tx * L + cx, iy = ty * L + cy;
-            if (!t) t = tileFor(ix, iy, true);
-            const int k = cellOf(ix, iy);
-            if (l.occupied > 0.f) {
-              // Obstacle evidence overrides the free cone's sliver in the same cell.
-              t->occ_peak[k] = std::max(t->occ_peak[k], l.occupied);
-              t->occ_evidence[k] += l.occupied_shape;
-              t->occ_count[k] += 1.f;
-              t->occ_mean[k] = t->occ_evidence[k] / t->occ_count[k];
-            } else {
-              t->space_peak[k] = std::max(t->space_peak[k], l.space);
-              t->space_evidence[k] += l.space;
-            }
-          }
-      }
-  });
-  if (keep_hits_)
-    for (const LocalFuzzyMap::Hit& h : local.hits) addHit(h.p, h.w);
+  auto every = [](int, int) { return true; };
+  integrateInto(local, every);
 }
 
 void FuzzyGrid::addHit(const Point2D& q, float w) {

@@ -75,8 +75,10 @@ bool Mapper::finish() {
 }
 
 bool Mapper::refreshMap() {
-  if (!options_.loop_closure.enabled || graph_.staleness() <= kFinalRebuildShift) return false;
-  renderMap();
+  if (!options_.loop_closure.enabled) return false;
+  if (graph_.staleness() > kFinalRebuildShift) graph_.markMoved(grid_);
+  if (!graph_.renderStale(grid_)) return false;
+  ++map_version_;
   return true;
 }
 
@@ -87,13 +89,13 @@ void Mapper::applyGraph() {
     t.base_pose = graph_.correctedBase(i);
     t.laser_pose = t.base_pose.compose(sensor);
   }
-  // Draw the global map again when a submap moved enough to matter.
-  if (graph_.staleness() > options_.loop_closure.rebuild_shift) renderMap();
+  // Draw the global map again when a submap moved enough to matter: at
+  // once only around the robot (renderNear), the rest when needed.
+  if (graph_.staleness() > options_.loop_closure.rebuild_shift) graph_.markMoved(grid_);
 }
 
-void Mapper::renderMap() {
-  graph_.render(grid_);
-  ++map_version_;
+void Mapper::renderNear(const Pose2D& laser) {
+  if (options_.loop_closure.enabled && graph_.renderNear(grid_, {laser.x, laser.y})) ++map_version_;
 }
 
 std::optional<Pose2D> Mapper::lastPose() const {
@@ -183,7 +185,8 @@ Pose2D Mapper::registerScan(const Scan& scan, const std::vector<WeightedPoint>& 
   return predicted;
 }
 
-bool Mapper::placeInGraph(Pose2D& base, double stamp, const MapperResult& res) {
+bool Mapper::placeInGraph(Pose2D& base, const Pose2D& sensor, double stamp,
+                          const MapperResult& res) {
   if (!options_.loop_closure.enabled) return false;
   if (!trajectory_.empty()) graph_.extendPath(trajectory_.back().base_pose, base);
   if (!graph_.submapDue(res.status == MapperResult::Status::RegistrationFailed)) return false;
@@ -195,6 +198,7 @@ bool Mapper::placeInGraph(Pose2D& base, double stamp, const MapperResult& res) {
     const Pose2D delta = corrected.compose(base.inverse());
     if (last_update_pose_) last_update_pose_ = delta.compose(*last_update_pose_);
     base = corrected;
+    renderNear(base.compose(sensor));
   }
   return true;
 }
@@ -244,8 +248,9 @@ MapperResult Mapper::addScan(const Scan& input, const std::optional<Pose2D>& odo
   if (options_.deskew) deskewScan(scan, sweepTurnRate(scan, res.predicted_base_pose));
   const std::vector<WeightedPoint> points = builder_.hitPoints(scan);
   const bool measured = predictor_.model() == MotionModel::Odometry && odom;
+  renderNear(res.predicted_base_pose.compose(scan.sensor_pose));
   Pose2D base = registerScan(scan, points, measured, index, res);
-  const bool new_submap = placeInGraph(base, scan.stamp, res);
+  const bool new_submap = placeInGraph(base, scan.sensor_pose, scan.stamp, res);
   res.base_pose = base;
   res.laser_pose = base.compose(scan.sensor_pose);
   res.map_updated = mapUpdateDue(res, base, new_submap);

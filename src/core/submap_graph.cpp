@@ -25,6 +25,10 @@ void SubmapGraph::clear() {
   entry_submap_.clear();
   path_length_ = 0.0;
   optimizations_ = renders_ = 0;
+  stale_.clear();
+  pending_ = false;
+  drawn_ = Box();
+  reach_ = 0.0;
   ++version_;
 }
 
@@ -88,6 +92,18 @@ void SubmapGraph::addScan(const Scan& scan, const Pose2D& laser_pose, const Loca
   // it is.
   Submap& cur = submaps_.back();
   cur.scans.emplace_back(scan, laser_pose);
+  // Where the scan writes: its local map's tiles.
+  Box foot;
+  const double lt = LocalFuzzyMap::kTileSize * local.resolution;
+  local.forEachTile([&](int tx, int ty, const LocalCell*) {
+    foot.add(tx * lt, ty * lt);
+    foot.add((tx + 1) * lt, (ty + 1) * lt);
+  });
+  cur.footprints.push_back(foot);
+  cur.extent.add(foot);
+  if (!foot.empty())
+    reach_ = std::max({reach_, std::abs(foot.x0 - laser_pose.x), std::abs(foot.x1 - laser_pose.x),
+                       std::abs(foot.y0 - laser_pose.y), std::abs(foot.y1 - laser_pose.y)});
   open_grid_.integrate(local);
   const Pose2D rel = cur.origin.between(laser_pose);
   for (const WeightedPoint& wp : points) open_points_.push_back({rel.transform(wp.p), wp.w});
@@ -263,13 +279,100 @@ double SubmapGraph::staleness() const {
 
 void SubmapGraph::render(FuzzyGrid& map) {
   map.clear();
+  stale_.clear();
+  for (Submap& s : submaps_) s.rendered_correction = s.correction;
+  renderRegion(map, nullptr);
+  pending_ = false;
+}
+
+void SubmapGraph::markMoved(const FuzzyGrid& map) {
+  std::vector<Box> boxes;  // where moved submaps were drawn and are now
+  Box all;
   for (Submap& s : submaps_) {
-    for (const CompactScan& cs : s.scans) {
-      cs.decode(scan_);
-      builder_.build(scan_, s.correction.compose(cs.laserPose()), local_);
-      map.integrate(local_);
+    const Pose2D& a = s.correction;
+    const Pose2D& b = s.rendered_correction;
+    if (a.x == b.x && a.y == b.y && a.theta == b.theta) continue;
+    for (const Pose2D& c : {b, a}) {
+      boxes.push_back(s.extent.moved(c));
+      all.add(boxes.back());
     }
-    s.rendered_correction = s.correction;
+    s.rendered_correction = a;
+  }
+  if (boxes.empty()) return;
+  const double tile = FuzzyGrid::kTileSize * map.resolution();
+  map.forEachTile([&](int tx, int ty) {
+    Box t;
+    t.add(tx * tile, ty * tile);
+    t.add((tx + 1) * tile, (ty + 1) * tile);
+    if (!all.intersects(t)) return;
+    for (const Box& b : boxes)
+      if (b.intersects(t)) {
+        stale_.insert(FuzzyGrid::tileKey(tx, ty));
+        return;
+      }
+  });
+  pending_ = true;
+  drawn_ = Box();
+}
+
+bool SubmapGraph::renderNear(FuzzyGrid& map, const Point2D& at) {
+  if (!pending_) return false;
+  Box need;
+  need.add(at.x - reach_, at.y - reach_);
+  need.add(at.x + reach_, at.y + reach_);
+  if (drawn_.contains(need)) return false;
+  // Half a reach of margin each side: the next scans find it drawn.
+  const double tile = FuzzyGrid::kTileSize * map.resolution(), r = 1.5 * reach_;
+  const TileRange region{static_cast<int>(std::floor((at.x - r) / tile)),
+                         static_cast<int>(std::floor((at.y - r) / tile)),
+                         static_cast<int>(std::floor((at.x + r) / tile)),
+                         static_cast<int>(std::floor((at.y + r) / tile))};
+  renderRegion(map, &region);
+  drawn_ = Box();
+  drawn_.add(region.tx0 * tile, region.ty0 * tile);
+  drawn_.add((region.tx1 + 1) * tile, (region.ty1 + 1) * tile);
+  return true;
+}
+
+bool SubmapGraph::renderStale(FuzzyGrid& map) {
+  if (!pending_) return false;
+  renderRegion(map, nullptr);
+  pending_ = false;
+  return true;
+}
+
+void SubmapGraph::renderRegion(FuzzyGrid& map, const TileRange* region) {
+  auto inside = [&](int tx, int ty) {
+    return !region ||
+           (tx >= region->tx0 && tx <= region->tx1 && ty >= region->ty0 && ty <= region->ty1);
+  };
+  // The stale tiles there go; every tile left is drawn right (fresh) and
+  // gets no writes.
+  std::vector<int64_t> gone;
+  for (const int64_t k : stale_)
+    if (inside(static_cast<int>(k >> 32), static_cast<int32_t>(k & 0xffffffff))) gone.push_back(k);
+  map.eraseTiles(gone);
+  for (const int64_t k : gone) stale_.erase(k);
+  std::unordered_set<int64_t> fresh;
+  fresh.reserve(map.tileCount());
+  map.forEachTile([&](int tx, int ty) { fresh.insert(FuzzyGrid::tileKey(tx, ty)); });
+  auto write = [&](int tx, int ty) {
+    return inside(tx, ty) && !fresh.count(FuzzyGrid::tileKey(tx, ty));
+  };
+  Box area;  // the region (m), to skip the scans that do not reach it
+  if (region) {
+    const double tile = FuzzyGrid::kTileSize * map.resolution();
+    area.add(region->tx0 * tile, region->ty0 * tile);
+    area.add((region->tx1 + 1) * tile, (region->ty1 + 1) * tile);
+  }
+  for (const Submap& s : submaps_) {
+    if (region && !s.extent.moved(s.correction).intersects(area)) continue;
+    for (size_t k = 0; k < s.scans.size(); ++k) {
+      if (region && !s.footprints[k].moved(s.correction).intersects(area)) continue;
+      s.scans[k].decode(scan_);
+      builder_.build(scan_, s.correction.compose(s.scans[k].laserPose()), local_);
+      map.integrate(local_, write);
+    }
   }
   ++renders_;
 }
@@ -282,8 +385,10 @@ size_t SubmapGraph::memoryBytes() const {
              loop_log_.capacity() * sizeof(LoopCandidate) +
              grid_frame_base_.capacity() * sizeof(Pose2D) +
              entry_submap_.capacity() * sizeof(size_t);
+  n +=
+      stale_.size() * (sizeof(int64_t) + 2 * sizeof(void*)) + stale_.bucket_count() * sizeof(void*);
   for (const Submap& s : submaps_) {
-    n += s.layer.memoryBytes() - sizeof(MatchingLayer);
+    n += s.layer.memoryBytes() - sizeof(MatchingLayer) + s.footprints.capacity() * sizeof(Box);
     for (const CompactScan& cs : s.scans) n += cs.memoryBytes();
     n += (s.scans.capacity() - s.scans.size()) * sizeof(CompactScan);
   }

@@ -255,10 +255,12 @@ bool FuzzySlamNodelet::processScan(Scan scan, const std::string& laser_frame,
   tf_->setEstimate(r.base_pose, odom);
   publishPose(r, stamp);
   if (mapper_->submapGraph().optimizations() != optimizations_seen_) {
-    // A loop was closed: the corrected map and map -> odom go out now, not
-    // at the next timer tick.
+    // A loop was closed: map -> odom goes out now, and the corrected map too
+    // unless one went out less than map_update_interval ago (the timer sends
+    // it then: the rate of `map` stays bounded when loops close often).
     optimizations_seen_ = mapper_->submapGraph().optimizations();
-    publishMaps(true);
+    if ((ros::WallTime::now() - map_sent_at_).toSec() >= options_.map_update_interval)
+      publishMaps(true);
     tf_->broadcast(ros::Time::now(), ros::Duration(options_.transform_publish_period));
   }
   if (!map_published_ && r.map_updated) publishMaps(true);
@@ -307,9 +309,12 @@ void FuzzySlamNodelet::publishMaps(bool force) {
   const uint64_t version = mapper_->mapVersion();
   const bool changed = force || map_dirty_ || version != published_version_;
   if (changed) {
+    // At most map_max_cells cells: a large map goes out coarser.
     nav_msgs::OccupancyGrid map =
-        toOccupancyGrid(grid, options_.thresholds, options_.map_frame, stamp);
+        toOccupancyGrid(grid, options_.thresholds, options_.map_frame, stamp,
+                        io::occupancyStep(grid, static_cast<size_t>(options_.map_max_cells)));
     map_pub_.publish(map);
+    map_sent_at_ = ros::WallTime::now();
     map_metadata_pub_.publish(map.info);
     if (path_pub_.getNumSubscribers() > 0)
       path_pub_.publish(toPath(mapper_->trajectory(), options_.map_frame, stamp));
@@ -349,6 +354,7 @@ void FuzzySlamNodelet::publishMaps(bool force) {
 
 bool FuzzySlamNodelet::dynamicMap(nav_msgs::GetMap::Request&, nav_msgs::GetMap::Response& res) {
   std::lock_guard<std::mutex> lock(mapper_mutex_);
+  mapper_->refreshMap();  // the whole map where the graph puts it, at full resolution
   const io::OccupancyThresholds& th = options_.thresholds;
   res.map = toOccupancyGrid(mapper_->map(), th, options_.map_frame, ros::Time::now());
   return true;

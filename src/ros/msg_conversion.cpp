@@ -39,8 +39,9 @@ nav_msgs::OccupancyGrid toOccupancyGrid(const io::OccupancyRaster& r, const std:
 }
 
 nav_msgs::OccupancyGrid toOccupancyGrid(const FuzzyGrid& grid, const io::OccupancyThresholds& t,
-                                        const std::string& frame, const ros::Time& stamp) {
-  return toOccupancyGrid(io::occupancyFrom(grid, t), frame, stamp);
+                                        const std::string& frame, const ros::Time& stamp,
+                                        int step) {
+  return toOccupancyGrid(io::occupancyFrom(grid, t, step), frame, stamp);
 }
 
 nav_msgs::OccupancyGrid toFuzzyLayerGrid(const FuzzyGrid& grid, Layer layer,

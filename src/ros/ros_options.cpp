@@ -87,6 +87,7 @@ void validate(const RosOptions& o) {
   requirePositive(o.tf_timeout, "tf_timeout");
   requirePositive(o.transform_publish_period, "transform_publish_period");
   requirePositive(o.map_update_interval, "map_update_interval");
+  require(o.map_max_cells >= 0, "parameter map_max_cells must be >= 0 (0: no bound)");
   const io::OccupancyThresholds& t = o.thresholds;
   require(t.free >= 0.0 && t.free < t.occupied && t.occupied <= 1.0,
           "parameters free_threshold and occupied_threshold must satisfy 0 <= free < occupied <= 1"
@@ -130,6 +131,7 @@ RosOptions loadRosOptions(const ros::NodeHandle& private_nh) {
   p.get("tf_timeout", o.tf_timeout);
   p.get("transform_publish_period", o.transform_publish_period);
   p.get("map_update_interval", o.map_update_interval);
+  p.get("map_max_cells", o.map_max_cells);
   p.get("occupied_threshold", o.thresholds.occupied);
   p.get("free_threshold", o.thresholds.free);
   p.get("scan_queue_size", o.scan_queue_size);

@@ -2,6 +2,7 @@
 // and the ROS OccupancyGrid: thresholds on the combined map of eq. (7).
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -27,9 +28,15 @@ struct OccupancyRaster {
 };
 
 int8_t classify(double combined, const OccupancyThresholds& t);
-// The whole seen area of the grid (empty raster for an empty grid).
+// The whole seen area of the grid (empty raster for an empty grid). With
+// `step` > 1 a raster cell covers step x step grid cells (resolution times
+// step): occupied if any of them is, else free if any is, else unknown (a
+// coarse map keeps every wall).
 OccupancyRaster occupancyFrom(const FuzzyGrid& grid,
-                              const OccupancyThresholds& t = OccupancyThresholds());
+                              const OccupancyThresholds& t = OccupancyThresholds(), int step = 1);
+// The smallest step at which the grid's seen area fits in `max_cells` raster
+// cells (1 for max_cells 0: no bound).
+int occupancyStep(const FuzzyGrid& grid, size_t max_cells);
 
 }  // namespace io
 }  // namespace fuzzy_slam

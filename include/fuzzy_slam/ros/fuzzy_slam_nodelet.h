@@ -87,6 +87,7 @@ class FuzzySlamNodelet : public nodelet::Nodelet {
   uint64_t published_version_ = 0;
   bool map_dirty_ = true;  // publish even if the version did not change (after reset)
   bool map_published_ = false;
+  ros::WallTime map_sent_at_;  // when `map` last went out
   // Map version each fuzzy layer was last published for (nullopt: not since
   // its last subscriber left).
   std::optional<uint64_t> fuzzy_sent_[3];

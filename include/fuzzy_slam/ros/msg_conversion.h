@@ -36,8 +36,10 @@ nav_msgs::MapMetaData mapMetaData(int width, int height, double resolution, doub
 // classification of eq. 7 (the same one the saved PGM uses), as a message.
 nav_msgs::OccupancyGrid toOccupancyGrid(const io::OccupancyRaster& raster, const std::string& frame,
                                         const ros::Time& stamp);
+// `step` as io::occupancyFrom (coarser cells for a large map).
 nav_msgs::OccupancyGrid toOccupancyGrid(const FuzzyGrid& grid, const io::OccupancyThresholds& t,
-                                        const std::string& frame, const ros::Time& stamp);
+                                        const std::string& frame, const ros::Time& stamp,
+                                        int step = 1);
 // A fuzzy layer (occupied, space or the combined eq. 7) scaled to 0..100.
 nav_msgs::OccupancyGrid toFuzzyLayerGrid(const FuzzyGrid& grid, Layer layer,
                                          const std::string& frame, const ros::Time& stamp);

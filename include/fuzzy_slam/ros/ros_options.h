@@ -56,6 +56,10 @@ struct RosOptions {
   double tf_timeout = 0.2;                 // s, how long a lookup may wait
   double transform_publish_period = 0.05;  // s; also how far ahead map->odom is stamped
   double map_update_interval = 2.0;        // s between map publications
+  // Cells of the published `map` at most (0: no bound): a larger map goes out
+  // at a multiple of the resolution (io::occupancyStep); ~dynamic_map and
+  // save_map keep the full one. 16 Mi cells: 16 MB a message.
+  int map_max_cells = 16 * 1024 * 1024;
   // Thresholds on the combined fuzzy map (eq. 7) for the ternary OccupancyGrid
   // and the saved PGM (params occupied_threshold, free_threshold).
   io::OccupancyThresholds thresholds;
