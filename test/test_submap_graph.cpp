@@ -200,6 +200,7 @@ std::vector<Pose2D> officeLaps(int laps) {
 // by the mapper with loop closure.
 struct LapMemory {
   std::vector<size_t> layers, bytes;
+  std::vector<size_t> map_bytes;  // the global map and the graph: the map memory
 };
 LapMemory lapMemory(double layer_coverage, int laps) {
   MapperOptions o;
@@ -210,6 +211,11 @@ LapMemory lapMemory(double layer_coverage, int laps) {
   Mapper m(o);
   const World w = officeWorld();
   const std::vector<Pose2D> lap = officeLaps(1);
+  // A SICK's fan (181 beams, 1 deg apart): kept scans as the logs' have them.
+  LaserSpec sick;
+  sick.beams = 181;
+  sick.angle_min = -M_PI / 2;
+  sick.increment = M_PI / 180;
   LapMemory out;
   Pose2D truth = lap.front(), odom;
   size_t i = 0;
@@ -218,30 +224,35 @@ LapMemory lapMemory(double layer_coverage, int laps) {
       const Pose2D step = lap[k - 1].between(lap[k]);
       truth = truth.compose(step);
       odom = odom.compose(step);
-      m.addScan(makeScan(w, truth, LaserSpec(), 0.005, static_cast<uint32_t>(i), 0.1 * i), odom);
+      m.addScan(makeScan(w, truth, sick, 0.005, static_cast<uint32_t>(i), 0.1 * i), odom);
       ++i;
     }
     size_t layers = 0;
     for (const Submap& s : m.submapGraph().submaps()) layers += !s.layer.empty();
     out.layers.push_back(layers);
     out.bytes.push_back(m.submapGraph().memoryBytes());
+    out.map_bytes.push_back(m.map().memoryBytes() + m.submapGraph().memoryBytes());
   }
   return out;
 }
 }  // namespace
 
-TEST(SubmapGraph, DrivingTheSameRoomsAgainAddsScansNotLayers) {
-  const LapMemory covered = lapMemory(LoopClosureOptions().layer_coverage, 4);
-  const LapMemory every = lapMemory(1.0, 4);
-  for (size_t l = 0; l < 4; ++l)
-    std::printf("lap %zu: %zu layers, %zu bytes (every submap a layer: %zu, %zu bytes)\n", l + 1,
-                covered.layers[l], covered.bytes[l], every.layers[l], every.bytes[l]);
+TEST(SubmapGraph, DrivingTheSameRoomsFiveTimesKeepsTheMapMemoryOfOne) {
+  const LapMemory covered = lapMemory(LoopClosureOptions().layer_coverage, 5);
+  const LapMemory every = lapMemory(1.0, 5);
+  for (size_t l = 0; l < 5; ++l)
+    std::printf(
+        "lap %zu: %zu layers, graph %zu bytes, map memory %zu bytes (every submap a "
+        "layer: %zu, %zu, %zu)\n",
+        l + 1, covered.layers[l], covered.bytes[l], covered.map_bytes[l], every.layers[l],
+        every.bytes[l], every.map_bytes[l]);
   // Later laps see what the first one saw: at most a layer or two more (the
   // first lap's end, and its submaps' edges).
-  EXPECT_LE(covered.layers[3], covered.layers[0] + 2);
-  EXPECT_GE(every.layers[3], 3 * every.layers[0]) << "the contrast: a layer per submap";
-  // The memory of laps 2-4 together grows by less than the first lap's.
-  EXPECT_LT(covered.bytes[3] - covered.bytes[0], covered.bytes[0]);
+  EXPECT_LE(covered.layers[4], covered.layers[0] + 2);
+  EXPECT_GE(every.layers[4], 4 * every.layers[0]) << "the contrast: a layer per submap";
+  // Memory follows the area: five laps within 1.3 times one lap.
+  EXPECT_LT(covered.map_bytes[4], 1.3 * covered.map_bytes[0]);
+  EXPECT_GT(every.map_bytes[4], 1.3 * every.map_bytes[0]) << "the contrast";
 }
 
 namespace {

@@ -91,7 +91,9 @@ class SubmapGraph {
   // renderNear() draws the stale part that registration at `at` reads
   // (every tile a scan from there can reach, with a margin, so that the next
   // scans find it drawn); renderStale() draws all of it (output: save,
-  // finish). Every part is drawn from every scan that reaches it, in order:
+  // finish); the parts renderNear draws after one mark cost at most one whole
+  // render, beyond that it draws all that is stale at once (long-range scans
+  // reach many parts). Every part is drawn from every scan that reaches it, in order:
   // once all is drawn the map is the one render() gives. Return whether they
   // drew.
   void markMoved(const FuzzyGrid& map);
@@ -130,10 +132,14 @@ class SubmapGraph {
   void applyGraph();
   // Draw the tiles of `map` in the tile range [tx0, tx1] x [ty0, ty1] (all
   // of them for nullptr) that are stale or not yet drawn.
+  // Returns the scans it drew.
   struct TileRange {
     int tx0, ty0, tx1, ty1;
+    Box box(double resolution) const;  // in metres
   };
-  void renderRegion(FuzzyGrid& map, const TileRange* region);
+  size_t renderRegion(FuzzyGrid& map, const TileRange* region);
+  // The scans whose local maps reach `region`.
+  size_t scansReaching(const TileRange& region, double resolution) const;
 
   LoopClosureOptions options_;
   RegistrationOptions fine_;
@@ -160,6 +166,7 @@ class SubmapGraph {
   bool pending_ = false;
   Box drawn_;
   double reach_ = 0.0;
+  size_t built_since_mark_ = 0;  // scans drawn by renderNear since the mark
   uint64_t version_ = 0;
   // Scratch space of the loop matches and the rendering.
   FuzzyGrid target_;

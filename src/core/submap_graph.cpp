@@ -29,6 +29,7 @@ void SubmapGraph::clear() {
   pending_ = false;
   drawn_ = Box();
   reach_ = 0.0;
+  built_since_mark_ = 0;
   ++version_;
 }
 
@@ -313,6 +314,7 @@ void SubmapGraph::markMoved(const FuzzyGrid& map) {
   });
   pending_ = true;
   drawn_ = Box();
+  built_since_mark_ = 0;
 }
 
 bool SubmapGraph::renderNear(FuzzyGrid& map, const Point2D& at) {
@@ -327,10 +329,16 @@ bool SubmapGraph::renderNear(FuzzyGrid& map, const Point2D& at) {
                          static_cast<int>(std::floor((at.y - r) / tile)),
                          static_cast<int>(std::floor((at.x + r) / tile)),
                          static_cast<int>(std::floor((at.y + r) / tile))};
-  renderRegion(map, &region);
-  drawn_ = Box();
-  drawn_.add(region.tx0 * tile, region.ty0 * tile);
-  drawn_.add((region.tx1 + 1) * tile, (region.ty1 + 1) * tile);
+  // The parts drawn since the mark cost at most one whole render: beyond
+  // that the rest is drawn at once (long-range scans reach many parts).
+  size_t total = 0;
+  for (const Submap& s : submaps_) total += s.scans.size();
+  if (built_since_mark_ + scansReaching(region, map.resolution()) > total) {
+    renderStale(map);
+    return true;
+  }
+  built_since_mark_ += renderRegion(map, &region);
+  drawn_ = region.box(map.resolution());
   return true;
 }
 
@@ -341,7 +349,25 @@ bool SubmapGraph::renderStale(FuzzyGrid& map) {
   return true;
 }
 
-void SubmapGraph::renderRegion(FuzzyGrid& map, const TileRange* region) {
+Box SubmapGraph::TileRange::box(double resolution) const {
+  const double tile = FuzzyGrid::kTileSize * resolution;
+  Box b;
+  b.add(tx0 * tile, ty0 * tile);
+  b.add((tx1 + 1) * tile, (ty1 + 1) * tile);
+  return b;
+}
+
+size_t SubmapGraph::scansReaching(const TileRange& region, double resolution) const {
+  const Box area = region.box(resolution);
+  size_t n = 0;
+  for (const Submap& s : submaps_) {
+    if (!s.extent.moved(s.correction).intersects(area)) continue;
+    for (const Box& f : s.footprints) n += f.moved(s.correction).intersects(area);
+  }
+  return n;
+}
+
+size_t SubmapGraph::renderRegion(FuzzyGrid& map, const TileRange* region) {
   auto inside = [&](int tx, int ty) {
     return !region ||
            (tx >= region->tx0 && tx <= region->tx1 && ty >= region->ty0 && ty <= region->ty1);
@@ -359,12 +385,9 @@ void SubmapGraph::renderRegion(FuzzyGrid& map, const TileRange* region) {
   auto write = [&](int tx, int ty) {
     return inside(tx, ty) && !fresh.count(FuzzyGrid::tileKey(tx, ty));
   };
-  Box area;  // the region (m), to skip the scans that do not reach it
-  if (region) {
-    const double tile = FuzzyGrid::kTileSize * map.resolution();
-    area.add(region->tx0 * tile, region->ty0 * tile);
-    area.add((region->tx1 + 1) * tile, (region->ty1 + 1) * tile);
-  }
+  // The region (m), to skip the scans that do not reach it.
+  const Box area = region ? region->box(map.resolution()) : Box();
+  size_t built = 0;
   for (const Submap& s : submaps_) {
     if (region && !s.extent.moved(s.correction).intersects(area)) continue;
     for (size_t k = 0; k < s.scans.size(); ++k) {
@@ -372,9 +395,11 @@ void SubmapGraph::renderRegion(FuzzyGrid& map, const TileRange* region) {
       s.scans[k].decode(scan_);
       builder_.build(scan_, s.correction.compose(s.scans[k].laserPose()), local_);
       map.integrate(local_, write);
+      ++built;
     }
   }
   ++renders_;
+  return built;
 }
 
 size_t SubmapGraph::memoryBytes() const {
