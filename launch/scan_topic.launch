@@ -6,7 +6,7 @@
   <arg name="map_frame" default="map" doc="frame of the map, pose and trajectory"/>
   <arg name="odom_frame" default="odom" doc="odometry frame; empty: no odometry (map -> base_frame is broadcast, motion_model must not be odometry)"/>
   <arg name="base_frame" default="base_link" doc="robot base frame"/>
-  <arg name="sensor_profile" default="urg04lx" doc="urg04lx, utm30lx, sick_lms or custom"/>
+  <arg name="sensor_profile" default="auto" doc="auto (picked from the first scans), urg04lx, utm30lx, sick_lms or custom"/>
   <arg name="motion_model" default="odometry" doc="odometry, cmd_vel, constant_velocity or none"/>
   <arg name="params_file" default="" doc="optional YAML file of further parameters (any ~name, e.g. registration: {window_xy: 0.2})"/>
   <arg name="standalone" default="false" doc="true: run fuzzy_slam_node instead of a nodelet in its own manager"/>

@@ -50,16 +50,6 @@ FuzzyGrid arcGrid() {
 
 }  // namespace
 
-TEST(OccupancyRaster, ThresholdsOnTheCombinedMap) {
-  const OccupancyThresholds t;  // map_server's 0.65 / 0.196
-  EXPECT_EQ(classify(0.9, t), 100);
-  EXPECT_EQ(classify(0.651, t), 100);
-  EXPECT_EQ(classify(0.65, t), -1);
-  EXPECT_EQ(classify(0.3, t), -1);  // u: never seen
-  EXPECT_EQ(classify(0.195, t), 0);
-  EXPECT_EQ(classify(0.0, t), 0);
-}
-
 TEST(MapServerFiles, RoundTripOfAHandMadeRaster) {
   ScratchDir dir;
   OccupancyRaster r;
@@ -98,7 +88,7 @@ TEST(MapServerFiles, RoundTripOfAHandMadeRaster) {
 TEST(MapServerFiles, FuzzyGridRoundTrip) {
   ScratchDir dir;
   const FuzzyGrid grid = arcGrid();
-  const OccupancyRaster r = occupancyFrom(grid);
+  const OccupancyRaster r = occupancyFrom(grid, OccupancyRule());
   ASSERT_GT(r.width, 0);
   auto cellAt = [&](const OccupancyRaster& m, double x, double y) -> int {
     const int cx = static_cast<int>(std::floor((x - m.origin_x) / m.resolution));
@@ -122,13 +112,13 @@ TEST(MapServerFiles, FuzzyGridRoundTrip) {
 
 TEST(MapServerFiles, CoarseRasterKeepsEveryWallAndFitsTheBound) {
   const FuzzyGrid grid = arcGrid();
-  const OccupancyRaster fine = occupancyFrom(grid);
+  const OccupancyRaster fine = occupancyFrom(grid, OccupancyRule());
   const size_t cells = static_cast<size_t>(fine.width) * fine.height;
   EXPECT_EQ(occupancyStep(grid, 0), 1);
   EXPECT_EQ(occupancyStep(grid, cells), 1);
   const int step = occupancyStep(grid, cells / 5);
   EXPECT_GE(step, 3);
-  const OccupancyRaster coarse = occupancyFrom(grid, OccupancyThresholds(), step);
+  const OccupancyRaster coarse = occupancyFrom(grid, OccupancyRule(), step);
   EXPECT_LE(static_cast<size_t>(coarse.width) * coarse.height, cells / 5);
   EXPECT_DOUBLE_EQ(coarse.resolution, fine.resolution * step);
   EXPECT_DOUBLE_EQ(coarse.origin_x, fine.origin_x);

@@ -144,6 +144,8 @@ TEST(SubmapGraph, DrawsTheLiveMapAgainFromItsScans) {
   size_t cells = 0;
   for (int iy = y0 - 1; iy <= y1 + 1; ++iy)
     for (int ix = x0 - 1; ix <= x1 + 1; ++ix) {
+      ASSERT_EQ(d.live.readings(ix, iy).hits, drawn.readings(ix, iy).hits) << ix << "," << iy;
+      ASSERT_EQ(d.live.readings(ix, iy).passes, drawn.readings(ix, iy).passes) << ix << "," << iy;
       const auto a = d.live.cell(ix, iy), b = drawn.cell(ix, iy);
       ASSERT_EQ(a.has_value() && d.live.known(ix, iy), b.has_value() && drawn.known(ix, iy));
       if (!a || !b) continue;
@@ -269,6 +271,9 @@ void expectSameMap(const FuzzyGrid& a, const FuzzyGrid& b) {
   for (int iy = y0 - 1; iy <= y1 + 1; ++iy)
     for (int ix = x0 - 1; ix <= x1 + 1; ++ix) {
       ASSERT_EQ(a.known(ix, iy), b.known(ix, iy)) << ix << "," << iy;
+      // The ternary map's readings too (occupancy_rule.h).
+      ASSERT_EQ(a.readings(ix, iy).hits, b.readings(ix, iy).hits) << ix << "," << iy;
+      ASSERT_EQ(a.readings(ix, iy).passes, b.readings(ix, iy).passes) << ix << "," << iy;
       if (!a.known(ix, iy)) continue;
       const auto p = *a.cell(ix, iy), q = *b.cell(ix, iy);
       ASSERT_EQ(p.occ_peak, q.occ_peak) << ix << "," << iy;

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "fuzzy_slam/local_fuzzy_map.h"
+#include "fuzzy_slam/occupancy_rule.h"
 #include "fuzzy_slam/pose2d.h"
 
 namespace fuzzy_slam {
@@ -85,6 +86,7 @@ class FuzzyGrid {
     // and their weighted offsets from its lower-left corner (m), so the mean
     // hit is corner + (hit_x, hit_y) / hit_w.
     float hit_w = 0.f, hit_x = 0.f, hit_y = 0.f;
+    uint8_t hits = 0, passes = 0;  // the ternary map's evidence (occupancy_rule.h)
   };
 
   explicit FuzzyGrid(double resolution = 0.05, double unknown_level = 0.3,
@@ -149,6 +151,7 @@ class FuzzyGrid {
   float value(Layer layer, int ix, int iy) const;
   bool known(int ix, int iy) const;
   std::optional<Cell> cell(int ix, int iy) const;  // nullopt where never written
+  ReadingCounts readings(int ix, int iy) const;
 
   // Read a layer at a metric point (map frame).
   double sample(Layer layer, double x, double y, Interpolation interp) const;
@@ -157,6 +160,9 @@ class FuzzyGrid {
 
   // Bounds of the cells seen so far (inclusive). False when empty.
   bool bounds(int& min_ix, int& min_iy, int& max_ix, int& max_iy) const;
+  // ... of the cells with readings (hits or passes); they may lie outside
+  // bounds(): the end cell of a reading too far to make an obstacle (K = 0).
+  bool readingBounds(int& min_ix, int& min_iy, int& max_ix, int& max_iy) const;
   DenseLayer crop(Layer layer, int ix0, int iy0, int width, int height) const;
   DenseLayer cropAll(Layer layer) const;
   // The value a cell nobody saw reads as in `layer` (u for Combined, else 0).
@@ -201,12 +207,20 @@ class FuzzyGrid {
     float occ_peak[kCells] = {}, space_peak[kCells] = {}, occ_evidence[kCells] = {},
           space_evidence[kCells] = {};
     float occ_count[kCells] = {}, occ_mean[kCells] = {};
+    uint8_t hit_count[kCells] = {}, pass_count[kCells] = {};  // the ternary map's readings
     std::unique_ptr<HitSums> hits;  // only in a grid that keeps hit positions
     Cell get(int k) const {
       Cell c{occ_peak[k],       space_peak[k], occ_evidence[k],
              space_evidence[k], occ_count[k],  occ_mean[k]};
       if (hits) c.hit_w = hits->w[k], c.hit_x = hits->x[k], c.hit_y = hits->y[k];
+      c.hits = hit_count[k], c.passes = pass_count[k];
       return c;
+    }
+    // Adds counts, halving both while either exceeds 8 bits (keeps the ratio).
+    void addReadings(int k, unsigned h, unsigned p) {
+      h += hit_count[k], p += pass_count[k];
+      while (h > 255 || p > 255) h = (h + 1) >> 1, p = (p + 1) >> 1;
+      hit_count[k] = static_cast<uint8_t>(h), pass_count[k] = static_cast<uint8_t>(p);
     }
     bool known(int k) const { return occ_evidence[k] + space_evidence[k] > 0.f; }
     // mu_o, mu_s (the integration's formulas above) and the layers of cell k.
@@ -252,6 +266,8 @@ class FuzzyGrid {
     return lookupTile(key);
   }
   const Tile* lookupTile(int64_t key) const;
+  template <typename Pred>
+  bool boundsWhere(Pred pred, int& min_ix, int& min_iy, int& max_ix, int& max_iy) const;
   float peakAt(int ix, int iy) const {
     const Tile* t = tileFor(ix, iy);
     return t ? t->occ_peak[cellOf(ix, iy)] : 0.f;
@@ -378,10 +394,11 @@ void FuzzyGrid::integrateInto(const LocalFuzzyMap& local, Write& write) {
         for (int cy = by; cy < by + B; ++cy)
           for (int cx = bx; cx < bx + B; ++cx) {
             const LocalCell& l = cells[cy * L + cx];
-            if (l.occupied <= 0.f && l.space <= 0.f) continue;
+            if (l.occupied <= 0.f && l.space <= 0.f && (l.hits | l.passes) == 0) continue;
             const int ix = tx * L + cx, iy = ty * L + cy;
             if (!t) t = tileFor(ix, iy, true);
             const int k = cellOf(ix, iy);
+            t->addReadings(k, l.hits, l.passes);
             if (l.occupied > 0.f) {
               // Obstacle evidence overrides the free cone's sliver in the same cell.
               t->occ_peak[k] = std::max(t->occ_peak[k], l.occupied);

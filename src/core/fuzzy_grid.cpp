@@ -87,6 +87,7 @@ void FuzzyGrid::setCell(int ix, int iy, const Cell& c) {
   t->occ_peak[k] = c.occ_peak, t->space_peak[k] = c.space_peak;
   t->occ_evidence[k] = c.occ_evidence, t->space_evidence[k] = c.space_evidence;
   t->occ_count[k] = c.occ_count, t->occ_mean[k] = c.occ_mean;
+  t->hit_count[k] = c.hits, t->pass_count[k] = c.passes;
   if (keep_hits_ && (c.hit_w > 0.f || t->hits)) {
     if (!t->hits) t->hits = std::make_unique<Tile::HitSums>();
     t->hits->w[k] = c.hit_w, t->hits->x[k] = c.hit_x, t->hits->y[k] = c.hit_y;
@@ -112,6 +113,13 @@ float FuzzyGrid::value(Layer layer, int ix, int iy) const {
   return t ? t->value(layer, cellOf(ix, iy), unknown_) : unseenValue(layer);
 }
 
+ReadingCounts FuzzyGrid::readings(int ix, int iy) const {
+  const Tile* t = tileFor(ix, iy);
+  if (!t) return {};
+  const int k = cellOf(ix, iy);
+  return {t->hit_count[k], t->pass_count[k]};
+}
+
 bool FuzzyGrid::known(int ix, int iy) const {
   const Tile* t = tileFor(ix, iy);
   return t && t->known(cellOf(ix, iy));
@@ -130,6 +138,17 @@ double FuzzyGrid::sample(Layer layer, const Pose2D& pose, const Point2D& p,
 }
 
 bool FuzzyGrid::bounds(int& min_ix, int& min_iy, int& max_ix, int& max_iy) const {
+  return boundsWhere([](const Tile& t, int k) { return t.known(k); }, min_ix, min_iy, max_ix,
+                     max_iy);
+}
+
+bool FuzzyGrid::readingBounds(int& min_ix, int& min_iy, int& max_ix, int& max_iy) const {
+  return boundsWhere([](const Tile& t, int k) { return (t.hit_count[k] | t.pass_count[k]) != 0; },
+                     min_ix, min_iy, max_ix, max_iy);
+}
+
+template <typename Pred>
+bool FuzzyGrid::boundsWhere(Pred pred, int& min_ix, int& min_iy, int& max_ix, int& max_iy) const {
   if (tiles_.empty()) return false;
   // Tight bounds: scan the border tiles' cells once (cheap: reads only).
   min_ix = min_iy = INT32_MAX;
@@ -140,7 +159,7 @@ bool FuzzyGrid::bounds(int& min_ix, int& min_iy, int& max_ix, int& max_iy) const
     const Tile& t = *kv.second;
     for (int cy = 0; cy < kTileSize; ++cy)
       for (int cx = 0; cx < kTileSize; ++cx) {
-        if (!t.known(cy * kTileSize + cx)) continue;
+        if (!pred(t, cy * kTileSize + cx)) continue;
         const int ix = tx * kTileSize + cx, iy = ty * kTileSize + cy;
         min_ix = std::min(min_ix, ix), max_ix = std::max(max_ix, ix);
         min_iy = std::min(min_iy, iy), max_iy = std::max(max_iy, iy);

@@ -127,6 +127,7 @@ template struct Parameter<LocalMapOptions>;
 template struct Parameter<RegistrationOptions>;
 template struct Parameter<CuckooOptions>;
 template struct Parameter<LoopClosureOptions>;
+template struct Parameter<OccupancyRule>;
 template struct Parameter<MapperOptions>;
 
 // ------------------------------------------------------------ table building
@@ -256,7 +257,8 @@ std::vector<Parameter<SensorProfile>> buildSensor() {
   t.choice(
       "sensor/profile", sensorProfileNames(), [](const O& p) { return p.name; },
       [](O& p, const std::string& v) { p = sensorProfile(v); },
-      "Sensor profile; sets every sensor/* field, applied before the other sensor/* parameters");
+      "Sensor profile (auto: from the first scans' angular step, field of view and range_max); "
+      "sets every sensor/* field, applied before the other sensor/* parameters");
   t.real("sensor/delta_r_abs", "m", above(0), &O::delta_r_abs,
          "Range accuracy below delta_r_switch (eq. 1)");
   t.real("sensor/delta_r_rel", "", atLeast(0), &O::delta_r_rel,
@@ -268,7 +270,8 @@ std::vector<Parameter<SensorProfile>> buildSensor() {
   t.real("sensor/range_min", "m", atLeast(0), &O::range_min,
          "Readings below are ignored; less than sensor/range_max");
   t.real("sensor/range_max", "m", above(0), &O::range_max,
-         "Readings at or beyond are no-return (max range)");
+         "Readings at or beyond are no-return (max range); unless given, a no-return value found "
+         "in the first scans counts as no-return too");
   t.list("sensor/k_poly", "", anyValue(), &O::k_poly,
          "K(rho) polynomial coefficients, constant term first (eq. 4)");
   t.real("sensor/k_poly_unit", "m", above(0), &O::k_poly_unit,
@@ -476,6 +479,21 @@ std::vector<Parameter<LoopClosureOptions>> buildLoopClosure() {
   return t.take();
 }
 
+// --- the ternary OccupancyGrid (/map, save_map, map.pgm): p = hits / (hits + passes)
+std::vector<Parameter<OccupancyRule>> buildOccupancy() {
+  using O = OccupancyRule;
+  TableBuilder<O> t;
+  t.real("occupancy/occupied_thresh", "", closedOpen(0, 1), &O::occupied_thresh,
+         "A cell is occupied where its hit rate p exceeds this (and min_hits)");
+  t.real("occupancy/free_thresh", "", closedOpen(0, 1), &O::free_thresh,
+         "... free where p is below this (and min_readings); else unknown");
+  t.integer("occupancy/min_hits", closed(1, 255), &O::min_hits,
+            "Readings that must end in a cell before it is occupied");
+  t.integer("occupancy/min_readings", closed(1, 255), &O::min_readings,
+            "Readings (hits + passes) a cell needs before it is free");
+  return t.take();
+}
+
 // Every table, built once.
 struct Tables {
   std::vector<Parameter<SensorProfile>> sensor = buildSensor();
@@ -483,6 +501,7 @@ struct Tables {
   std::vector<Parameter<RegistrationOptions>> registration = buildRegistration();
   std::vector<Parameter<CuckooOptions>> cuckoo = buildCuckoo();
   std::vector<Parameter<LoopClosureOptions>> loop_closure = buildLoopClosure();
+  std::vector<Parameter<OccupancyRule>> occupancy = buildOccupancy();
   std::vector<MapperParameter> all = buildAll();
 
   std::vector<MapperParameter> buildAll() const {
@@ -493,6 +512,7 @@ struct Tables {
     appendAs(out, cuckoo, [](MapperOptions& o) -> CuckooOptions& { return o.registration.cuckoo; });
     for (auto& p : buildMapperGroup()) out.push_back(std::move(p));
     appendAs(out, loop_closure, &MapperOptions::loop_closure);
+    appendAs(out, occupancy, &MapperOptions::occupancy);
     return out;
   }
 };
@@ -518,6 +538,9 @@ const std::vector<Parameter<CuckooOptions>>& cuckooParameters() {
 }
 const std::vector<Parameter<LoopClosureOptions>>& loopClosureParameters() {
   return tables().loop_closure;
+}
+const std::vector<Parameter<OccupancyRule>>& occupancyParameters() {
+  return tables().occupancy;
 }
 const std::vector<MapperParameter>& mapperParameters() {
   return tables().all;

@@ -20,8 +20,10 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "fuzzy_slam/SaveMap.h"
+#include "fuzzy_slam/io/sensor_setup.h"
 #include "fuzzy_slam/mapper.h"
 #include "fuzzy_slam/ros/hokuyo_driver.h"
 #include "fuzzy_slam/ros/ros_options.h"
@@ -47,6 +49,21 @@ class FuzzySlamNodelet : public nodelet::Nodelet {
 
   // The scan path after conversion; returns false when the scan was skipped.
   bool processScan(Scan scan, const std::string& laser_frame, const ros::Time& stamp);
+  // A scan ready for the mapper: its laser mount set, its odometry and the
+  // command (cmd_vel model, zero when stale) at its arrival.
+  struct Command {
+    double v = 0.0, w = 0.0;
+  };
+  struct PendingScan {
+    Scan scan;
+    std::optional<Pose2D> odom;
+    ros::Time stamp;
+    Command cmd;
+  };
+  // Until the sensor is decided, scans wait for it.
+  bool probeSensor(PendingScan scan);
+  // A scan into the mapper, and the results out.
+  bool mapScan(PendingScan scan);
   // True when the scan should be mapped; resets on a backwards time jump.
   bool checkTime(double stamp);
   void resetMapping(const std::string& why);
@@ -92,6 +109,13 @@ class FuzzySlamNodelet : public nodelet::Nodelet {
   // its last subscriber left).
   std::optional<uint64_t> fuzzy_sent_[3];
 
+  // The sensor profile and no-return value, decided from the first scans
+  // (io/sensor_setup.h); the scans that wait for it.
+  std::vector<PendingScan> pending_;
+  bool sensor_ready_ = false;
+  io::SensorSetup sensor_setup_;
+  SensorInputFilter sensor_filter_;
+
   std::atomic<bool> paused_{false};
 
   std::mutex cmd_mutex_;
@@ -110,6 +134,8 @@ class FuzzySlamNodelet : public nodelet::Nodelet {
     ros::WallTime window_start;
     double rate_hz = 0.0;
     std::string last_problem;
+    RangeFit sensor_fit;  // readings the sensor profile drops (a poor fit: wrong profile)
+    size_t no_return_readings = 0;
   } stats_;
 };
 

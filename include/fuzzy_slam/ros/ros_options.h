@@ -5,9 +5,9 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
-#include "fuzzy_slam/io/occupancy_raster.h"
 #include "fuzzy_slam/mapper.h"
 #include "fuzzy_slam/pose2d.h"
 
@@ -60,9 +60,6 @@ struct RosOptions {
   // at a multiple of the resolution (io::occupancyStep); ~dynamic_map and
   // save_map keep the full one. 16 Mi cells: 16 MB a message.
   int map_max_cells = 16 * 1024 * 1024;
-  // Thresholds on the combined fuzzy map (eq. 7) for the ternary OccupancyGrid
-  // and the saved PGM (params occupied_threshold, free_threshold).
-  io::OccupancyThresholds thresholds;
   int scan_queue_size = 10;
   // A cmd_vel older than this counts as zero (s) for the commanded-velocity model.
   double cmd_vel_timeout = 0.5;
@@ -70,8 +67,11 @@ struct RosOptions {
   std::string map_file_prefix = "fuzzy_map";
 
   // The mapper's own parameters, by the names of mapperParameters()
-  // (~sensor/profile, ~registration/window_xy, ~mapper/motion_model, ...).
+  // (~sensor/profile, ~registration/window_xy, ~mapper/motion_model, ...),
+  // and those of them that were set, as name/value pairs: the sensor setup
+  // (io/sensor_setup.h) applies them again over the profile it picks.
   MapperOptions mapper;
+  std::vector<std::pair<std::string, std::string>> mapper_params;
 };
 
 // Throws std::invalid_argument with a message naming the bad parameter.
