@@ -200,8 +200,9 @@ void SubmapGraph::keepLayer(size_t query) {
     reach = std::max(reach, std::hypot(c.x - q.origin.x, c.y - q.origin.y));
   });
   // The tiles of q's grid frame that older layers cover where the graph now
-  // puts them (a tile counts where its centre lands), each with one submap
-  // that covers it.
+  // puts them (a tile counts where its centre lands), each with the newest
+  // submap that covers it: the least drift between it and q (Decisions:
+  // matching layers).
   std::unordered_map<int64_t, size_t> covered;
   auto key = [](int64_t tx, int64_t ty) { return (tx << 32) ^ static_cast<uint32_t>(ty); };
   const Pose2D qa = q.anchor();
@@ -213,9 +214,8 @@ void SubmapGraph::keepLayer(size_t query) {
     const Pose2D to_q = q.correction.inverse().compose(t.correction);
     t.layer.forEachTile([&](int tx, int ty, size_t) {
       const Point2D c = to_q.transform(centre(tx, ty));
-      covered.emplace(key(static_cast<int64_t>(std::floor(c.x / tile)),
-                          static_cast<int64_t>(std::floor(c.y / tile))),
-                      j);
+      covered[key(static_cast<int64_t>(std::floor(c.x / tile)),
+                  static_cast<int64_t>(std::floor(c.y / tile)))] = j;
     });
   }
   size_t seen = 0, in = 0;
