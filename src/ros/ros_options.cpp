@@ -87,6 +87,7 @@ void validate(const RosOptions& o) {
   requirePositive(o.tf_timeout, "tf_timeout");
   requirePositive(o.transform_publish_period, "transform_publish_period");
   requirePositive(o.map_update_interval, "map_update_interval");
+  require(o.map_max_cells >= 0, "parameter map_max_cells must be >= 0 (0: no bound)");
   require(o.scan_queue_size >= 1, "parameter scan_queue_size must be >= 1");
   requirePositive(o.cmd_vel_timeout, "cmd_vel_timeout");
   if (o.mapper.motion_model == MotionModel::Odometry)
@@ -125,6 +126,7 @@ RosOptions loadRosOptions(const ros::NodeHandle& private_nh) {
   p.get("tf_timeout", o.tf_timeout);
   p.get("transform_publish_period", o.transform_publish_period);
   p.get("map_update_interval", o.map_update_interval);
+  p.get("map_max_cells", o.map_max_cells);
   // The thresholds on eq. (7) that the ternary map had before its evidence
   // rule: a launch file still setting them would not get what it asks for.
   for (const char* old : {"occupied_threshold", "free_threshold"}) {

@@ -35,8 +35,9 @@ nav_msgs::MapMetaData mapMetaData(int width, int height, double resolution, doub
 // offline runner's map.pgm use), as a message.
 nav_msgs::OccupancyGrid toOccupancyGrid(const io::OccupancyRaster& raster, const std::string& frame,
                                         const ros::Time& stamp);
+// `step` as io::occupancyFrom (coarser cells for a large map).
 nav_msgs::OccupancyGrid toOccupancyGrid(const Mapper& mapper, const std::string& frame,
-                                        const ros::Time& stamp);
+                                        const ros::Time& stamp, int step = 1);
 // A fuzzy layer (occupied, space or the combined eq. 7) scaled to 0..100.
 nav_msgs::OccupancyGrid toFuzzyLayerGrid(const FuzzyGrid& grid, Layer layer,
                                          const std::string& frame, const ros::Time& stamp);
