@@ -1,13 +1,15 @@
 // FuzzyGrid: the global fuzzy map. Per cell it keeps the occupied confidence
-// mu_o and the space confidence mu_s of the paper, on a sparse set of square
-// tiles so that it grows in every direction and its memory follows the area
-// seen, not a bounding box fixed in advance.
+// mu_o and the space confidence mu_s of the paper, on a sparse set of small
+// square tiles so that it grows in every direction and its memory follows the
+// area seen, not a bounding box fixed in advance (a long free ray touches
+// many tiles only along a line: small tiles hold few cells nobody saw).
 //
 // Cell convention (used by writing AND by reading: a half-cell slip between
 // the two is a registration bias): cell (i, j) covers [i*res, (i+1)*res) x
 // [j*res, (j+1)*res) and its centre is ((i+0.5)*res, (j+0.5)*res).
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <memory>
@@ -33,6 +35,10 @@ namespace fuzzy_slam {
 // in bench/RESULTS.md).
 enum class Layer { Occupied, Space, Combined, Known, OccupiedUnion, OccupiedMean };
 enum class Interpolation { Nearest, Bilinear };
+// Whether a grid keeps the sub-cell hit positions (Cell::hit_*): only the
+// hit refinement of registration reads them (RegistrationOptions::
+// hit_refine_iterations), so by default they cost no memory.
+enum class HitPositions { Dropped, Kept };
 
 // The bilinear blend of every bilinear read of a layer: c00 at cell (i, j),
 // c10 at (i + 1, j), c01 at (i, j + 1), c11 at (i + 1, j + 1), and (fx, fy)
@@ -74,7 +80,7 @@ class FuzzyGrid {
     float space_peak = 0.f;    // max over time of M_s (eq. 6 extended over time)
     float occ_evidence = 0.f;  // sum of the shape factors of the obstacle evidence
     float space_evidence = 0.f;
-    float occ_count = 0.f;  // scans that gave obstacle evidence (fractional after fuse)
+    float occ_count = 0.f;  // scans that gave obstacle evidence
     float occ_mean = 0.f;   // occ_evidence / occ_count: Layer::OccupiedMean
     // Sub-cell hit position: the sum of the hit weights falling in the cell
     // and their weighted offsets from its lower-left corner (m), so the mean
@@ -83,9 +89,11 @@ class FuzzyGrid {
     uint8_t hits = 0, passes = 0;  // the ternary map's evidence (occupancy_rule.h)
   };
 
-  explicit FuzzyGrid(double resolution = 0.05, double unknown_level = 0.3);
+  explicit FuzzyGrid(double resolution = 0.05, double unknown_level = 0.3,
+                     HitPositions hits = HitPositions::Dropped);
 
   double resolution() const { return resolution_; }
+  bool keepsHits() const { return keep_hits_; }
   double unknownLevel() const { return unknown_; }
   void setUnknownLevel(double u) { unknown_ = u; }
 
@@ -103,16 +111,37 @@ class FuzzyGrid {
   // often is cleared. For a single scan this is the paper's M_o and M_s with
   // obstacle cells taking precedence over the free cone's sliver in them.
   void integrate(const LocalFuzzyMap& local);
+  // The same into the tiles (tx, ty) that write(tx, ty) allows only: a
+  // region drawn again (SubmapGraph) gets, cell for cell, what integrating
+  // every scan would have given it.
+  template <typename Write>
+  void integrate(const LocalFuzzyMap& local, Write&& write) {
+    integrateInto(local, write);
+  }
+  // Remove the tiles (tx, ty) whose key (tileKey) is in `keys`.
+  template <typename Keys>
+  void eraseTiles(const Keys& keys) {
+    for (const int64_t k : keys) tiles_.erase(k);
+    last_tile_ = nullptr;
+  }
+  // Visit every tile: fn(tx, ty).
+  template <typename Fn>
+  void forEachTile(Fn&& fn) const {
+    for (const auto& kv : tiles_)
+      fn(static_cast<int>(kv.first >> 32), static_cast<int32_t>(kv.first & 0xffffffff));
+  }
+  bool hasTile(int tx, int ty) const { return tiles_.count(tileKey(tx, ty)) > 0; }
+  static int64_t tileKey(int tx, int ty) {
+    return (static_cast<int64_t>(tx) << 32) ^ static_cast<uint32_t>(ty);
+  }
 
-  // Record a hit point (map frame) with weight w in the cell holding it.
+  // Record a hit point (map frame) with weight w in the cell holding it (a
+  // grid that drops hit positions ignores it).
   void addHit(const Point2D& q, float w);
 
-  // Fuzzy union with another grid whose frame sits at `pose` in this one
-  // (loop closure rebuilds the global map from its submaps this way): per
-  // cell the peaks take the max and the evidences add, as if the other
-  // grid's scans had been integrated here. The other grid is read bilinearly
-  // at each cell centre (exact for a whole-cell shift without rotation).
-  void fuse(const FuzzyGrid& other, const Pose2D& pose);
+  // Write cell (ix, iy) as `c` (a grid made from another representation of
+  // one, e.g. a MatchingLayer).
+  void setCell(int ix, int iy, const Cell& c);
 
   // Occupied and space confidence of a cell (0 where unseen).
   float occupied(int ix, int iy) const;
@@ -136,13 +165,34 @@ class FuzzyGrid {
   bool readingBounds(int& min_ix, int& min_iy, int& max_ix, int& max_iy) const;
   DenseLayer crop(Layer layer, int ix0, int iy0, int width, int height) const;
   DenseLayer cropAll(Layer layer) const;
+  // The value a cell nobody saw reads as in `layer` (u for Combined, else 0).
+  float unseenValue(Layer layer) const {
+    return layer == Layer::Combined ? static_cast<float>(unknown_) : 0.f;
+  }
+  // Visit every cell of every tile, tile by tile: fn(ix, iy, value, known)
+  // with the cell's value in `layer`. Cells outside the tiles are unseen
+  // (unseenValue). Writers of whole-map images fill with that and visit: no
+  // dense float copy of a layer (a 6000 x 6000 map is 144 MB per layer).
+  template <typename Fn>
+  void forEachCell(Layer layer, Fn&& fn) const {
+    for (const auto& [key, tile] : tiles_) {
+      const int x0 = static_cast<int>(key >> 32) * kTileSize;
+      const int y0 = static_cast<int32_t>(key & 0xffffffff) * kTileSize;
+      for (int k = 0; k < Tile::kCells; ++k)
+        fn(x0 + (k & (kTileSize - 1)), y0 + (k >> kTileBits), tile->value(layer, k, unknown_),
+           tile->known(k));
+    }
+  }
 
   void clear();
   bool empty() const { return tiles_.empty(); }
   friend class GridWindow;
   size_t tileCount() const { return tiles_.size(); }
   size_t memoryBytes() const;
-  static constexpr int kTileBits = 6;  // 64 x 64 cells per tile
+  // 16 x 16 cells per tile: 74-79 % of a tile's cells are seen on the shared
+  // logs, against 48-55 % with 64 x 64 (Decisions: grid tiles, in
+  // bench/RESULTS.md).
+  static constexpr int kTileBits = 4;
   static constexpr int kTileSize = 1 << kTileBits;
 
  private:
@@ -151,22 +201,53 @@ class FuzzyGrid {
   // registration reads only occ_mean, so each touches the memory it needs.
   struct Tile {
     static constexpr int kCells = kTileSize * kTileSize;
-    float occ_peak[kCells], space_peak[kCells], occ_evidence[kCells], space_evidence[kCells];
-    float hit_w[kCells], hit_x[kCells], hit_y[kCells];
-    float occ_count[kCells], occ_mean[kCells];
-    uint8_t hits[kCells], passes[kCells];
+    struct HitSums {
+      float w[kCells] = {}, x[kCells] = {}, y[kCells] = {};
+    };
+    float occ_peak[kCells] = {}, space_peak[kCells] = {}, occ_evidence[kCells] = {},
+          space_evidence[kCells] = {};
+    float occ_count[kCells] = {}, occ_mean[kCells] = {};
+    uint8_t hit_count[kCells] = {}, pass_count[kCells] = {};  // the ternary map's readings
+    std::unique_ptr<HitSums> hits;  // only in a grid that keeps hit positions
     Cell get(int k) const {
-      return {occ_peak[k],  space_peak[k], occ_evidence[k], space_evidence[k],
-              occ_count[k], occ_mean[k],   hit_w[k],        hit_x[k],
-              hit_y[k],     hits[k],       passes[k]};
+      Cell c{occ_peak[k],       space_peak[k], occ_evidence[k],
+             space_evidence[k], occ_count[k],  occ_mean[k]};
+      if (hits) c.hit_w = hits->w[k], c.hit_x = hits->x[k], c.hit_y = hits->y[k];
+      c.hits = hit_count[k], c.passes = pass_count[k];
+      return c;
     }
     // Adds counts, halving both while either exceeds 8 bits (keeps the ratio).
     void addReadings(int k, unsigned h, unsigned p) {
-      h += hits[k], p += passes[k];
+      h += hit_count[k], p += pass_count[k];
       while (h > 255 || p > 255) h = (h + 1) >> 1, p = (p + 1) >> 1;
-      hits[k] = static_cast<uint8_t>(h), passes[k] = static_cast<uint8_t>(p);
+      hit_count[k] = static_cast<uint8_t>(h), pass_count[k] = static_cast<uint8_t>(p);
     }
     bool known(int k) const { return occ_evidence[k] + space_evidence[k] > 0.f; }
+    // mu_o, mu_s (the integration's formulas above) and the layers of cell k.
+    float occupied(int k) const {
+      const float e = occ_evidence[k] + space_evidence[k];
+      return e > 0.f ? occ_peak[k] * occ_evidence[k] / e : 0.f;
+    }
+    float space(int k) const {
+      const float e = occ_evidence[k] + space_evidence[k];
+      return e > 0.f ? space_peak[k] * space_evidence[k] / e : 0.f;
+    }
+    float value(Layer layer, int k, double unknown) const {
+      switch (layer) {
+        case Layer::Occupied:
+          return occupied(k);
+        case Layer::Space:
+          return space(k);
+        case Layer::Known:
+          return known(k) ? 1.f : 0.f;
+        case Layer::OccupiedUnion:
+          return occ_peak[k];
+        case Layer::OccupiedMean:
+          return occ_mean[k];
+        default:  // eq. (7); an unseen cell gives u
+          return std::min(std::max(static_cast<float>(unknown), occupied(k)), 1.f - space(k));
+      }
+    }
   };
   static int cellOf(int ix, int iy) {
     return (iy & (kTileSize - 1)) * kTileSize + (ix & (kTileSize - 1));
@@ -176,9 +257,8 @@ class FuzzyGrid {
     const Tile* t = nullptr;
     int k = 0;
   };
-  static int64_t tileKey(int tx, int ty) {
-    return (static_cast<int64_t>(tx) << 32) ^ static_cast<uint32_t>(ty);
-  }
+  template <typename Write>
+  void integrateInto(const LocalFuzzyMap& local, Write& write);
   Tile* tileFor(int ix, int iy, bool create);
   const Tile* tileFor(int ix, int iy) const {
     const int64_t key = tileKey(ix >> kTileBits, iy >> kTileBits);
@@ -188,7 +268,6 @@ class FuzzyGrid {
   const Tile* lookupTile(int64_t key) const;
   template <typename Pred>
   bool boundsWhere(Pred pred, int& min_ix, int& min_iy, int& max_ix, int& max_iy) const;
-  void fuseHits(const FuzzyGrid& other, const Pose2D& pose);
   float peakAt(int ix, int iy) const {
     const Tile* t = tileFor(ix, iy);
     return t ? t->occ_peak[cellOf(ix, iy)] : 0.f;
@@ -200,6 +279,7 @@ class FuzzyGrid {
 
   double resolution_;
   double unknown_;
+  bool keep_hits_;
   std::unordered_map<int64_t, std::unique_ptr<Tile>> tiles_;
   int min_tx_ = 0, min_ty_ = 0, max_tx_ = -1, max_ty_ = -1;
   // Cache of the last tile touched: integration and reads are local.
@@ -241,7 +321,7 @@ class GridWindow {
                                fy);
       } else {
         const int ci = i & (S - 1), cj = j & (S - 1);
-        if (ci < S - 1 && cj < S - 1) {  // the four cells share a tile (63 of 64 reads)
+        if (ci < S - 1 && cj < S - 1) {  // the four cells share a tile (most reads)
           const int a = i >> FuzzyGrid::kTileBits, b = j >> FuzzyGrid::kTileBits;
           if (a >= tw_ || b >= th_) return 0.0;
           const FuzzyGrid::Tile* t = tiles_[static_cast<size_t>(b) * tw_ + a];
@@ -255,8 +335,9 @@ class GridWindow {
   // The mean hit position of cell (i, j), if it holds any hit.
   bool hitMean(int i, int j, Point2D& m) const {
     const auto [t, k] = ref(i, j);
-    if (!t || !(t->hit_w[k] > 0.f)) return false;
-    m.x = i * res_ + t->hit_x[k] / t->hit_w[k], m.y = j * res_ + t->hit_y[k] / t->hit_w[k];
+    if (!t || !t->hits || !(t->hits->w[k] > 0.f)) return false;
+    const FuzzyGrid::Tile::HitSums& h = *t->hits;
+    m.x = i * res_ + h.x[k] / h.w[k], m.y = j * res_ + h.y[k] / h.w[k];
     return true;
   }
   double resolution() const { return res_; }
@@ -292,10 +373,48 @@ class GridWindow {
   // read without the tile lookup: the same values, less CPU (Decisions: dense
   // registration window). A large one (a long-range scanner's footprint)
   // would cost more to copy than its reads save.
-  static constexpr long kDenseCells = 1L << 18;  // 64 tiles, 1 MiB
+  static constexpr long kDenseCells = 1L << 18;  // 1 MiB
   std::vector<float> dense_;
   int dense_width_ = 0, dense_height_ = 0;
   float (FuzzyGrid::Tile::*values_)[FuzzyGrid::Tile::kCells];  // the layer read
 };
+
+template <typename Write>
+void FuzzyGrid::integrateInto(const LocalFuzzyMap& local, Write& write) {
+  constexpr int L = LocalFuzzyMap::kTileSize;
+  // A local tile is a block of whole tiles, or lies in one.
+  constexpr int B = L < kTileSize ? L : kTileSize;
+  static_assert(L % B == 0 && kTileSize % B == 0, "local and global tiles nest");
+  local.forEachTile([&](int tx, int ty, const LocalCell* cells) {
+    for (int by = 0; by < L; by += B)
+      for (int bx = 0; bx < L; bx += B) {
+        const int bix = tx * L + bx, biy = ty * L + by;
+        if (!write(bix >> kTileBits, biy >> kTileBits)) continue;
+        Tile* t = nullptr;  // created at the first cell with evidence
+        for (int cy = by; cy < by + B; ++cy)
+          for (int cx = bx; cx < bx + B; ++cx) {
+            const LocalCell& l = cells[cy * L + cx];
+            if (l.occupied <= 0.f && l.space <= 0.f && (l.hits | l.passes) == 0) continue;
+            const int ix = tx * L + cx, iy = ty * L + cy;
+            if (!t) t = tileFor(ix, iy, true);
+            const int k = cellOf(ix, iy);
+            t->addReadings(k, l.hits, l.passes);
+            if (l.occupied > 0.f) {
+              // Obstacle evidence overrides the free cone's sliver in the same cell.
+              t->occ_peak[k] = std::max(t->occ_peak[k], l.occupied);
+              t->occ_evidence[k] += l.occupied_shape;
+              t->occ_count[k] += 1.f;
+              t->occ_mean[k] = t->occ_evidence[k] / t->occ_count[k];
+            } else {
+              t->space_peak[k] = std::max(t->space_peak[k], l.space);
+              t->space_evidence[k] += l.space;
+            }
+          }
+      }
+  });
+  if (keep_hits_)
+    for (const LocalFuzzyMap::Hit& h : local.hits)
+      if (write(cellIndex(h.p.x) >> kTileBits, cellIndex(h.p.y) >> kTileBits)) addHit(h.p, h.w);
+}
 
 }  // namespace fuzzy_slam
