@@ -44,6 +44,16 @@ void satisfyPartner(const std::string& name, MapperOptions& o) {
   // free_thresh <= occupied_thresh < 1: the partner at the end of its range.
   if (name == "occupancy/occupied_thresh") o.occupancy.free_thresh = 0.0;
   if (name == "occupancy/free_thresh") o.occupancy.occupied_thresh = std::nextafter(1.0, 0.0);
+  // min_registrations <= window, warn_* <= fail_*.
+  auto& q = o.quality;
+  if (name == "quality/window") q.min_attempts = std::min(q.min_attempts, q.window);
+  if (name == "quality/min_registrations") q.window = std::max(q.window, q.min_attempts);
+  if (name == "quality/warn_failed") q.fail_failed = 1.0;
+  if (name == "quality/fail_failed" && q.fail_failed > 0)
+    q.warn_failed = std::min(q.warn_failed, q.fail_failed);
+  if (name == "quality/warn_weak") q.fail_weak = 1.0;
+  if (name == "quality/fail_weak" && q.fail_weak > 0)
+    q.warn_weak = std::min(q.warn_weak, q.fail_weak);
 }
 
 // `o` with the parameter set to `v` (for a list: a list of one element);

@@ -77,6 +77,8 @@ const std::vector<Parameter<RegistrationOptions>>& registrationParameters();  //
 const std::vector<Parameter<CuckooOptions>>& cuckooParameters();
 const std::vector<Parameter<LoopClosureOptions>>& loopClosureParameters();
 const std::vector<Parameter<OccupancyRule>>& occupancyParameters();
+const std::vector<Parameter<OdometryErrorModel>>& odometryErrorParameters();
+const std::vector<Parameter<QualityOptions>>& qualityParameters();
 
 // Every parameter, as fields of MapperOptions (the tables above with the
 // mapper/* group): the order of --list-params.

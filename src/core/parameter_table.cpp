@@ -128,6 +128,8 @@ template struct Parameter<RegistrationOptions>;
 template struct Parameter<CuckooOptions>;
 template struct Parameter<LoopClosureOptions>;
 template struct Parameter<OccupancyRule>;
+template struct Parameter<OdometryErrorModel>;
+template struct Parameter<QualityOptions>;
 template struct Parameter<MapperOptions>;
 
 // ------------------------------------------------------------ table building
@@ -393,11 +395,59 @@ std::vector<MapperParameter> buildMapperGroup() {
   t.integer("mapper/max_consecutive_failures", atLeast(0), &O::max_consecutive_failures,
             "After this many failed registrations in a row the next scan is mapped at its "
             "predicted pose (0: never)");
+  t.real("mapper/beyond_map_overlap", "", closedOpen(0, 1), &O::beyond_map_overlap,
+         "With odometry, a scan failing with less than this fraction of its points on known "
+         "cells is beyond the map and written at once; after a gap it registers from this "
+         "overlap on (0: off)");
+  t.flag("mapper/odometry_fallback", &O::odometry_fallback,
+         "With odometry, place scans by odometry alone while the tracking quality verdict is "
+         "failing (registration still judged)");
   t.real("mapper/max_prediction_gap", "s", above(0), &O::max_prediction_gap,
          "Velocity-based predictions extrapolate over at most this long");
   t.flag("mapper/deskew", &O::deskew,
          "Fold the robot's turn during a sweep into the scan's beam angles (scans with "
          "a time increment)");
+  return t.take();
+}
+
+// --- odometry error model: gaps, implausible corrections (odometry_error.h)
+std::vector<Parameter<OdometryErrorModel>> buildOdometryError() {
+  using O = OdometryErrorModel;
+  TableBuilder<O> t;
+  t.real("odometry_error/xy_per_m", "m/m", closed(0, 1), &O::xy_per_m,
+         "Most position error the odometry makes per metre travelled");
+  t.real("odometry_error/theta_per_rad", "rad/rad", closed(0, 1), &O::theta_per_rad,
+         "Most heading error per radian turned");
+  t.real("odometry_error/theta_per_m", "rad/m", closed(0, M_PI), &O::theta_per_m,
+         "Most heading error per metre travelled");
+  t.real("odometry_error/slack_xy", "m", atLeast(0), &O::slack_xy,
+         "Position error of the last placed pose allowed on top");
+  t.real("odometry_error/slack_theta", "rad", closedOpen(0, M_PI), &O::slack_theta,
+         "Heading error of the last placed pose allowed on top");
+  t.real("odometry_error/stretch", "m", above(0), &O::stretch,
+         "Path over which the estimate is held against the odometry");
+  return t.take();
+}
+
+// --- tracking quality self-check (tracking_quality.h)
+std::vector<Parameter<QualityOptions>> buildQuality() {
+  using O = QualityOptions;
+  TableBuilder<O> t;
+  t.integer("quality/window", atLeast(1), &O::window,
+            "Registrations judged together (the last this many)");
+  t.integer("quality/min_registrations", atLeast(0), &O::min_attempts,
+            "Fewer in the window are not judged (at most quality/window)");
+  t.real("quality/weak_score", "", closed(0, 1), &O::weak_score,
+         "A registration scoring below this counts as weak");
+  t.real("quality/warn_failed", "", openClosed(0, 1), &O::warn_failed,
+         "Share of failed registrations that makes the verdict degraded (at most fail_failed)");
+  t.real("quality/fail_failed", "", openClosed(0, 1), &O::fail_failed, "... and failing");
+  t.real("quality/warn_weak", "", openClosed(0, 1), &O::warn_weak,
+         "Share of weak registrations that makes it degraded (at most fail_weak)");
+  t.real("quality/fail_weak", "", openClosed(0, 1), &O::fail_weak, "... and failing");
+  t.real("quality/warn_implausible", "", openClosed(0, 1), &O::warn_implausible,
+         "Share of corrections beyond the odometry error model that makes it degraded (never "
+         "failing: unambiguous scans are kept)");
   return t.take();
 }
 
@@ -502,6 +552,8 @@ struct Tables {
   std::vector<Parameter<CuckooOptions>> cuckoo = buildCuckoo();
   std::vector<Parameter<LoopClosureOptions>> loop_closure = buildLoopClosure();
   std::vector<Parameter<OccupancyRule>> occupancy = buildOccupancy();
+  std::vector<Parameter<OdometryErrorModel>> odometry_error = buildOdometryError();
+  std::vector<Parameter<QualityOptions>> quality = buildQuality();
   std::vector<MapperParameter> all = buildAll();
 
   std::vector<MapperParameter> buildAll() const {
@@ -511,6 +563,8 @@ struct Tables {
     appendAs(out, registration, &MapperOptions::registration);
     appendAs(out, cuckoo, [](MapperOptions& o) -> CuckooOptions& { return o.registration.cuckoo; });
     for (auto& p : buildMapperGroup()) out.push_back(std::move(p));
+    appendAs(out, odometry_error, &MapperOptions::odometry_error);
+    appendAs(out, quality, &MapperOptions::quality);
     appendAs(out, loop_closure, &MapperOptions::loop_closure);
     appendAs(out, occupancy, &MapperOptions::occupancy);
     return out;
@@ -541,6 +595,12 @@ const std::vector<Parameter<LoopClosureOptions>>& loopClosureParameters() {
 }
 const std::vector<Parameter<OccupancyRule>>& occupancyParameters() {
   return tables().occupancy;
+}
+const std::vector<Parameter<OdometryErrorModel>>& odometryErrorParameters() {
+  return tables().odometry_error;
+}
+const std::vector<Parameter<QualityOptions>>& qualityParameters() {
+  return tables().quality;
 }
 const std::vector<MapperParameter>& mapperParameters() {
   return tables().all;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <sstream>
 #include <stdexcept>
 
 namespace fuzzy_slam {
@@ -39,6 +40,35 @@ std::string number(double v) {
   char buf[64];
   std::snprintf(buf, sizeof(buf), "%.6g", v);
   return buf;
+}
+
+std::string figuresJson(const QualityFigures& f) {
+  std::ostringstream o;
+  o << "{\"registrations\": " << f.registrations << ", \"failed\": " << f.failed
+    << ", \"weak\": " << f.weak << ", \"implausible\": " << f.implausible
+    << ", \"refused\": " << f.refused << ", \"reacquired\": " << f.reacquired
+    << ", \"reanchored\": " << f.reanchored << "}";
+  return o.str();
+}
+
+// "quality": the verdict, what it rests on, the figures and the limits.
+std::string qualityJson(const RunSummary& s) {
+  const QualityOptions& l = s.quality_limits;
+  std::ostringstream o;
+  o << "  \"quality\": {\n"
+    << "    \"verdict\": " << quoted(toString(s.quality.verdict)) << ",\n"
+    << "    \"reason\": " << quoted(s.quality.reason) << ",\n"
+    << "    \"worst_window\": " << figuresJson(s.quality.figures) << ",\n"
+    << "    \"run\": " << figuresJson(s.quality_total) << ",\n"
+    << "    \"scans_dead_reckoned\": " << s.scans_dead_reckoned << ",\n"
+    << "    \"limits\": {\"window\": " << l.window << ", \"min_registrations\": " << l.min_attempts
+    << ", \"weak_score\": " << number(l.weak_score)
+    << ", \"warn_failed\": " << number(l.warn_failed)
+    << ", \"fail_failed\": " << number(l.fail_failed) << ", \"warn_weak\": " << number(l.warn_weak)
+    << ", \"fail_weak\": " << number(l.fail_weak)
+    << ", \"warn_implausible\": " << number(l.warn_implausible) << "}\n"
+    << "  }";
+  return o.str();
 }
 
 }  // namespace
@@ -101,6 +131,7 @@ void writeSummaryJson(const std::string& path, const RunSummary& s) {
     << "    \"readings_beyond_range\": " << e.readings_beyond_range << ",\n"
     << "    \"share_beyond_range\": " << number(share) << "\n"
     << "  },\n";
+  o << qualityJson(s) << ",\n";
   o << "  \"warnings\": [";
   sep = "";
   for (const auto& w : s.warnings) {

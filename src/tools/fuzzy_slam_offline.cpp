@@ -269,6 +269,8 @@ int main(int argc, char** argv) {
   // The log's own odometry as a laser trajectory: the no-SLAM baseline.
   std::vector<io::StampedPose2D> odometry;
   size_t rejected_shown = 0;
+  QualityVerdict shown_verdict = QualityVerdict::Good;
+  size_t quality_shown = 0;
   auto reject = [&](size_t line, const std::string& why) {
     ++summary.scans_rejected;
     ++summary.rejected_reasons[why];
@@ -309,6 +311,14 @@ int main(int argc, char** argv) {
       if (!use_odometry) record.odom.reset();
       const MapperResult r = mapper.addScan(record.scan, record.odom);
       ms.push_back(r.processing_ms);
+      // Say when the self-check's verdict on the recent registrations worsens.
+      const QualityReport recent = mapper.quality().recent();
+      if (recent.verdict > shown_verdict && ++quality_shown <= 10)
+        std::cerr << "fuzzy_slam_offline: " << args.input << ":" << record.line
+                  << ": warning: tracking quality " << toString(recent.verdict) << ": "
+                  << recent.reason << (mapper.deadReckoning() ? "; placing scans by odometry" : "")
+                  << "\n";
+      shown_verdict = recent.verdict;
       if (r.status == MapperResult::Status::Rejected) reject(record.line, r.message);
       if (progress) {
         const auto now = std::chrono::steady_clock::now();
@@ -355,6 +365,17 @@ int main(int argc, char** argv) {
   summary.loops_accepted = graph.poseGraph().loopEdgeCount();
   summary.optimizations = graph.optimizations();
   summary.map_rebuilds = graph.renders();
+  summary.quality_limits = options.quality;
+  summary.quality = mapper.quality().worst();
+  summary.quality_total = mapper.quality().total();
+  summary.scans_dead_reckoned = mapper.scansDeadReckoned();
+  // Said even with --quiet: a run that went wrong must not pass unnoticed.
+  if (summary.quality.verdict != QualityVerdict::Good)
+    warn("tracking quality " + toString(summary.quality.verdict) + ": " + summary.quality.reason +
+         (summary.scans_dead_reckoned > 0 ? "; " + std::to_string(summary.scans_dead_reckoned) +
+                                                " scans placed by odometry alone"
+                                          : std::string()) +
+         " (summary.json: quality)");
 
   try {
     std::vector<io::StampedPose2D> laser;

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "fuzzy_slam/tracking_quality.h"
+
 namespace fuzzy_slam {
 namespace io {
 
@@ -39,6 +41,11 @@ struct RunSummary {
   size_t loops_accepted = 0;
   size_t optimizations = 0;
   size_t map_rebuilds = 0;
+  // The mapper's self-check: the run's verdict is its worst window's.
+  QualityOptions quality_limits;
+  QualityReport quality;         // the worst window of the run
+  QualityFigures quality_total;  // the whole run
+  size_t scans_dead_reckoned = 0;
   // The beams as the first usable scan has them, and how the reader got them.
   struct Laser {
     size_t beams = 0;
