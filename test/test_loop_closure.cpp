@@ -31,9 +31,16 @@ std::vector<Pose2D> squareRoute(Pose2D start, double leg, int legs, double tail)
   return p;
 }
 
+// Odometry errors: length and turn scale, noise sigmas (m, rad), a turn bias
+// per step (rad).
+struct OdometryError {
+  double length = 1.03, turn = 0.96, noise_xy = 0.002, noise_theta = 0.004, bias = 0.002;
+};
+
 // Runs the mapper along `truth` with odometry that is 3 % long, turns 4 %
-// short and is noisy, and returns it.
-Mapper drive(const World& w, const std::vector<Pose2D>& truth, MapperOptions o) {
+// short and is noisy (or as `err` says), and returns it.
+Mapper drive(const World& w, const std::vector<Pose2D>& truth, MapperOptions o,
+             const OdometryError& err = OdometryError()) {
   Mapper m(o);
   std::mt19937 rng(7);
   std::normal_distribution<double> n(0, 1);
@@ -41,8 +48,8 @@ Mapper drive(const World& w, const std::vector<Pose2D>& truth, MapperOptions o) 
   for (size_t i = 0; i < truth.size(); ++i) {
     if (i > 0) {
       const Pose2D d = truth[i - 1].between(truth[i]);
-      odom = odom.compose(Pose2D(d.x * 1.03 + 0.002 * n(rng), 0.002 * n(rng),
-                                 d.theta * 0.96 + 0.004 * n(rng) + 0.002));
+      odom = odom.compose(Pose2D(d.x * err.length + err.noise_xy * n(rng), err.noise_xy * n(rng),
+                                 d.theta * err.turn + err.noise_theta * n(rng) + err.bias));
     }
     const MapperResult r = m.addScan(
         makeScan(w, truth[i], LaserSpec(), 0.01, static_cast<uint32_t>(i), 0.1 * i), odom);
@@ -332,4 +339,134 @@ TEST(LoopDetector, RejectsAnOptimumAtTheEdgeOfTheWideWindow) {
   const LoopMatch edge = detector.match(pts, grid, truth.compose(Pose2D(-0.9, 0.0, 0.0)), 1);
   EXPECT_FALSE(edge.accepted);
   EXPECT_NE(edge.reason.find("edge of the search window"), std::string::npos) << edge.reason;
+}
+
+namespace {
+// A straight chain of `n` + 1 nodes 5 m apart with the sequential edges'
+// error model.
+PoseGraph straightChain(int n, const LoopClosureOptions& o) {
+  PoseGraph g;
+  for (int i = 0; i <= n; ++i) g.addNode(Pose2D(5.0 * i, 0, 0));
+  for (int i = 1; i <= n; ++i) {
+    PoseGraphEdge e;
+    e.from = i - 1, e.to = i;
+    e.measurement = Pose2D(5.0, 0, 0);
+    e.information = sequentialInformation(e.measurement, o);
+    g.addEdge(e);
+  }
+  return g;
+}
+}  // namespace
+
+TEST(LoopWindow, GrowsWithThePathSinceTheLastLoop) {
+  const LoopClosureOptions o;
+  const double sigma_edge = o.sequential_sigma_xy + 5.0 * o.sequential_sigma_xy_per_m;
+  PoseGraph g = straightChain(120, o);
+  // Without a loop: the chain's sigma is the sum of its edges'.
+  const auto u = chainUncertainty(g, 120);
+  EXPECT_NEAR(u[0].xy, 120 * sigma_edge, 1e-9);
+  EXPECT_NEAR(u[119].xy, sigma_edge, 1e-9);
+  EXPECT_NEAR(u[120].xy, 0.0, 1e-12);
+  // The window: the fixed one for a short chain, growing with it, capped.
+  EXPECT_DOUBLE_EQ(loopWindow(u[118], o).xy, o.window_xy);
+  EXPECT_DOUBLE_EQ(loopWindow(u[118], o).theta, o.window_theta);
+  EXPECT_DOUBLE_EQ(loopWindow(u[0], o).xy, o.max_window_xy);
+  double last = 0.0;
+  for (int j = 120; j >= 0; --j) {
+    const LoopWindow w = loopWindow(u[j], o);
+    EXPECT_GE(w.xy, last);
+    EXPECT_GE(w.theta, o.window_theta);
+    EXPECT_LE(w.theta, o.max_window_theta);
+    last = w.xy;
+  }
+  EXPECT_GT(loopWindow(u[80], o).xy, o.window_xy);  // 40 edges: 2.8 m
+  EXPECT_LT(loopWindow(u[80], o).xy, o.max_window_xy);
+
+  // A loop accepted between node 60 and node 0 (a short loop edge): from a
+  // query past it the window to node 0 grows with the path since node 60.
+  PoseGraphEdge loop;
+  loop.from = 0, loop.to = 60, loop.kind = EdgeKind::Loop;
+  loop.measurement = Pose2D(300, 0, 0);
+  const double cov[9] = {1e-4, 0, 0, 0, 1e-4, 0, 0, 0, 1e-5};
+  loop.information = loopInformation(cov, o);
+  g.addEdge(loop);
+  const double sigma_loop = std::sqrt(1e-4 + o.loop_sigma_xy_min * o.loop_sigma_xy_min);
+  last = 0.0;
+  for (int q = 61; q <= 120; ++q) {
+    const auto uq = chainUncertainty(g, q);
+    EXPECT_NEAR(uq[0].xy, (q - 60) * sigma_edge + sigma_loop, 1e-6) << q;
+    const LoopWindow w = loopWindow(uq[0], o);
+    EXPECT_GE(w.xy, last);
+    last = w.xy;
+  }
+  EXPECT_LT(loopWindow(chainUncertainty(g, 120)[0], o).xy, loopWindow(u[0], o).xy);
+}
+
+TEST(LoopWindow, TheCandidateRadiusGrowsWithTheWindow) {
+  // An older submap 6 m from the query's anchor by the estimate: beyond the
+  // fixed search_radius, within it once the chain between them is long.
+  const LoopClosureOptions o;
+  ASSERT_LT(o.search_radius, 6.0);
+  for (int n : {4, 100}) {
+    PoseGraph g = straightChain(n, o);
+    std::vector<SubmapPlace> places;
+    for (int i = 0; i <= n; ++i)
+      places.push_back({static_cast<size_t>(i), g.nodes()[i], 5.0 * i, 5.0 * i + 5.0, true});
+    places.back().anchor = Pose2D(-6.0, 0, 0);  // back near the start
+    const auto targets = chooseLoopTargets(places, n, g, o);
+    if (n == 4) {
+      EXPECT_TRUE(targets.empty());
+    } else {
+      ASSERT_FALSE(targets.empty());
+      EXPECT_EQ(targets.front().submap, 0u);
+      EXPECT_NEAR(targets.front().distance, 6.0, 1e-9);
+      EXPECT_GT(targets.front().window.xy, 6.0 - o.search_radius + o.window_xy);
+    }
+  }
+}
+
+TEST(LoopClosure, ClosesALoopWithMetresOfDrift) {
+  // The map follows the drifting odometry (registration confined to a
+  // millimetre and a hundredth of a degree, no refinement), so after once
+  // round the hall the estimate is metres from where the robot is: only a
+  // window grown with the path since the start finds the loop. The error
+  // model (sequential sigmas per metre) is this robot's: odometry alone, 3 %
+  // long, turns 4 % short.
+  const World w = pillaredHall();
+  const auto truth = squareRoute(Pose2D(0, 0, 0), 10.0, 4, 6.0);
+  MapperOptions o = loopOptions();
+  o.registration.window_xy = 0.001;
+  o.registration.window_theta = 0.0002;
+  o.registration.refine_evaluations = 0;
+  o.loop_closure.sequential_sigma_xy_per_m = 0.1;
+  o.loop_closure.sequential_sigma_theta_per_m = 1.5 * M_PI / 180;
+  MapperOptions fixed = o;
+  fixed.loop_closure.max_window_xy = fixed.loop_closure.window_xy;
+  fixed.loop_closure.max_window_theta = fixed.loop_closure.window_theta;
+  MapperOptions dead = o;
+  dead.loop_closure.enabled = false;
+  OdometryError err;
+  err.bias = 0.0, err.noise_xy = 0.001, err.noise_theta = 0.001;
+  const Mapper drifting = drive(w, truth, dead, err);
+  const Mapper off = drive(w, truth, fixed, err);
+  const Mapper on = drive(w, truth, o, err);
+  // The drift at the first return to the start.
+  size_t back = 0;
+  for (size_t i = truth.size() / 2; i < truth.size() && !back; ++i)
+    if (std::hypot(truth[i].x, truth[i].y) < 0.5) back = i;
+  ASSERT_GT(back, 0u);
+  const Pose2D drifted = drifting.trajectory()[back].base_pose;
+  EXPECT_GT(std::hypot(drifted.x - truth[back].x, drifted.y - truth[back].y), 1.5);
+  // The grown window closes the loop, right; the fixed one leaves the drift.
+  ASSERT_GT(on.poseGraph().loopEdgeCount(), 0u);
+  EXPECT_LT(worstLoopError(on, truth), 0.25);
+  double widest = 0.0;
+  for (const auto& c : on.loopCandidates())
+    if (c.accepted) widest = std::max(widest, c.match.window.xy);
+  EXPECT_GT(widest, 1.5);
+  const Pose2D end = on.trajectory().back().base_pose;
+  const Pose2D ref = truth.front().between(truth.back());
+  EXPECT_LT(std::hypot(end.x - ref.x, end.y - ref.y), 0.5);
+  const Pose2D end_off = off.trajectory().back().base_pose;
+  EXPECT_GT(std::hypot(end_off.x - ref.x, end_off.y - ref.y), 1.0);
 }

@@ -244,6 +244,23 @@ class GridWindow {
     return true;
   }
   double resolution() const { return res_; }
+  // The box of cells the window reads (whole tiles): [minIx(), minIx() +
+  // widthCells()) x [minIy(), minIy() + heightCells()).
+  int minIx() const { return tx0_ * FuzzyGrid::kTileSize; }
+  int minIy() const { return ty0_ * FuzzyGrid::kTileSize; }
+  int widthCells() const { return tw_ * FuzzyGrid::kTileSize; }
+  int heightCells() const { return th_ * FuzzyGrid::kTileSize; }
+  // Calls f(ix0, iy0, values) for every tile of the grid in the window:
+  // its first cell and its kTileSize x kTileSize values of the layer, row by
+  // row (what a max-pooled copy of the layer reads).
+  template <class F>
+  void forEachTile(F&& f) const {
+    constexpr int S = FuzzyGrid::kTileSize;
+    for (int b = 0; b < th_; ++b)
+      for (int a = 0; a < tw_; ++a)
+        if (const FuzzyGrid::Tile* t = tiles_[static_cast<size_t>(b) * tw_ + a])
+          f((tx0_ + a) * S, (ty0_ + b) * S, static_cast<const float*>(t->*values_));
+  }
   // Whether the cell holding (x, y) has any evidence.
   bool known(double x, double y) const {
     const int i = static_cast<int>(std::floor(x * inv_res_)),

@@ -1,8 +1,11 @@
 // Loop detection: register a finished submap's points against an older
 // submap with Cuckoo search over a wide window (metres, tens of degrees: the
-// global search Cuckoo search suits, no good initial guess needed), then
-// accept the match only when its overlap score is high and no second optimum
-// far from it scores nearly as well (long corridors, repeated rooms).
+// global search Cuckoo search suits, no good initial guess needed), coarse to
+// fine on a max-pooled pyramid of the older submap's registration layer
+// (match_pyramid.h), then accept the match only when its overlap score is
+// high and no second optimum far from it scores nearly as well (long
+// corridors, repeated rooms). The window grows with the uncertainty the pose
+// graph has accumulated between the two submaps.
 #pragma once
 
 #include <cstdint>
@@ -33,11 +36,26 @@ struct LoopClosureOptions {
   // accepted for the previous submap is only tracked (LoopDetector::track),
   // not searched for widely; -1 = always search widely.
   int track_neighbours = 1;
-  // The wide search.
-  double window_xy = 1.0;                   // m, half-width
-  double window_theta = 20.0 * M_PI / 180;  // rad, half-width
-  int evaluations = 1500;                   // Cuckoo budget
+  // The wide search: half-widths at least window_xy / window_theta, grown to
+  // window_sigmas times the uncertainty of the pose graph's most certain
+  // chain of edges between the two submaps (chainUncertainty), at most
+  // max_window_xy / max_window_theta; the candidates' search_radius grows by
+  // as much as the window (Decisions: loop window).
+  double window_xy = 1.0;                       // m, half-width
+  double window_theta = 20.0 * M_PI / 180;      // rad, half-width
+  double window_sigmas = 1.0;                   // times the chain's sigma
+  double max_window_xy = 8.0;                   // m
+  double max_window_theta = 30.0 * M_PI / 180;  // rad
+  // Coarse-to-fine: Cuckoo search on the coarsest pyramid level whose cells
+  // are at most window / coarse_cells_per_window wide (and at most
+  // max_pyramid_levels above the grid), the best optima refined level by
+  // level (Decisions: loop pyramid).
+  int max_pyramid_levels = 3;
+  double coarse_cells_per_window = 4.0;
+  int evaluations = 1500;  // Cuckoo budget on the coarse level
   int nests = 20;
+  int refine_evaluations = 150;  // Cuckoo budget per finer level and optimum
+  int refined_optima = 3;        // coarse optima refined
   // Reference smoothing for the wide search (cells, sigma; 0: none), off
   // (Decisions: loop search smoothing).
   double smoothing_sigma_cells = 0.0;
@@ -80,6 +98,44 @@ struct LoopClosureOptions {
 // Throws std::invalid_argument naming the bad loop_closure/* parameter.
 void validate(const LoopClosureOptions& o);
 
+// Half-widths of a loop search around the prediction.
+struct LoopWindow {
+  double xy = 1.0;                   // m
+  double theta = 20.0 * M_PI / 180;  // rad
+};
+
+// How uncertain each node's pose is relative to node `from`, along the pose
+// graph's most certain chain of edges between them (Dijkstra on the edges'
+// position sigma, from their information matrices scaled by the robust
+// weight): position sigmas add up along the chain (the drift of a log grows
+// with the path: a scale error, a heading error's lever arm), heading sigmas
+// add in quadrature (walls re-align the heading). Unreachable nodes: infinite.
+struct ChainUncertainty {
+  double xy = 0.0;     // m
+  double theta = 0.0;  // rad
+};
+std::vector<ChainUncertainty> chainUncertainty(const PoseGraph& graph, size_t from);
+// The window for that uncertainty (LoopClosureOptions: window_*).
+LoopWindow loopWindow(const ChainUncertainty& u, const LoopClosureOptions& o);
+
+// Candidate selection: what it needs to know of a submap.
+struct SubmapPlace {
+  size_t node = 0;                          // its pose graph node
+  Pose2D anchor;                            // anchor pose in the map frame
+  double path_start = 0.0, path_end = 0.0;  // m of path when started / last extended
+  bool matchable = true;                    // has a layer to match against
+};
+struct LoopTarget {
+  size_t submap = 0;      // index into the places
+  double distance = 0.0;  // m between the anchors, by the estimate
+  LoopWindow window;
+};
+// The older submaps to try for a loop with places[query]: at least
+// min_path_separation of path behind it, their anchor within search_radius
+// plus the window's growth of the query's, the nearest max_candidates.
+std::vector<LoopTarget> chooseLoopTargets(const std::vector<SubmapPlace>& places, size_t query,
+                                          const PoseGraph& graph, const LoopClosureOptions& o);
+
 struct LoopMatch {
   bool accepted = false;
   std::string reason;         // why rejected, "accepted" otherwise
@@ -90,24 +146,31 @@ struct LoopMatch {
   Pose2D second_pose;
   double cov[9] = {0};
   int evaluations = 0;
+  LoopWindow window;  // the window searched
 };
 
 class LoopDetector {
  public:
   explicit LoopDetector(LoopClosureOptions options, RegistrationOptions fine);
   // `points` in the query frame; `predicted`: the query frame in the
-  // reference's frame by the current estimate.
+  // reference's frame by the current estimate; `window` the half-widths
+  // searched around it (without: the options' window_xy / window_theta).
+  LoopMatch match(const std::vector<WeightedPoint>& points, const FuzzyGrid& reference,
+                  const Pose2D& predicted, uint64_t seed, const LoopWindow& window) const;
   LoopMatch match(const std::vector<WeightedPoint>& points, const FuzzyGrid& reference,
                   const Pose2D& predicted, uint64_t seed) const;
   // The cheap check for a loop that continues one just accepted (the
   // previous submap was closed against this one's neighbour, so the estimate
   // is already consistent there): registration in the mapper's own small
   // window around the prediction, accepted on score and overlap alone; an
-  // optimum near the window's edge falls back to match().
+  // optimum near the window's edge falls back to match() in `window`.
+  LoopMatch track(const std::vector<WeightedPoint>& points, const FuzzyGrid& reference,
+                  const Pose2D& predicted, uint64_t seed, const LoopWindow& window) const;
   LoopMatch track(const std::vector<WeightedPoint>& points, const FuzzyGrid& reference,
                   const Pose2D& predicted, uint64_t seed) const;
 
  private:
+  LoopWindow fixedWindow() const { return {options_.window_xy, options_.window_theta}; }
   LoopClosureOptions options_;
   RegistrationOptions fine_;  // the mapper's own registration, for refinement
 };

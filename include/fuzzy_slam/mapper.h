@@ -145,6 +145,8 @@ class Mapper {
   const std::vector<LoopCandidate>& loopCandidates() const { return loop_log_; }
   size_t optimizations() const { return optimizations_; }
   size_t mapRebuilds() const { return rebuilds_; }
+  // CPU seconds spent choosing and matching loop candidates (LoopDetector).
+  double loopSearchSeconds() const { return loop_search_seconds_; }
 
  private:
   // The base's turn rate (rad/s) during the scan's sweep (0 for a scan with
@@ -189,6 +191,7 @@ class Mapper {
   std::vector<size_t> entry_submap_;  // per trajectory entry: its submap
   double path_length_ = 0.0;
   size_t optimizations_ = 0, rebuilds_ = 0;
+  double loop_search_seconds_ = 0.0;
   bool finished_ = false;  // finish() ran and no scan came since
 };
 

@@ -112,16 +112,15 @@ class ScanRegistration {
                              const Pose2D& predicted) const;
   RegistrationReference cropReference(const std::vector<WeightedPoint>& points,
                                       const FuzzyGrid& reference, const Pose2D& predicted) const;
+  // The predicted footprint of `points` grown by the search window (cells).
+  void footprint(const std::vector<WeightedPoint>& points, const FuzzyGrid& reference,
+                 const Pose2D& predicted, int& ix0, int& iy0, int& ix1, int& iy1) const;
 
  private:
   // Gauss-Newton on point-to-mean-hit distances from `pose`; the pose is left
   // unchanged when too few points pair up.
   Pose2D refineOnHits(const std::vector<WeightedPoint>& points, const GridWindow& window,
                       const Pose2D& pose) const;
-  // The predicted footprint of `points` grown by the search window (cells).
-  void footprint(const std::vector<WeightedPoint>& points, const FuzzyGrid& reference,
-                 const Pose2D& predicted, int& ix0, int& iy0, int& ix1, int& iy1) const;
-
   RegistrationOptions options_;
 };
 

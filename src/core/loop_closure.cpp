@@ -3,9 +3,12 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <queue>
 #include <stdexcept>
 
 #include "fuzzy_slam/cuckoo_search.h"
+#include "fuzzy_slam/match_pyramid.h"
 #include "fuzzy_slam/parameter_table.h"
 
 namespace fuzzy_slam {
@@ -59,97 +62,290 @@ LoopDetector::LoopDetector(LoopClosureOptions options, RegistrationOptions fine)
 
 LoopMatch LoopDetector::match(const std::vector<WeightedPoint>& points, const FuzzyGrid& reference,
                               const Pose2D& predicted, uint64_t seed) const {
+  return match(points, reference, predicted, seed, fixedWindow());
+}
+
+namespace {
+// The coarse-to-fine search of one loop candidate over a pyramid.
+class PyramidSearch {
+ public:
+  PyramidSearch(const MatchPyramid& pyramid, const std::vector<WeightedPoint>& points,
+                const Pose2D& predicted, const LoopClosureOptions& o, CuckooOptions co)
+      : pyr_(pyramid), pts_(MatchPyramid::prepare(points)), predicted_(predicted), o_(o), co_(co) {
+    // The points' RMS range: a turn of cell / range moves them about a cell.
+    double r2 = 0.0;
+    for (const WeightedPoint& wp : points) r2 += wp.p.x * wp.p.x + wp.p.y * wp.p.y;
+    range_ = std::max(1.0, std::sqrt(r2 / std::max<size_t>(points.size(), 1)));
+  }
+
+  Pose2D poseOf(const std::vector<double>& d) const {
+    return Pose2D(predicted_.x + d[0], predicted_.y + d[1], predicted_.theta + d[2]);
+  }
+  double score(int level, const Pose2D& p) const { return pyr_.score(level, pts_, p); }
+  // The rotation that moves the points about one cell of `level`.
+  double turnOf(int level) const { return std::atan2(pyr_.cellSize(level), range_); }
+
+  // Cuckoo search on `level` over the whole window for the best pose
+  // `allowed` admits (the others cost nothing).
+  template <class Allowed>
+  CuckooResult searchWindow(int level, const LoopWindow& w, uint64_t seed, Allowed&& allowed,
+                            int& evaluations) const {
+    CuckooOptions co = co_;
+    co.max_evaluations = o_.evaluations;
+    co.nests = o_.nests;
+    co.seed = seed;
+    const CuckooResult r = CuckooSearch(co).minimize(
+        [&](const std::vector<double>& d) {
+          const Pose2D p = poseOf(d);
+          return allowed(p) ? -score(level, p) : 0.0;
+        },
+        {-w.xy, -w.xy, -w.theta}, {w.xy, w.xy, w.theta}, {0.0, 0.0, 0.0});
+    evaluations += r.evaluations;
+    return r;
+  }
+
+  // The best `count` nests of a search on `level`, each at least a cell (or
+  // its turn) from the ones before, best first; only those `allowed` admits
+  // scoring at least `min_score` there.
+  template <class Allowed>
+  std::vector<Pose2D> distinctOptima(const CuckooResult& r, int level, size_t count,
+                                     double min_score, Allowed&& allowed) const {
+    std::vector<size_t> order(r.nests.size());
+    for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::sort(order.begin(), order.end(),
+              [&](size_t a, size_t b) { return r.nest_costs[a] < r.nest_costs[b]; });
+    std::vector<Pose2D> out;
+    for (size_t i : order) {
+      if (out.size() >= count) break;
+      const Pose2D p = poseOf(r.nests[i]);
+      if (!allowed(p) || -r.nest_costs[i] < min_score) continue;
+      bool apart = true;
+      for (const Pose2D& q : out)
+        apart = apart && (std::hypot(p.x - q.x, p.y - q.y) > pyr_.cellSize(level) ||
+                          std::abs(normalizeAngleDiff(p.theta - q.theta)) > turnOf(level));
+      if (apart) out.push_back(p);
+    }
+    return out;
+  }
+
+  // From a pose found on `level` down to level `to`: on each finer level a
+  // Cuckoo search within a cell (and its turn) of the coarser level's
+  // optimum, among the poses `allowed` admits.
+  template <class Allowed>
+  Pose2D refineDown(int level, int to, const Pose2D& start, uint64_t seed, Allowed&& allowed,
+                    int& evaluations) const {
+    Pose2D p = start;
+    for (int k = level - 1; k >= to; --k) {
+      const double wxy = pyr_.cellSize(k + 1), wt = 2.0 * turnOf(k + 1);
+      CuckooOptions co = co_;
+      co.max_evaluations = o_.refine_evaluations;
+      co.nests = std::min(co.nests, o_.refine_evaluations);
+      co.seed = seed + static_cast<uint64_t>(k) * 31;
+      const Pose2D from = p;
+      const CuckooResult r = CuckooSearch(co).minimize(
+          [&](const std::vector<double>& d) {
+            const Pose2D q(from.x + d[0], from.y + d[1], from.theta + d[2]);
+            return allowed(q) ? -score(k, q) : 0.0;
+          },
+          {-wxy, -wxy, -wt}, {wxy, wxy, wt}, {0.0, 0.0, 0.0});
+      evaluations += r.evaluations;
+      p = Pose2D(from.x + r.best[0], from.y + r.best[1], from.theta + r.best[2]);
+    }
+    return p;
+  }
+
+  // Some pose at heading `theta`, its translation in the window and admitted
+  // by `allowed`, that scores at least `threshold` on the grid: best-first
+  // branch and bound over the translations down the pyramid from `level`
+  // (a cell's bound, MatchPyramid::regionScore, covers every translation in
+  // it; `reaches(x, y, size)`: whether a cell may hold an admitted pose).
+  // Returns its score, or 0 when there is none or when `budget` bounds gave
+  // no answer (then `exhausted` is set).
+  template <class Allowed, class Reaches>
+  double branchAndBound(int level, double theta, const LoopWindow& w, double threshold,
+                        Allowed&& allowed, Reaches&& reaches, int budget, Pose2D& at,
+                        bool& exhausted, int& evaluations) const {
+    exhausted = false;
+    struct Node {
+      double bound;
+      int level;
+      double x, y;
+      bool operator<(const Node& o) const { return bound < o.bound; }
+    };
+    std::priority_queue<Node> open;
+    auto push = [&](int k, double x, double y) {
+      const double size = pyr_.cellSize(k);
+      if (!reaches(x, y, size)) return;
+      ++evaluations, --budget;
+      const double b = pyr_.regionScore(k, pts_, Pose2D(x, y, theta));
+      if (b >= threshold) open.push({b, k, x, y});
+    };
+    const double top = pyr_.cellSize(level);
+    const int n = static_cast<int>(std::ceil(2.0 * w.xy / top - 1e-9));
+    const double x0 = predicted_.x - w.xy, y0 = predicted_.y - w.xy;
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) push(level, x0 + i * top, y0 + j * top);
+    while (!open.empty()) {
+      if (budget <= 0) {
+        exhausted = true;
+        return 0.0;
+      }
+      const Node nd = open.top();
+      open.pop();
+      const double half = pyr_.cellSize(nd.level - 1);
+      for (int dj = 0; dj < 2; ++dj)
+        for (int di = 0; di < 2; ++di) {
+          const double x = nd.x + di * half, y = nd.y + dj * half;
+          if (nd.level > 1) {
+            push(nd.level - 1, x, y);
+            continue;
+          }
+          const Pose2D p(x, y, theta);  // a translation of the grid itself
+          if (!allowed(p)) continue;
+          ++evaluations, --budget;
+          const double sc = score(0, p);
+          if (sc >= threshold) {
+            at = p;
+            return sc;
+          }
+        }
+    }
+    return 0.0;
+  }
+
+ private:
+  const MatchPyramid& pyr_;
+  const MatchPyramid::Points pts_;
+  Pose2D predicted_;
+  const LoopClosureOptions& o_;
+  CuckooOptions co_;
+  double range_ = 1.0;
+};
+
+// The coarsest level whose cells are at most window / cells_per_window wide,
+// between 1 and max_levels.
+int topLevel(const LoopWindow& w, double resolution, const LoopClosureOptions& o) {
+  int k = 1;
+  while (k < o.max_pyramid_levels &&
+         resolution * (1 << (k + 1)) <= w.xy / o.coarse_cells_per_window + 1e-9)
+    ++k;
+  return k;
+}
+}  // namespace
+
+LoopMatch LoopDetector::match(const std::vector<WeightedPoint>& points, const FuzzyGrid& reference,
+                              const Pose2D& predicted, uint64_t seed,
+                              const LoopWindow& window) const {
   LoopMatch m;
-  const auto pts = openMatch(points, options_.max_points, kMinMatchPoints, predicted, m);
+  m.window = window;
+  auto pts = openMatch(points, options_.max_points, kMinMatchPoints, predicted, m);
   if (pts.empty()) return m;
-  // Eq. (8)-(9) for the wide window: the points that land on cells the older
-  // submap has seen, and one (smoothed) crop of it for both searches below.
+  // Every point counts the same, as in registration (Decisions: registration
+  // point weights).
+  for (WeightedPoint& wp : pts) wp.w = 1.f;
+  // Eq. (9) for the wide window: the cells of the older submap the points
+  // can reach from anywhere in it, with the max-pooled levels above them.
   RegistrationOptions wide = fine_;
-  wide.window_xy = options_.window_xy;
-  wide.window_theta = options_.window_theta;
-  wide.smoothing_sigma_cells = options_.smoothing_sigma_cells;
-  const ScanRegistration wide_reg(wide);
-  const GridWindow sharp = wide_reg.referenceWindow(pts, reference, predicted);
-  const std::vector<WeightedPoint> kept = wide_reg.cropPoints(pts, sharp, predicted);
-  m.overlap = static_cast<double>(kept.size()) / pts.size();
-  if (m.overlap < options_.min_overlap || kept.size() < kMinMatchPoints) {
-    m.reason = "overlap " + std::to_string(m.overlap) + " below min_overlap";
+  wide.window_xy = window.xy;
+  wide.window_theta = window.theta;
+  int x0, y0, x1, y1;
+  ScanRegistration(wide).footprint(pts, reference, predicted, x0, y0, x1, y1);
+  const int top = topLevel(window, reference.resolution(), options_);
+  const MatchPyramid pyramid(reference, x0, y0, x1, y1, top, fine_.match_layer);
+  const PyramidSearch search(pyramid, pts, predicted, options_, wide.cuckoo);
+  auto any = [](const Pose2D&) { return true; };
+  const size_t optima = static_cast<size_t>(options_.refined_optima);
+  const int below = top > 1 ? 1 : 0;  // refined to here, then polished on the grid
+
+  // 1. Cuckoo search on the coarse level over the whole window. Its score
+  //    bounds the grid's, which is overlap x score at a pose (unit weights):
+  //    below min_overlap x min_score no pose of the window can be accepted.
+  const CuckooResult coarse = search.searchWindow(top, window, seed, any, m.evaluations);
+  if (-coarse.best_cost < options_.min_overlap * options_.min_score) {
+    m.reason = "no pose in the window reaches min_score on min_overlap of the points (bound " +
+               std::to_string(-coarse.best_cost) + ")";
     return m;
   }
-  // With smoothing, a dense smoothed crop; without, the grid read in place.
-  const bool smooth = options_.smoothing_sigma_cells > 0;
-  RegistrationReference ref;
-  if (smooth) ref = wide_reg.cropReference(kept, reference, predicted);
-  auto scoreAt = [&](const Pose2D& p) {
-    return smooth ? ScanRegistration::overlapScore(kept, ref.occupied, p)
-                  : ScanRegistration::overlapScore(kept, sharp, p);
-  };
-  auto poseOf = [&](const std::vector<double>& d) {
-    return Pose2D(predicted.x + d[0], predicted.y + d[1], predicted.theta + d[2]);
-  };
-  CuckooOptions co = wide.cuckoo;
-  co.max_evaluations = options_.evaluations;
-  co.nests = options_.nests;
-  const std::vector<double> lo = {-wide.window_xy, -wide.window_xy, -wide.window_theta};
-  const std::vector<double> hi = {wide.window_xy, wide.window_xy, wide.window_theta};
-
-  // 1. The wide search: Cuckoo search over metres and tens of degrees.
-  co.seed = seed;
-  const CuckooResult first = CuckooSearch(co).minimize(
-      [&](const std::vector<double>& d) { return -scoreAt(poseOf(d)); }, lo, hi, {0.0, 0.0, 0.0});
-  m.evaluations += first.evaluations;
-  // 2. Polish in the mapper's own small window on the sharp layer (its
-  //    covariance is the loop edge's).
+  // 2. Its best optima refined level by level; one whose coarse bound is
+  //    below the best refined score cannot beat it.
+  Pose2D found = predicted;
+  double found_score = -1.0;
+  uint64_t s = seed + 1;
+  for (const Pose2D& start : search.distinctOptima(coarse, top, optima, 0.0, any)) {
+    if (search.score(top, start) <= found_score) continue;
+    const Pose2D p = search.refineDown(top, below, start, s += 101, any, m.evaluations);
+    const double sc = search.score(below, p);
+    if (sc > found_score) found = p, found_score = sc;
+  }
+  // 3. Polish in the mapper's own small window on the strict crop at the
+  //    found pose (eq. 8): its score and covariance are the loop edge's.
   const ScanRegistration fine_reg(fine_);
-  const RegistrationResult best =
-      fine_reg.registerScan(kept, reference, poseOf(first.best), seed + 1);
+  const RegistrationResult best = fine_reg.registerScan(pts, reference, found, seed + 1);
   m.evaluations += best.evaluations;
   m.pose = best.pose;
   m.score = best.score;
+  m.overlap = best.overlap;
   std::copy(best.cov, best.cov + 9, m.cov);
-  if (!best.failure.empty() && best.failure.find("score") == std::string::npos) {
+  if (!best.failure.empty() && best.failure.find("score") == std::string::npos &&
+      best.failure.find("overlap") == std::string::npos) {
     m.reason = best.failure;
+    return m;
+  }
+  if (m.overlap < options_.min_overlap) {
+    m.reason = "overlap " + std::to_string(m.overlap) + " below min_overlap";
     return m;
   }
   if (m.score < options_.min_score) {
     m.reason = "score " + std::to_string(m.score) + " below min_score";
     return m;
   }
-  // An optimum in the outer fifth of the wide window is refused: the loops
-  // accepted there were wrong (Decisions: loop optimum at the window's edge).
-  if (nearWindowEdge(predicted.between(m.pose), wide.window_xy, wide.window_theta)) {
-    m.reason = "optimum at the edge of the search window";
-    return m;
-  }
-
-  // 3. Ambiguity: the best optimum of the same window away from the first.
+  // 4. Ambiguity over the whole window: the best pose away from the first.
+  //    Each level bounds the finer ones, so an optimum below the ratio on a
+  //    coarse level leaves none above it finer down; one above it is refined.
+  const double best_all = search.score(0, m.pose);
+  const double threshold = options_.ambiguity_ratio * best_all;
   auto far = [&](const Pose2D& p) {
     return std::hypot(p.x - m.pose.x, p.y - m.pose.y) > options_.ambiguity_distance ||
            std::abs(normalizeAngleDiff(p.theta - m.pose.theta)) > options_.ambiguity_angle;
   };
-  co.seed = seed + 2;
-  const CuckooResult cr = CuckooSearch(co).minimize(
-      [&](const std::vector<double>& d) {
-        const Pose2D p = poseOf(d);
-        return far(p) ? -scoreAt(p) : 0.0;
-      },
-      lo, hi);
-  m.evaluations += cr.evaluations;
-  m.second_pose = poseOf(cr.best);
-  m.second_score = ScanRegistration::overlapScore(kept, sharp, m.second_pose);
-  // Polish the second optimum only when it could matter (saves time).
-  if (m.second_score >= 0.6 * options_.ambiguity_ratio * m.score) {
-    const RegistrationResult second =
-        fine_reg.registerScan(kept, reference, m.second_pose, seed + 3);
-    m.evaluations += second.evaluations;
-    if (far(second.pose) && second.score > m.second_score) {
-      m.second_pose = second.pose;
-      m.second_score = second.score;
+  // At the best heading every translation of the window is searched (branch
+  // and bound: a corridor's lookalikes lie along it), at other headings the
+  // best optima of a Cuckoo search on the coarse level.
+  auto reaches = [&](double x, double y, double size) {
+    const double dx = std::max(std::abs(x - m.pose.x), std::abs(x + size - m.pose.x));
+    const double dy = std::max(std::abs(y - m.pose.y), std::abs(y + size - m.pose.y));
+    return std::hypot(dx, dy) > options_.ambiguity_distance;
+  };
+  bool exhausted = false;
+  m.second_score =
+      search.branchAndBound(top, m.pose.theta, window, threshold, far, reaches,
+                            options_.evaluations, m.second_pose, exhausted, m.evaluations);
+  const CuckooResult second = m.second_score < threshold
+                                  ? search.searchWindow(top, window, seed + 2, far, m.evaluations)
+                                  : CuckooResult();
+  if (m.second_score < threshold && -second.best_cost >= threshold) {
+    for (const Pose2D& start : search.distinctOptima(second, top, optima, threshold, far)) {
+      const Pose2D p = search.refineDown(top, below, start, s += 101, far, m.evaluations);
+      if (search.score(below, p) < threshold) continue;
+      // Polished as the first one was (it may only move within the mapper's
+      // small window, not back onto the first).
+      const RegistrationResult r = fine_reg.registerScan(pts, reference, p, s += 101);
+      m.evaluations += r.evaluations;
+      const Pose2D q = far(r.pose) ? r.pose : p;
+      const double sc = far(q) ? search.score(0, q) : 0.0;
+      if (sc > m.second_score) m.second_pose = q, m.second_score = sc;
+      if (m.second_score >= threshold) break;
     }
   }
-  if (m.second_score >= options_.ambiguity_ratio * m.score) {
+  if (m.second_score >= threshold) {
     m.reason = "ambiguous: second optimum " + std::to_string(m.second_score) + " vs " +
-               std::to_string(m.score);
+               std::to_string(best_all);
+    return m;
+  }
+  // An optimum in the outer fifth of the wide window is refused: the loops
+  // accepted there were wrong (Decisions: loop optimum at the window's edge).
+  if (nearWindowEdge(predicted.between(m.pose), window.xy, window.theta)) {
+    m.reason = "optimum at the edge of the search window";
     return m;
   }
   m.accepted = true;
@@ -159,7 +355,14 @@ LoopMatch LoopDetector::match(const std::vector<WeightedPoint>& points, const Fu
 
 LoopMatch LoopDetector::track(const std::vector<WeightedPoint>& points, const FuzzyGrid& reference,
                               const Pose2D& predicted, uint64_t seed) const {
+  return track(points, reference, predicted, seed, fixedWindow());
+}
+
+LoopMatch LoopDetector::track(const std::vector<WeightedPoint>& points, const FuzzyGrid& reference,
+                              const Pose2D& predicted, uint64_t seed,
+                              const LoopWindow& window) const {
   LoopMatch m;
+  m.window = {fine_.window_xy, fine_.window_theta};
   const auto pts = openMatch(points, options_.max_points, kMinTrackPoints, predicted, m);
   if (pts.empty()) return m;
   const RegistrationResult r =
@@ -167,7 +370,7 @@ LoopMatch LoopDetector::track(const std::vector<WeightedPoint>& points, const Fu
   // An optimum at the edge of the small window may lie beyond it: the wide
   // search (with its ambiguity check) decides then.
   if (nearWindowEdge(predicted.between(r.pose), fine_.window_xy, fine_.window_theta)) {
-    LoopMatch wide = match(points, reference, predicted, seed);
+    LoopMatch wide = match(points, reference, predicted, seed, window);
     wide.evaluations += r.evaluations;
     return wide;
   }
@@ -185,6 +388,76 @@ LoopMatch LoopDetector::track(const std::vector<WeightedPoint>& points, const Fu
     m.reason = "accepted (tracked)";
   }
   return m;
+}
+
+std::vector<ChainUncertainty> chainUncertainty(const PoseGraph& graph, size_t from) {
+  const size_t n = graph.nodes().size();
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  std::vector<ChainUncertainty> u(n, {kInf, kInf});
+  if (from >= n) return u;
+  // Each edge's sigmas from its information (robust weight included).
+  struct Arc {
+    size_t to;
+    double xy, theta2;
+  };
+  std::vector<std::vector<Arc>> arcs(n);
+  for (const PoseGraphEdge& e : graph.edges()) {
+    if (!(e.weight > 0.0)) continue;
+    const Eigen::Matrix3d cov = (e.information * e.weight).inverse();
+    const double xy = std::sqrt(std::max({cov(0, 0), cov(1, 1), 0.0}));
+    const double t2 = std::max(cov(2, 2), 0.0);
+    if (!std::isfinite(xy) || !std::isfinite(t2)) continue;
+    arcs[e.from].push_back({e.to, xy, t2});
+    arcs[e.to].push_back({e.from, xy, t2});
+  }
+  std::vector<double> theta2(n, kInf);
+  using Item = std::pair<double, size_t>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
+  u[from].xy = 0.0, theta2[from] = 0.0;
+  queue.push({0.0, from});
+  while (!queue.empty()) {
+    const auto [d, k] = queue.top();
+    queue.pop();
+    if (d > u[k].xy) continue;
+    for (const Arc& a : arcs[k])
+      if (d + a.xy < u[a.to].xy) {
+        u[a.to].xy = d + a.xy;
+        theta2[a.to] = theta2[k] + a.theta2;
+        queue.push({u[a.to].xy, a.to});
+      }
+  }
+  for (size_t k = 0; k < n; ++k) u[k].theta = std::sqrt(theta2[k]);
+  return u;
+}
+
+LoopWindow loopWindow(const ChainUncertainty& u, const LoopClosureOptions& o) {
+  LoopWindow w;
+  w.xy = std::clamp(o.window_sigmas * u.xy, o.window_xy, std::max(o.window_xy, o.max_window_xy));
+  w.theta = std::clamp(o.window_sigmas * u.theta, o.window_theta,
+                       std::max(o.window_theta, o.max_window_theta));
+  return w;
+}
+
+std::vector<LoopTarget> chooseLoopTargets(const std::vector<SubmapPlace>& places, size_t query,
+                                          const PoseGraph& graph, const LoopClosureOptions& o) {
+  std::vector<LoopTarget> near;
+  if (query >= places.size()) return near;
+  const SubmapPlace& q = places[query];
+  const std::vector<ChainUncertainty> u = chainUncertainty(graph, q.node);
+  for (size_t j = 0; j < query; ++j) {
+    const SubmapPlace& t = places[j];
+    if (q.path_start - t.path_end < o.min_path_separation || !t.matchable) continue;
+    LoopTarget c;
+    c.submap = j;
+    c.distance = std::hypot(t.anchor.x - q.anchor.x, t.anchor.y - q.anchor.y);
+    c.window = loopWindow(t.node < u.size() ? u[t.node] : ChainUncertainty{}, o);
+    if (c.distance <= o.search_radius + (c.window.xy - o.window_xy)) near.push_back(c);
+  }
+  std::sort(near.begin(), near.end(), [](const LoopTarget& a, const LoopTarget& b) {
+    return a.distance < b.distance || (a.distance == b.distance && a.submap < b.submap);
+  });
+  if (near.size() > static_cast<size_t>(o.max_candidates)) near.resize(o.max_candidates);
+  return near;
 }
 
 Eigen::Matrix3d loopInformation(const double cov[9], const LoopClosureOptions& o) {

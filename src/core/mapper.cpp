@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <stdexcept>
 
 namespace fuzzy_slam {
@@ -55,6 +56,7 @@ void Mapper::reset() {
   entry_submap_.clear();
   path_length_ = 0.0;
   optimizations_ = rebuilds_ = 0;
+  loop_search_seconds_ = 0.0;
   finished_ = false;
   ++map_version_;
 }
@@ -109,23 +111,30 @@ bool Mapper::refreshMap() {
   return true;
 }
 
+namespace {
+// CPU seconds of this thread (the loop search's own cost, apart from the rest).
+double threadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+}  // namespace
+
 bool Mapper::detectLoops(size_t query, double stamp) {
+  const double cpu0 = threadCpuSeconds();
   const LoopClosureOptions& lc = options_.loop_closure;
   const Submap& q = submaps_[query];
   const Pose2D qa = q.anchor();
-  std::vector<std::pair<double, size_t>> near;
-  for (size_t j = 0; j < query; ++j) {
+  std::vector<SubmapPlace> places;
+  places.reserve(query + 1);
+  for (size_t j = 0; j <= query; ++j) {
     const Submap& t = submaps_[j];
-    if (q.path_start - t.path_end < lc.min_path_separation || t.grid.empty()) continue;
-    const Pose2D ta = t.anchor();
-    const double d = std::hypot(ta.x - qa.x, ta.y - qa.y);
-    if (d <= lc.search_radius) near.emplace_back(d, j);
+    places.push_back({t.node, t.anchor(), t.path_start, t.path_end, !t.grid.empty()});
   }
-  std::sort(near.begin(), near.end());
-  if (near.size() > static_cast<size_t>(lc.max_candidates)) near.resize(lc.max_candidates);
   const LoopDetector detector(lc, options_.registration);
   bool any = false;
-  for (const auto& [d, j] : near) {
+  for (const LoopTarget& target : chooseLoopTargets(places, query, graph_, lc)) {
+    const size_t j = target.submap;
     const Submap& t = submaps_[j];
     LoopCandidate c;
     c.stamp = stamp;
@@ -141,8 +150,8 @@ bool Mapper::detectLoops(size_t query, double stamp) {
             std::abs(static_cast<long>(e.from) - static_cast<long>(t.node)) <= lc.track_neighbours)
           tracked = true;
     const uint64_t seed = options_.seed * 1000003ULL + query * 1009ULL + j * 7ULL;
-    c.match = tracked ? detector.track(q.points, t.grid, c.predicted, seed)
-                      : detector.match(q.points, t.grid, c.predicted, seed);
+    c.match = tracked ? detector.track(q.points, t.grid, c.predicted, seed, target.window)
+                      : detector.match(q.points, t.grid, c.predicted, seed, target.window);
     c.accepted = c.match.accepted;
     c.reason = c.match.reason;
     c.edge = t.origin.between(c.match.pose);
@@ -160,6 +169,7 @@ bool Mapper::detectLoops(size_t query, double stamp) {
     }
     loop_log_.push_back(std::move(c));
   }
+  loop_search_seconds_ += threadCpuSeconds() - cpu0;
   return any;
 }
 

@@ -422,10 +422,26 @@ std::vector<Parameter<LoopClosureOptions>> buildLoopClosure() {
          "Half-width of the wide loop search");
   t.real("loop_closure/window_theta", "rad", open(0, M_PI), &O::window_theta,
          "Angular half-width of the wide loop search");
+  t.real("loop_closure/window_sigmas", "", atLeast(0), &O::window_sigmas,
+         "The wide window grows to this many times the pose graph's uncertainty between the "
+         "two submaps (sigma of the most certain chain of edges)");
+  t.real("loop_closure/max_window_xy", "m", above(0), &O::max_window_xy,
+         "Largest half-width of the wide loop search");
+  t.real("loop_closure/max_window_theta", "rad", open(0, M_PI), &O::max_window_theta,
+         "Largest angular half-width of the wide loop search");
+  t.integer("loop_closure/max_pyramid_levels", atLeast(1), &O::max_pyramid_levels,
+            "Most max-pooled levels above the grid for the coarse-to-fine loop search");
+  t.real("loop_closure/coarse_cells_per_window", "", above(0), &O::coarse_cells_per_window,
+         "The coarse level's cells are at most the window's half-width over this");
   t.integer("loop_closure/evaluations", atLeast(2), &O::evaluations,
-            "Cuckoo search budget of the wide loop search (at least loop_closure/nests)");
+            "Cuckoo search budget of the wide loop search on the coarse level (at least "
+            "loop_closure/nests)");
   t.integer("loop_closure/nests", atLeast(2), &O::nests,
             "Cuckoo search population of the wide loop search");
+  t.integer("loop_closure/refine_evaluations", atLeast(2), &O::refine_evaluations,
+            "Cuckoo search budget per finer pyramid level and coarse optimum");
+  t.integer("loop_closure/refined_optima", atLeast(1), &O::refined_optima,
+            "Coarse optima refined down the pyramid");
   t.real("loop_closure/smoothing_sigma_cells", "cells", atLeast(0), &O::smoothing_sigma_cells,
          "Reference smoothing for the wide loop search (0: none)");
   t.integer("loop_closure/max_points", atLeast(10), &O::max_points,

@@ -18,7 +18,8 @@ void writeLoopsCsv(const std::string& path, const Mapper& mapper) {
   if (!f) throw std::runtime_error(path + ": cannot write");
   f << "stamp,query_submap,target_submap,accepted,score,overlap,second_score,"
        "predicted_x,predicted_y,predicted_theta,found_x,found_y,found_theta,correction_m,"
-       "query_anchor_stamp,target_anchor_stamp,edge_x,edge_y,edge_theta,reason\n";
+       "query_anchor_stamp,target_anchor_stamp,edge_x,edge_y,edge_theta,window_xy,window_theta,"
+       "evaluations,reason\n";
   char buf[512];
   for (const LoopCandidate& c : mapper.loopCandidates()) {
     const LoopMatch& m = c.match;
@@ -28,8 +29,9 @@ void writeLoopsCsv(const std::string& path, const Mapper& mapper) {
         m.second_score, c.predicted.x, c.predicted.y, c.predicted.theta, m.pose.x, m.pose.y,
         m.pose.theta, std::hypot(m.pose.x - c.predicted.x, m.pose.y - c.predicted.y));
     f << buf;
-    std::snprintf(buf, sizeof buf, "%.6f,%.6f,%.4f,%.4f,%.5f,", c.query_anchor_stamp,
-                  c.target_anchor_stamp, c.edge.x, c.edge.y, c.edge.theta);
+    std::snprintf(buf, sizeof buf, "%.6f,%.6f,%.4f,%.4f,%.5f,%.3f,%.5f,%d,", c.query_anchor_stamp,
+                  c.target_anchor_stamp, c.edge.x, c.edge.y, c.edge.theta, m.window.xy,
+                  m.window.theta, m.evaluations);
     std::string reason = c.reason;
     for (char& ch : reason)
       if (ch == ',' || ch == '\n') ch = ';';

@@ -69,7 +69,8 @@ void writeSummaryJson(const std::string& path, const RunSummary& s) {
     << "  \"loop_candidates\": " << s.loop_candidates << ",\n"
     << "  \"loops_accepted\": " << s.loops_accepted << ",\n"
     << "  \"optimizations\": " << s.optimizations << ",\n"
-    << "  \"map_rebuilds\": " << s.map_rebuilds << "\n"
+    << "  \"map_rebuilds\": " << s.map_rebuilds << ",\n"
+    << "  \"loop_search_ms_per_scan\": " << number(s.loop_search_ms_per_scan) << "\n"
     << "}\n";
   if (!o.flush()) throw std::runtime_error(path + ": write failed");
 }

@@ -288,6 +288,7 @@ int main(int argc, char** argv) {
   summary.loops_accepted = mapper.poseGraph().loopEdgeCount();
   summary.optimizations = mapper.optimizations();
   summary.map_rebuilds = mapper.mapRebuilds();
+  summary.loop_search_ms_per_scan = 1e3 * mapper.loopSearchSeconds() / std::max<size_t>(fed, 1);
 
   try {
     std::vector<io::StampedPose2D> laser;

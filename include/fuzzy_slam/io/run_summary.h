@@ -35,6 +35,9 @@ struct RunSummary {
   size_t loops_accepted = 0;
   size_t optimizations = 0;
   size_t map_rebuilds = 0;
+  // CPU ms per scan given to the mapper spent choosing and matching loop
+  // candidates (Mapper::loopSearchSeconds; part of cpu_ms_per_scan).
+  double loop_search_ms_per_scan = 0.0;
 };
 
 // Median and 95th percentile of `values` (0 for none); nearest-rank.
