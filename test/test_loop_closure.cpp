@@ -379,7 +379,9 @@ TEST(LoopWindow, GrowsWithThePathSinceTheLastLoop) {
     EXPECT_LE(w.theta, o.max_window_theta);
     last = w.xy;
   }
-  EXPECT_GT(loopWindow(u[80], o).xy, o.window_xy);  // 40 edges: 2.8 m
+  // 40 edges: window_sigmas times their summed sigmas, between the bounds.
+  EXPECT_NEAR(loopWindow(u[80], o).xy, o.window_sigmas * 40 * sigma_edge, 1e-9);
+  EXPECT_GT(loopWindow(u[80], o).xy, o.window_xy);
   EXPECT_LT(loopWindow(u[80], o).xy, o.max_window_xy);
 
   // A loop accepted between node 60 and node 0 (a short loop edge): from a
@@ -399,7 +401,9 @@ TEST(LoopWindow, GrowsWithThePathSinceTheLastLoop) {
     EXPECT_GE(w.xy, last);
     last = w.xy;
   }
-  EXPECT_LT(loopWindow(chainUncertainty(g, 120)[0], o).xy, loopWindow(u[0], o).xy);
+  // 30 edges past the loop: a smaller window than the 90 edges without it.
+  EXPECT_LT(loopWindow(chainUncertainty(g, 90)[0], o).xy,
+            loopWindow(chainUncertainty(straightChain(120, o), 90)[0], o).xy);
 }
 
 TEST(LoopWindow, TheCandidateRadiusGrowsWithTheWindow) {

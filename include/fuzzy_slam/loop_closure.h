@@ -43,8 +43,8 @@ struct LoopClosureOptions {
   // as much as the window (Decisions: loop window).
   double window_xy = 1.0;                       // m, half-width
   double window_theta = 20.0 * M_PI / 180;      // rad, half-width
-  double window_sigmas = 1.0;                   // times the chain's sigma
-  double max_window_xy = 8.0;                   // m
+  double window_sigmas = 3.0;                   // times the chain's sigma
+  double max_window_xy = 12.0;                  // m
   double max_window_theta = 30.0 * M_PI / 180;  // rad
   // Coarse-to-fine: Cuckoo search on the coarsest pyramid level whose cells
   // are at most window / coarse_cells_per_window wide (and at most

@@ -12,6 +12,7 @@
 // one: a coarse search cannot score a pose below what it scores finely.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -65,6 +66,10 @@ class MatchPyramid {
     int I0 = 0, J0 = 0, width = 0, height = 0;
     std::vector<uint8_t> cells;  // row-major, ceil(255 * value)
   };
+  // `pose` in the cell units of level `level` >= 1, relative to its first
+  // cell: cos, sin (over the cell size), then the translation.
+  std::array<float, 4> inCells(int level, const Pose2D& pose) const;
+
   double res_;
   GridWindow fine_;
   std::vector<Level> coarse_;  // coarse_[k - 1] is level k

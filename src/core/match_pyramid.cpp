@@ -1,6 +1,7 @@
 #include "fuzzy_slam/match_pyramid.h"
 
 #include <algorithm>
+#include <array>
 #include <climits>
 #include <cmath>
 
@@ -96,16 +97,19 @@ MatchPyramid::Points MatchPyramid::prepare(const std::vector<WeightedPoint>& poi
   return p;
 }
 
+std::array<float, 4> MatchPyramid::inCells(int level, const Pose2D& pose) const {
+  const Level& l = coarse_.at(static_cast<size_t>(level - 1));
+  const double inv = 1.0 / cellSize(level);
+  return {static_cast<float>(std::cos(pose.theta) * inv),
+          static_cast<float>(std::sin(pose.theta) * inv), static_cast<float>(pose.x * inv - l.I0),
+          static_cast<float>(pose.y * inv - l.J0)};
+}
+
 double MatchPyramid::score(int level, const Points& points, const Pose2D& pose) const {
   if (level == 0) return ScanRegistration::overlapScore(points.points, fine_, pose);
   if (!(points.weight_sum > 0)) return 0.0;
-  // The points moved in the level's cell units, relative to its first cell.
   const Level& l = coarse_.at(static_cast<size_t>(level - 1));
-  const double inv = 1.0 / cellSize(level);
-  const float c = static_cast<float>(std::cos(pose.theta) * inv);
-  const float s = static_cast<float>(std::sin(pose.theta) * inv);
-  const float tx = static_cast<float>(pose.x * inv - l.I0);
-  const float ty = static_cast<float>(pose.y * inv - l.J0);
+  const auto [c, s, tx, ty] = inCells(level, pose);
   const int width = l.width, height = l.height;
   const uint8_t* cells = l.cells.data();
   const float *px = points.x.data(), *py = points.y.data(), *pw = points.w.data();
@@ -124,11 +128,7 @@ double MatchPyramid::score(int level, const Points& points, const Pose2D& pose) 
 double MatchPyramid::regionScore(int level, const Points& points, const Pose2D& pose) const {
   if (!(points.weight_sum > 0)) return 0.0;
   const Level& l = coarse_.at(static_cast<size_t>(level - 1));
-  const double inv = 1.0 / cellSize(level);
-  const float c = static_cast<float>(std::cos(pose.theta) * inv);
-  const float s = static_cast<float>(std::sin(pose.theta) * inv);
-  const float tx = static_cast<float>(pose.x * inv - l.I0);
-  const float ty = static_cast<float>(pose.y * inv - l.J0);
+  const auto [c, s, tx, ty] = inCells(level, pose);
   const int width = l.width;
   // Clamped so that the 2 x 2 cells lie inside: beyond the level that reads
   // an inner cell, a looser bound, still a bound.
