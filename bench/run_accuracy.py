@@ -180,6 +180,8 @@ def main():
     lines += ['', 'Per run:', '', '| case | seed | scans read | used | registration failures | ms/scan median '
               '| p95 |', '|---|---|---|---|---|---|---|'] + detail + ['']
     section = '\n'.join(lines) + '\n'
+    write_section(a.results, a.section, section)
+    print(section)
 
     replace_section(a.results, a.section, section)
     print(section)

@@ -17,6 +17,7 @@ void validate(const MapperOptions& o) {
   validate(o.sensor);
   validate(o.registration.cuckoo);
   validate(o.loop_closure);
+  validate(o.occupancy);
 }
 
 namespace {

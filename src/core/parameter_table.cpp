@@ -127,6 +127,7 @@ template struct Parameter<LocalMapOptions>;
 template struct Parameter<RegistrationOptions>;
 template struct Parameter<CuckooOptions>;
 template struct Parameter<LoopClosureOptions>;
+template struct Parameter<OccupancyRule>;
 template struct Parameter<MapperOptions>;
 
 // ------------------------------------------------------------ table building
@@ -489,6 +490,21 @@ std::vector<Parameter<LoopClosureOptions>> buildLoopClosure() {
   return t.take();
 }
 
+// --- the ternary OccupancyGrid (/map, save_map, map.pgm): p = hits / (hits + passes)
+std::vector<Parameter<OccupancyRule>> buildOccupancy() {
+  using O = OccupancyRule;
+  TableBuilder<O> t;
+  t.real("occupancy/occupied_thresh", "", closedOpen(0, 1), &O::occupied_thresh,
+         "A cell is occupied where its hit rate p exceeds this (and min_hits)");
+  t.real("occupancy/free_thresh", "", closedOpen(0, 1), &O::free_thresh,
+         "... free where p is below this (and min_readings); else unknown");
+  t.integer("occupancy/min_hits", closed(1, 255), &O::min_hits,
+            "Readings that must end in a cell before it is occupied");
+  t.integer("occupancy/min_readings", closed(1, 255), &O::min_readings,
+            "Readings (hits + passes) a cell needs before it is free");
+  return t.take();
+}
+
 // Every table, built once.
 struct Tables {
   std::vector<Parameter<SensorProfile>> sensor = buildSensor();
@@ -496,6 +512,7 @@ struct Tables {
   std::vector<Parameter<RegistrationOptions>> registration = buildRegistration();
   std::vector<Parameter<CuckooOptions>> cuckoo = buildCuckoo();
   std::vector<Parameter<LoopClosureOptions>> loop_closure = buildLoopClosure();
+  std::vector<Parameter<OccupancyRule>> occupancy = buildOccupancy();
   std::vector<MapperParameter> all = buildAll();
 
   std::vector<MapperParameter> buildAll() const {
@@ -506,6 +523,7 @@ struct Tables {
     appendAs(out, cuckoo, [](MapperOptions& o) -> CuckooOptions& { return o.registration.cuckoo; });
     for (auto& p : buildMapperGroup()) out.push_back(std::move(p));
     appendAs(out, loop_closure, &MapperOptions::loop_closure);
+    appendAs(out, occupancy, &MapperOptions::occupancy);
     return out;
   }
 };
@@ -531,6 +549,9 @@ const std::vector<Parameter<CuckooOptions>>& cuckooParameters() {
 }
 const std::vector<Parameter<LoopClosureOptions>>& loopClosureParameters() {
   return tables().loop_closure;
+}
+const std::vector<Parameter<OccupancyRule>>& occupancyParameters() {
+  return tables().occupancy;
 }
 const std::vector<MapperParameter>& mapperParameters() {
   return tables().all;
