@@ -313,9 +313,14 @@ TEST(LoopClosure, AcceptsNoWrongLoopInAFeaturelessCorridor) {
   const Mapper m = drive(w, truth, o);
   ASSERT_FALSE(m.loopCandidates().empty());
   size_t ambiguous = 0;
-  for (const auto& c : m.loopCandidates())
+  double widest = 0.0;
+  for (const auto& c : m.loopCandidates()) {
     ambiguous += c.reason.find("ambiguous") != std::string::npos;
+    widest = std::max(widest, c.match.window.xy);
+  }
   EXPECT_GT(ambiguous, 0u) << "the corridor's middle must be seen as ambiguous";
+  // The windows grew with the path (metres along the corridor's lookalikes).
+  EXPECT_GT(widest, 2.0 * o.loop_closure.window_xy);
   EXPECT_LT(worstLoopError(m, truth), 0.25);
 }
 
@@ -335,6 +340,15 @@ TEST(LoopDetector, RejectsAnOptimumAtTheEdgeOfTheWideWindow) {
       builder.hitPoints(makeScan(w, truth, LaserSpec(), 0.01, 5));
   const LoopMatch inside = detector.match(pts, grid, truth.compose(Pose2D(-0.3, 0.2, 0.05)), 1);
   EXPECT_TRUE(inside.accepted) << inside.reason;
+  // The same search in a window cut below the uncertainty it was grown for
+  // is refused: a lookalike in it could not be told from the place beyond.
+  LoopWindow cut;
+  cut.covers_uncertainty = false;
+  const LoopMatch uncovered =
+      detector.match(pts, grid, truth.compose(Pose2D(-0.3, 0.2, 0.05)), 1, cut);
+  EXPECT_FALSE(uncovered.accepted);
+  EXPECT_NE(uncovered.reason.find("beyond the largest window"), std::string::npos)
+      << uncovered.reason;
   EXPECT_LT(std::hypot(inside.pose.x - truth.x, inside.pose.y - truth.y), 0.05);
   const LoopMatch edge = detector.match(pts, grid, truth.compose(Pose2D(-0.9, 0.0, 0.0)), 1);
   EXPECT_FALSE(edge.accepted);
@@ -383,6 +397,10 @@ TEST(LoopWindow, GrowsWithThePathSinceTheLastLoop) {
   EXPECT_NEAR(loopWindow(u[80], o).xy, o.window_sigmas * 40 * sigma_edge, 1e-9);
   EXPECT_GT(loopWindow(u[80], o).xy, o.window_xy);
   EXPECT_LT(loopWindow(u[80], o).xy, o.max_window_xy);
+  // Cut at the cap, a window no longer spans the uncertainty.
+  EXPECT_TRUE(loopWindow(u[80], o).covers_uncertainty);
+  ASSERT_GT(o.window_sigmas * u[0].xy, o.max_window_xy);
+  EXPECT_FALSE(loopWindow(u[0], o).covers_uncertainty);
 
   // A loop accepted between node 60 and node 0 (a short loop edge): from a
   // query past it the window to node 0 grows with the path since node 60.
@@ -444,9 +462,11 @@ TEST(LoopClosure, ClosesALoopWithMetresOfDrift) {
   o.registration.refine_evaluations = 0;
   o.loop_closure.sequential_sigma_xy_per_m = 0.1;
   o.loop_closure.sequential_sigma_theta_per_m = 1.5 * M_PI / 180;
+  // That sigma per metre already bounds this odometry's drift (3 % long and
+  // the lever arm of turns 4 % short): one of it is the window.
+  o.loop_closure.window_sigmas = 1.0;
   MapperOptions fixed = o;
-  fixed.loop_closure.max_window_xy = fixed.loop_closure.window_xy;
-  fixed.loop_closure.max_window_theta = fixed.loop_closure.window_theta;
+  fixed.loop_closure.window_sigmas = 0.0;  // the fixed window_xy / window_theta
   MapperOptions dead = o;
   dead.loop_closure.enabled = false;
   OdometryError err;

@@ -39,12 +39,13 @@ struct LoopClosureOptions {
   // The wide search: half-widths at least window_xy / window_theta, grown to
   // window_sigmas times the uncertainty of the pose graph's most certain
   // chain of edges between the two submaps (chainUncertainty), at most
-  // max_window_xy / max_window_theta; the candidates' search_radius grows by
+  // max_window_xy / max_window_theta (a candidate whose position window
+  // would be wider is not searched); the candidates' search_radius grows by
   // as much as the window (Decisions: loop window).
   double window_xy = 1.0;                       // m, half-width
   double window_theta = 20.0 * M_PI / 180;      // rad, half-width
   double window_sigmas = 3.0;                   // times the chain's sigma
-  double max_window_xy = 12.0;                  // m
+  double max_window_xy = 20.0;                  // m
   double max_window_theta = 30.0 * M_PI / 180;  // rad
   // Coarse-to-fine: Cuckoo search on the coarsest pyramid level whose cells
   // are at most window / coarse_cells_per_window wide (and at most
@@ -102,6 +103,10 @@ void validate(const LoopClosureOptions& o);
 struct LoopWindow {
   double xy = 1.0;                   // m
   double theta = 20.0 * M_PI / 180;  // rad
+  // Whether the window spans the uncertainty it was grown for (not cut at
+  // max_window_*): only then does a single optimum inside it say that no
+  // lookalike lies where the submap may be.
+  bool covers_uncertainty = true;
 };
 
 // How uncertain each node's pose is relative to node `from`, along the pose
@@ -115,7 +120,8 @@ struct ChainUncertainty {
   double theta = 0.0;  // rad
 };
 std::vector<ChainUncertainty> chainUncertainty(const PoseGraph& graph, size_t from);
-// The window for that uncertainty (LoopClosureOptions: window_*).
+// The window for that uncertainty (LoopClosureOptions: window_*), cut at
+// max_window_xy / max_window_theta (then it does not cover it).
 LoopWindow loopWindow(const ChainUncertainty& u, const LoopClosureOptions& o);
 
 // Candidate selection: what it needs to know of a submap.

@@ -231,6 +231,21 @@ int topLevel(const LoopWindow& w, double resolution, const LoopClosureOptions& o
     ++k;
   return k;
 }
+
+// The level the ambiguity check's branch and bound starts on: from `top` up
+// until the window's translations take at most a quarter of its budget in
+// cells there (a wide window on fine cells would spend it all on the first
+// level), at most kMaxBoundLevels above the grid.
+int boundLevel(int top, const LoopWindow& w, double resolution, int budget) {
+  constexpr int kMaxBoundLevels = 8;
+  int k = top;
+  while (k < kMaxBoundLevels) {
+    const double n = std::ceil(2.0 * w.xy / (resolution * (1 << k)));
+    if (4.0 * n * n <= budget) break;
+    ++k;
+  }
+  return k;
+}
 }  // namespace
 
 LoopMatch LoopDetector::match(const std::vector<WeightedPoint>& points, const FuzzyGrid& reference,
@@ -238,6 +253,12 @@ LoopMatch LoopDetector::match(const std::vector<WeightedPoint>& points, const Fu
                               const LoopWindow& window) const {
   LoopMatch m;
   m.window = window;
+  if (!window.covers_uncertainty) {
+    // A lookalike inside the window could not be told from the place beyond
+    // it (Decisions: loop window).
+    m.reason = "uncertainty beyond the largest window";
+    return m;
+  }
   auto pts = openMatch(points, options_.max_points, kMinMatchPoints, predicted, m);
   if (pts.empty()) return m;
   // Every point counts the same, as in registration (Decisions: registration
@@ -251,7 +272,8 @@ LoopMatch LoopDetector::match(const std::vector<WeightedPoint>& points, const Fu
   int x0, y0, x1, y1;
   ScanRegistration(wide).footprint(pts, reference, predicted, x0, y0, x1, y1);
   const int top = topLevel(window, reference.resolution(), options_);
-  const MatchPyramid pyramid(reference, x0, y0, x1, y1, top, fine_.match_layer);
+  const int bound_top = boundLevel(top, window, reference.resolution(), options_.evaluations);
+  const MatchPyramid pyramid(reference, x0, y0, x1, y1, bound_top, fine_.match_layer);
   const PyramidSearch search(pyramid, pts, predicted, options_, wide.cuckoo);
   auto any = [](const Pose2D&) { return true; };
   const size_t optima = static_cast<size_t>(options_.refined_optima);
@@ -318,7 +340,7 @@ LoopMatch LoopDetector::match(const std::vector<WeightedPoint>& points, const Fu
   };
   bool exhausted = false;
   m.second_score =
-      search.branchAndBound(top, m.pose.theta, window, threshold, far, reaches,
+      search.branchAndBound(bound_top, m.pose.theta, window, threshold, far, reaches,
                             options_.evaluations, m.second_pose, exhausted, m.evaluations);
   const CuckooResult second = m.second_score < threshold
                                   ? search.searchWindow(top, window, seed + 2, far, m.evaluations)
@@ -432,9 +454,13 @@ std::vector<ChainUncertainty> chainUncertainty(const PoseGraph& graph, size_t fr
 
 LoopWindow loopWindow(const ChainUncertainty& u, const LoopClosureOptions& o) {
   LoopWindow w;
-  w.xy = std::clamp(o.window_sigmas * u.xy, o.window_xy, std::max(o.window_xy, o.max_window_xy));
-  w.theta = std::clamp(o.window_sigmas * u.theta, o.window_theta,
-                       std::max(o.window_theta, o.max_window_theta));
+  const double max_xy = std::max(o.window_xy, o.max_window_xy);
+  const double max_theta = std::max(o.window_theta, o.max_window_theta);
+  w.xy = std::clamp(o.window_sigmas * u.xy, o.window_xy, max_xy);
+  w.theta = std::clamp(o.window_sigmas * u.theta, o.window_theta, max_theta);
+  // Position only: the heading's chain sigma overstates the drift (walls
+  // re-align it; Decisions: loop window), max_window_theta bounds it.
+  w.covers_uncertainty = o.window_sigmas * u.xy <= max_xy;
   return w;
 }
 

@@ -427,7 +427,8 @@ std::vector<Parameter<LoopClosureOptions>> buildLoopClosure() {
          "The wide window grows to this many times the pose graph's uncertainty between the "
          "two submaps (sigma of the most certain chain of edges)");
   t.real("loop_closure/max_window_xy", "m", above(0), &O::max_window_xy,
-         "Largest half-width of the wide loop search");
+         "Largest half-width of the wide loop search; a candidate whose window would be wider "
+         "is not searched (a lookalike in the window could not be told from the place beyond)");
   t.real("loop_closure/max_window_theta", "rad", open(0, M_PI), &O::max_window_theta,
          "Largest angular half-width of the wide loop search");
   t.integer("loop_closure/max_pyramid_levels", atLeast(1), &O::max_pyramid_levels,
