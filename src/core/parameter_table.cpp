@@ -257,7 +257,8 @@ std::vector<Parameter<SensorProfile>> buildSensor() {
   t.choice(
       "sensor/profile", sensorProfileNames(), [](const O& p) { return p.name; },
       [](O& p, const std::string& v) { p = sensorProfile(v); },
-      "Sensor profile; sets every sensor/* field, applied before the other sensor/* parameters");
+      "Sensor profile (auto: from the first scans' angular step, field of view and range_max); "
+      "sets every sensor/* field, applied before the other sensor/* parameters");
   t.real("sensor/delta_r_abs", "m", above(0), &O::delta_r_abs,
          "Range accuracy below delta_r_switch (eq. 1)");
   t.real("sensor/delta_r_rel", "", atLeast(0), &O::delta_r_rel,
@@ -269,7 +270,8 @@ std::vector<Parameter<SensorProfile>> buildSensor() {
   t.real("sensor/range_min", "m", atLeast(0), &O::range_min,
          "Readings below are ignored; less than sensor/range_max");
   t.real("sensor/range_max", "m", above(0), &O::range_max,
-         "Readings at or beyond are no-return (max range)");
+         "Readings at or beyond are no-return (max range); unless given, a no-return value found "
+         "in the first scans counts as no-return too");
   t.list("sensor/k_poly", "", anyValue(), &O::k_poly,
          "K(rho) polynomial coefficients, constant term first (eq. 4)");
   t.real("sensor/k_poly_unit", "m", above(0), &O::k_poly_unit,

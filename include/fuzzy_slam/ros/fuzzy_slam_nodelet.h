@@ -20,8 +20,10 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "fuzzy_slam/SaveMap.h"
+#include "fuzzy_slam/io/sensor_setup.h"
 #include "fuzzy_slam/mapper.h"
 #include "fuzzy_slam/ros/hokuyo_driver.h"
 #include "fuzzy_slam/ros/ros_options.h"
@@ -47,6 +49,21 @@ class FuzzySlamNodelet : public nodelet::Nodelet {
 
   // The scan path after conversion; returns false when the scan was skipped.
   bool processScan(Scan scan, const std::string& laser_frame, const ros::Time& stamp);
+  // A scan ready for the mapper: its laser mount set, its odometry and the
+  // command (cmd_vel model, zero when stale) at its arrival.
+  struct Command {
+    double v = 0.0, w = 0.0;
+  };
+  struct PendingScan {
+    Scan scan;
+    std::optional<Pose2D> odom;
+    ros::Time stamp;
+    Command cmd;
+  };
+  // Until the sensor is decided, scans wait for it.
+  bool probeSensor(PendingScan scan);
+  // A scan into the mapper, and the results out.
+  bool mapScan(PendingScan scan);
   // True when the scan should be mapped; resets on a backwards time jump.
   bool checkTime(double stamp);
   void resetMapping(const std::string& why);
@@ -72,7 +89,7 @@ class FuzzySlamNodelet : public nodelet::Nodelet {
 
   ros::Publisher scan_pub_, map_pub_, map_metadata_pub_, pose_pub_, path_pub_;
   ros::Publisher fuzzy_map_pub_, fuzzy_occupied_pub_, fuzzy_space_pub_;
-  ros::Publisher graph_pub_;  // loop closure's pose graph (MarkerArray), when enabled
+  ros::Publisher graph_pub_;      // loop closure's pose graph (MarkerArray), when enabled
   size_t graph_sent_ = SIZE_MAX;  // size signature of the graph last published
   size_t optimizations_seen_ = 0;
   ros::Subscriber scan_sub_, cmd_vel_sub_;
@@ -90,6 +107,13 @@ class FuzzySlamNodelet : public nodelet::Nodelet {
   // Map version each fuzzy layer was last published for (nullopt: not since
   // its last subscriber left).
   std::optional<uint64_t> fuzzy_sent_[3];
+
+  // The sensor profile and no-return value, decided from the first scans
+  // (io/sensor_setup.h); the scans that wait for it.
+  std::vector<PendingScan> pending_;
+  bool sensor_ready_ = false;
+  io::SensorSetup sensor_setup_;
+  SensorInputFilter sensor_filter_;
 
   std::atomic<bool> paused_{false};
 
@@ -109,6 +133,8 @@ class FuzzySlamNodelet : public nodelet::Nodelet {
     ros::WallTime window_start;
     double rate_hz = 0.0;
     std::string last_problem;
+    RangeFit sensor_fit;  // readings the sensor profile drops (a poor fit: wrong profile)
+    size_t no_return_readings = 0;
   } stats_;
 };
 
