@@ -67,9 +67,10 @@ struct LoopClosureOptions {
   double min_score = 0.6;
   double min_overlap = 0.3;
   // Ambiguity: the best optimum at least this far from the first (m or rad)
-  // must score below ambiguity_ratio times the first.
+  // must score below ambiguity_ratio times the first (Decisions: loop
+  // ambiguity angle).
   double ambiguity_distance = 0.4;            // m
-  double ambiguity_angle = 8.0 * M_PI / 180;  // rad
+  double ambiguity_angle = 3.0 * M_PI / 180;  // rad
   double ambiguity_ratio = 0.85;
   // Edges. Sequential edges (the registered path between two anchors):
   // sigma = sigma_xy + sigma_xy_per_m * distance, likewise for theta.
