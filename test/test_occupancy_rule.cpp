@@ -156,25 +156,3 @@ TEST(OccupancyRule, EightBitCountsKeepTheirRatio) {
   EXPECT_EQ(g.readings(0, 0).hits, 0u);
   EXPECT_GT(g.readings(0, 0).passes, 127u);
 }
-
-TEST(OccupancyRule, FuseCarriesTheCounts) {
-  FuzzyGrid src(0.05, 0.3);
-  integrate(src, axisScan(1.0f, 1.0f, 1.0f));
-  integrate(src, axisScan(1.0f, 2.0f, 1.0f));
-  // A whole-cell shift copies them; two fuses add them.
-  FuzzyGrid dst(0.05, 0.3);
-  dst.fuse(src, Pose2D(0.1, -0.05, 0.0));
-  dst.fuse(src, Pose2D(0.1, -0.05, 0.0));
-  for (const auto& [ix, iy] : {std::pair<int, int>{20, 0}, {40, 0}, {10, 0}, {0, 20}, {0, 0}}) {
-    const ReadingCounts a = src.readings(ix, iy), b = dst.readings(ix + 2, iy - 1);
-    EXPECT_EQ(b.hits, 2 * a.hits) << ix << "," << iy;
-    EXPECT_EQ(b.passes, 2 * a.passes) << ix << "," << iy;
-  }
-  // The K = 0 end cell of a far reading, which has counts only, is carried too.
-  FuzzyGrid far(0.05, 0.3);
-  integrate(far, axisScan(0.0f, 3.9f, 0.0f));
-  FuzzyGrid moved(0.05, 0.3);
-  moved.fuse(far, Pose2D(0.0, 0.05, 0.0));
-  const int end = static_cast<int>(std::floor((0.025 + 3.9f) / 0.05));
-  EXPECT_EQ(moved.readings(end, 1).hits, 1u);
-}

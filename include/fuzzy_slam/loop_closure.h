@@ -96,6 +96,12 @@ struct LoopClosureOptions {
   // (Decisions: map rebuilds); Mapper::finish() rebuilds for any move left.
   double rebuild_shift = 0.1;
   double rebuild_radius = 5.0;
+  // A closed submap keeps no matching layer (it is no loop target) when at
+  // least this fraction of the cells it saw lie in tiles that older submaps'
+  // layers already cover, where the graph now puts them: a robot driving the
+  // same building again adds scans, not layers, so memory follows the area
+  // (Decisions: matching layers, in bench/RESULTS.md). 1: every submap keeps one.
+  double layer_coverage = 0.9;
 };
 // Throws std::invalid_argument naming the bad loop_closure/* parameter.
 void validate(const LoopClosureOptions& o);
@@ -131,6 +137,8 @@ struct SubmapPlace {
   Pose2D anchor;                            // anchor pose in the map frame
   double path_start = 0.0, path_end = 0.0;  // m of path when started / last extended
   bool matchable = true;                    // has a layer to match against
+  // The place whose layer stands for this one (SIZE_MAX: itself).
+  size_t holder = SIZE_MAX;
 };
 struct LoopTarget {
   size_t submap = 0;      // index into the places
@@ -139,7 +147,9 @@ struct LoopTarget {
 };
 // The older submaps to try for a loop with places[query]: at least
 // min_path_separation of path behind it, their anchor within search_radius
-// plus the window's growth of the query's, the nearest max_candidates.
+// plus the window's growth of the query's, each as the holder of the layer
+// standing for it (at the nearest of those it stands for), the nearest
+// max_candidates.
 std::vector<LoopTarget> chooseLoopTargets(const std::vector<SubmapPlace>& places, size_t query,
                                           const PoseGraph& graph, const LoopClosureOptions& o);
 

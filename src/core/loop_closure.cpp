@@ -470,14 +470,24 @@ std::vector<LoopTarget> chooseLoopTargets(const std::vector<SubmapPlace>& places
   if (query >= places.size()) return near;
   const SubmapPlace& q = places[query];
   const std::vector<ChainUncertainty> u = chainUncertainty(graph, q.node);
+  std::vector<size_t> slot(query, SIZE_MAX);  // per holder: its entry in `near`
   for (size_t j = 0; j < query; ++j) {
     const SubmapPlace& t = places[j];
-    if (q.path_start - t.path_end < o.min_path_separation || !t.matchable) continue;
+    const size_t h = t.holder == SIZE_MAX ? j : t.holder;
+    if (q.path_start - t.path_end < o.min_path_separation || h >= query || !places[h].matchable)
+      continue;
     LoopTarget c;
-    c.submap = j;
+    c.submap = h;
     c.distance = std::hypot(t.anchor.x - q.anchor.x, t.anchor.y - q.anchor.y);
-    c.window = loopWindow(t.node < u.size() ? u[t.node] : ChainUncertainty{}, o);
-    if (c.distance <= o.search_radius + (c.window.xy - o.window_xy)) near.push_back(c);
+    const size_t node = places[h].node;
+    c.window = loopWindow(node < u.size() ? u[node] : ChainUncertainty{}, o);
+    if (c.distance > o.search_radius + (c.window.xy - o.window_xy)) continue;
+    if (slot[h] == SIZE_MAX) {
+      slot[h] = near.size();
+      near.push_back(c);
+    } else if (c.distance < near[slot[h]].distance) {
+      near[slot[h]].distance = c.distance;
+    }
   }
   std::sort(near.begin(), near.end(), [](const LoopTarget& a, const LoopTarget& b) {
     return a.distance < b.distance || (a.distance == b.distance && a.submap < b.submap);

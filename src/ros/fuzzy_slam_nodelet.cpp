@@ -305,11 +305,13 @@ bool FuzzySlamNodelet::mapScan(PendingScan in) {
   }
   tf_->setEstimate(r.base_pose, odom);
   publishPose(r, stamp);
-  if (mapper_->optimizations() != optimizations_seen_) {
-    // A loop was closed: the corrected map and map -> odom go out now, not
-    // at the next timer tick.
-    optimizations_seen_ = mapper_->optimizations();
-    publishMaps(true);
+  if (mapper_->submapGraph().optimizations() != optimizations_seen_) {
+    // A loop was closed: map -> odom goes out now, and the corrected map too
+    // unless one went out less than map_update_interval ago (the timer sends
+    // it then: the rate of `map` stays bounded when loops close often).
+    optimizations_seen_ = mapper_->submapGraph().optimizations();
+    if ((ros::WallTime::now() - map_sent_at_).toSec() >= options_.map_update_interval)
+      publishMaps(true);
     tf_->broadcast(ros::Time::now(), ros::Duration(options_.transform_publish_period));
   }
   if (!map_published_ && r.map_updated) publishMaps(true);
@@ -324,7 +326,7 @@ void FuzzySlamNodelet::resetMapping(const std::string& why) {
   map_dirty_ = true;
   map_published_ = false;
   tf_->clearEstimate();
-  graph_sent_ = SIZE_MAX;
+  graph_sent_.reset();
   optimizations_seen_ = 0;
   {
     std::lock_guard<std::mutex> lock(stats_mutex_);
@@ -359,8 +361,12 @@ void FuzzySlamNodelet::publishMaps(bool force) {
   const uint64_t version = mapper_->mapVersion();
   const bool changed = force || map_dirty_ || version != published_version_;
   if (changed) {
-    nav_msgs::OccupancyGrid map = toOccupancyGrid(*mapper_, options_.map_frame, stamp);
+    // At most map_max_cells cells: a large map goes out coarser.
+    nav_msgs::OccupancyGrid map =
+        toOccupancyGrid(*mapper_, options_.map_frame, stamp,
+                        io::occupancyStep(grid, static_cast<size_t>(options_.map_max_cells)));
     map_pub_.publish(map);
+    map_sent_at_ = ros::WallTime::now();
     map_metadata_pub_.publish(map.info);
     if (path_pub_.getNumSubscribers() > 0)
       path_pub_.publish(toPath(mapper_->trajectory(), options_.map_frame, stamp));
@@ -385,13 +391,10 @@ void FuzzySlamNodelet::publishMaps(bool force) {
     out.sent = version;
   }
   if (graph_pub_) {
-    const PoseGraph& g = mapper_->poseGraph();
-    const size_t signature = g.nodes().size() + 7919 * g.edges().size() +
-                             104729 * mapper_->optimizations() +
-                             15485863 * mapper_->loopCandidates().size();
-    if (force || signature != graph_sent_) {
+    const uint64_t version = mapper_->submapGraph().version();
+    if (force || version != graph_sent_) {
       graph_pub_.publish(toGraphMarkers(*mapper_, options_.map_frame, stamp));
-      graph_sent_ = signature;
+      graph_sent_ = version;
     }
   }
   published_version_ = version;
@@ -403,6 +406,7 @@ void FuzzySlamNodelet::publishMaps(bool force) {
 
 bool FuzzySlamNodelet::dynamicMap(nav_msgs::GetMap::Request&, nav_msgs::GetMap::Response& res) {
   std::lock_guard<std::mutex> lock(mapper_mutex_);
+  mapper_->refreshMap();  // the whole map where the graph puts it, at full resolution
   res.map = toOccupancyGrid(*mapper_, options_.map_frame, ros::Time::now());
   return true;
 }

@@ -4,6 +4,7 @@
 // evidence it received (occupancy_rule.h).
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -23,10 +24,16 @@ struct OccupancyRaster {
   int8_t at(int cx, int cy) const { return data[static_cast<size_t>(cy) * width + cx]; }
 };
 
-// Every cell with readings (empty raster for an empty grid).
-OccupancyRaster occupancyFrom(const FuzzyGrid& grid, const OccupancyRule& rule);
+// Every cell with readings (empty raster for an empty grid). With `step` > 1
+// a raster cell covers step x step grid cells (resolution times step):
+// occupied if any of them is, else free if any is, else unknown (a coarse map
+// keeps every wall).
+OccupancyRaster occupancyFrom(const FuzzyGrid& grid, const OccupancyRule& rule, int step = 1);
 // The mapper's map under its own rule (MapperOptions::occupancy).
-OccupancyRaster occupancyFrom(const Mapper& mapper);
+OccupancyRaster occupancyFrom(const Mapper& mapper, int step = 1);
+// The smallest step at which the grid's cells with readings fit in
+// `max_cells` raster cells (1 for max_cells 0: no bound).
+int occupancyStep(const FuzzyGrid& grid, size_t max_cells);
 
 }  // namespace io
 }  // namespace fuzzy_slam
