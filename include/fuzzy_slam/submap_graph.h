@@ -107,6 +107,8 @@ class SubmapGraph {
   const std::vector<LoopCandidate>& loopCandidates() const { return loop_log_; }
   size_t optimizations() const { return optimizations_; }
   size_t renders() const { return renders_; }
+  // CPU seconds spent choosing and matching loop candidates (LoopDetector).
+  double loopSearchSeconds() const { return loop_search_seconds_; }
   // Increments whenever the graph changes (a node, an edge, a candidate, an
   // optimization): publishers compare it instead of the graph itself.
   uint64_t version() const { return version_; }
@@ -118,8 +120,9 @@ class SubmapGraph {
   // The older submaps the closed submap `query` is matched against, nearest
   // first: anchors within search_radius, min_path_separation of path behind,
   // each as the submap that holds the matching layer standing for it
-  // (Submap::layer_holder); at most max_candidates.
-  std::vector<size_t> selectLoopCandidates(size_t query) const;
+  // (Submap::layer_holder); at most max_candidates; each with its search
+  // window, grown with the graph's uncertainty (chooseLoopTargets).
+  std::vector<LoopTarget> selectLoopCandidates(size_t query) const;
   bool detectLoops(size_t query, double stamp);
   // Close the open submap `query`: its matching layer, then detectLoops and,
   // when it accepted a loop, the optimization that refuses the new loop edges
@@ -158,6 +161,7 @@ class SubmapGraph {
   std::vector<size_t> entry_submap_;  // per trajectory entry: its submap
   double path_length_ = 0.0;
   size_t optimizations_ = 0, renders_ = 0;
+  double loop_search_seconds_ = 0.0;
   // The rebuild in parts: tiles drawn with submaps where they no longer are
   // (FuzzyGrid::tileKey), whether moved submaps may still write into tiles
   // not drawn yet, the region drawn since the last markMoved, and the

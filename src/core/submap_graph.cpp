@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <ctime>
 #include <unordered_map>
 
 namespace fuzzy_slam {
@@ -116,38 +117,34 @@ bool SubmapGraph::finish(double stamp) {
   return closeSubmap(submaps_.size() - 1, stamp);
 }
 
-std::vector<size_t> SubmapGraph::selectLoopCandidates(size_t query) const {
-  const Submap& q = submaps_[query];
-  const Pose2D qa = q.anchor();
-  // The nearest anchor of each layer holder: a submap without a layer of its
-  // own is stood for by its holder.
-  std::unordered_map<size_t, double> nearest;
-  for (size_t j = 0; j < query; ++j) {
+std::vector<LoopTarget> SubmapGraph::selectLoopCandidates(size_t query) const {
+  std::vector<SubmapPlace> places;
+  places.reserve(query + 1);
+  for (size_t j = 0; j <= query; ++j) {
     const Submap& t = submaps_[j];
-    if (q.path_start - t.path_end < options_.min_path_separation) continue;
-    if (submaps_[t.layer_holder].layer.empty()) continue;
-    const Pose2D ta = t.anchor();
-    const double d = std::hypot(ta.x - qa.x, ta.y - qa.y);
-    if (d > options_.search_radius) continue;
-    auto [it, added] = nearest.emplace(t.layer_holder, d);
-    if (!added) it->second = std::min(it->second, d);
+    places.push_back(
+        {t.node, t.anchor(), t.path_start, t.path_end, !t.layer.empty(), t.layer_holder});
   }
-  std::vector<std::pair<double, size_t>> near;
-  for (const auto& [holder, d] : nearest) near.emplace_back(d, holder);
-  std::sort(near.begin(), near.end());
-  if (near.size() > static_cast<size_t>(options_.max_candidates))
-    near.resize(options_.max_candidates);
-  std::vector<size_t> out;
-  for (const auto& dj : near) out.push_back(dj.second);
-  return out;
+  return chooseLoopTargets(places, query, graph_, options_);
 }
+
+namespace {
+// CPU seconds of this thread (the loop search's own cost, apart from the rest).
+double threadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+}  // namespace
 
 bool SubmapGraph::detectLoops(size_t query, double stamp) {
   const Submap& q = submaps_[query];
   const Pose2D qa = q.anchor();
+  const double cpu0 = threadCpuSeconds();
   const LoopDetector detector(options_, fine_);
   bool any = false;
-  for (const size_t j : selectLoopCandidates(query)) {
+  for (const LoopTarget& target : selectLoopCandidates(query)) {
+    const size_t j = target.submap;
     const Submap& t = submaps_[j];
     LoopCandidate c;
     c.stamp = stamp;
@@ -165,8 +162,8 @@ bool SubmapGraph::detectLoops(size_t query, double stamp) {
           tracked = true;
     const uint64_t seed = seed_ * 1000003ULL + query * 1009ULL + j * 7ULL;
     t.layer.expand(target_);
-    c.match = tracked ? detector.track(open_points_, target_, c.predicted, seed)
-                      : detector.match(open_points_, target_, c.predicted, seed);
+    c.match = tracked ? detector.track(open_points_, target_, c.predicted, seed, target.window)
+                      : detector.match(open_points_, target_, c.predicted, seed, target.window);
     c.accepted = c.match.accepted;
     c.reason = c.match.reason;
     c.edge = t.origin.between(c.match.pose);
@@ -185,6 +182,7 @@ bool SubmapGraph::detectLoops(size_t query, double stamp) {
     loop_log_.push_back(std::move(c));
     ++version_;
   }
+  loop_search_seconds_ += threadCpuSeconds() - cpu0;
   return any;
 }
 

@@ -376,6 +376,7 @@ int main(int argc, char** argv) {
                                                 " scans placed by odometry alone"
                                           : std::string()) +
          " (summary.json: quality)");
+  summary.loop_search_ms_per_scan = 1e3 * graph.loopSearchSeconds() / std::max<size_t>(fed, 1);
 
   try {
     std::vector<io::StampedPose2D> laser;

@@ -46,6 +46,9 @@ struct RunSummary {
   QualityReport quality;         // the worst window of the run
   QualityFigures quality_total;  // the whole run
   size_t scans_dead_reckoned = 0;
+  // CPU ms per scan given to the mapper spent choosing and matching loop
+  // candidates (Mapper::loopSearchSeconds; part of cpu_ms_per_scan).
+  double loop_search_ms_per_scan = 0.0;
   // The beams as the first usable scan has them, and how the reader got them.
   struct Laser {
     size_t beams = 0;
