@@ -360,7 +360,7 @@ def main():
         a.section, '',
         'Machine: %s. Date: %s. Code: %s. Load average (1 min) at the start / end: %.1f / %.1f: the machine is '
         'shared, so the CPU times were taken while other work ran.' % (machine(), now, commit, load_start, load_end),
-        'Command: `%s` (%s; %s; each run `fuzzy_slam_offline --input LOG --output DIR --seed N --sensor PROFILE '
+        'Command: `%s` (%s; %s; each run `fuzzy_slam_offline --input LOG --output DIR --seed N '
         '[the log\'s settings below] [--param loop_closure/enabled=true]` under `/usr/bin/time -v`).'
         % (a.command, seeds, 'one run at a time' if a.jobs == 1 else '%d runs at a time' % a.jobs),
         '',
