@@ -7,7 +7,10 @@
 #include <fstream>
 #include <limits>
 
+#include "fuzzy_slam/io/mapper_params.h"
 #include "fuzzy_slam/io/state_file.h"
+#include "fuzzy_slam/io/state_options.h"
+#include "fuzzy_slam/parameter_table.h"
 #include "io_test_support.h"
 
 using namespace fuzzy_slam::io;
@@ -197,4 +200,58 @@ TEST(StateFile, UnwritablePathIsAClearErrorAndSavesReplaceWhole) {
   EXPECT_EQ(StateReader(file, "only").str(), "second");
   const int leftovers = std::system(("ls '" + dir.path() + "' | grep -q tmp").c_str());
   EXPECT_NE(leftovers, 0) << "a temporary file was left in " << dir.path();
+}
+
+// The options a run was shaped by come back exactly (not at --list-params'
+// 6 digits), and a value this build refuses is named.
+TEST(StateOptions, EveryParameterComesBackExactly) {
+  fuzzy_slam::MapperOptions o;
+  applyParams(o, {{"sensor/profile", "sick_lms"},
+                  {"registration/window_xy", "0.123456789012"},
+                  {"sensor/k_table_range", "0,1.000000001,30"},
+                  {"sensor/k_table_value", "0.9,0.5,0.1"},
+                  {"loop_closure/enabled", "true"},
+                  {"mapper/seed", "4242"},
+                  {"mapper/motion_model", "cmd_vel"}});
+  ScratchDir dir;
+  const std::string path = dir.file("state.fzs");
+  writeStateFile(path, {optionsSection(o)});
+  const fuzzy_slam::MapperOptions back = optionsFromState(readStateFile(path));
+  for (const fuzzy_slam::MapperParameter& p : fuzzy_slam::mapperParameters()) {
+    EXPECT_EQ(paramText(p, back), paramText(p, o)) << p.name;
+    if (p.kind == fuzzy_slam::ParameterKind::Real)
+      EXPECT_EQ(p.real(const_cast<fuzzy_slam::MapperOptions&>(back)),
+                p.real(const_cast<fuzzy_slam::MapperOptions&>(o)))
+          << p.name;
+  }
+  EXPECT_EQ(back.registration.window_xy, 0.123456789012);
+  EXPECT_EQ(back.sensor.name, "sick_lms");
+  EXPECT_TRUE(back.loop_closure.enabled);
+}
+
+TEST(StateOptions, UnknownOrOutOfRangeParametersAreRefusedByName) {
+  ScratchDir dir;
+  const std::string path = dir.file("state.fzs");
+  auto refusalOf = [&](const std::string& name, double value) {
+    StateWriter w;
+    w.u32(1);
+    w.str(name);
+    w.u8(static_cast<uint8_t>(fuzzy_slam::ParameterKind::Real));
+    w.f64(value);
+    writeStateFile(path, {{"options", w.take()}});
+    try {
+      optionsFromState(readStateFile(path));
+    } catch (const StateFileError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(refusalOf("registration/warp_factor", 1.0),
+            path + ": section 'options': parameter 'registration/warp_factor' is not known to " +
+                "this build (a newer fuzzy_slam?)");
+  const std::string range = refusalOf("registration/window_xy", -1.0);
+  EXPECT_EQ(range.rfind(path + ": section 'options': parameter 'registration/window_xy'", 0), 0u)
+      << range;
+  EXPECT_NE(range.find("out of range"), std::string::npos) << range;
+  EXPECT_EQ(refusalOf("registration/window_xy", 0.5), "");
 }
