@@ -163,8 +163,8 @@ class PyramidSearch {
   // no answer (then `exhausted` is set).
   template <class Allowed, class Reaches>
   double branchAndBound(int level, double theta, const LoopWindow& w, double threshold,
-                        Allowed&& allowed, Reaches&& reaches, int budget, Pose2D& at,
-                        bool& exhausted, int& evaluations) const {
+                        const Pose2D& anchor, Allowed&& allowed, Reaches&& reaches, int budget,
+                        Pose2D& at, bool& exhausted, int& evaluations) const {
     exhausted = false;
     struct Node {
       double bound;
@@ -180,11 +180,20 @@ class PyramidSearch {
       const double b = pyr_.regionScore(k, pts_, Pose2D(x, y, theta));
       if (b >= threshold) open.push({b, k, x, y});
     };
+    // The translations lie on a lattice through `anchor` (whole cells of the
+    // grid apart from it): a lookalike along a wall of the grid is then scored
+    // at the anchor's sub-cell phase, not up to half a cell off its optimum.
     const double top = pyr_.cellSize(level);
-    const int n = static_cast<int>(std::ceil(2.0 * w.xy / top - 1e-9));
-    const double x0 = predicted_.x - w.xy, y0 = predicted_.y - w.xy;
-    for (int j = 0; j < n; ++j)
-      for (int i = 0; i < n; ++i) push(level, x0 + i * top, y0 + j * top);
+    const double lo_x = predicted_.x - w.xy, lo_y = predicted_.y - w.xy;
+    const double x0 = anchor.x - top * std::ceil((anchor.x - lo_x) / top - 1e-9);
+    const double y0 = anchor.y - top * std::ceil((anchor.y - lo_y) / top - 1e-9);
+    const int nx = static_cast<int>(std::ceil((predicted_.x + w.xy - x0) / top - 1e-9));
+    const int ny = static_cast<int>(std::ceil((predicted_.y + w.xy - y0) / top - 1e-9));
+    auto inWindow = [&](const Pose2D& p) {
+      return std::abs(p.x - predicted_.x) <= w.xy && std::abs(p.y - predicted_.y) <= w.xy;
+    };
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) push(level, x0 + i * top, y0 + j * top);
     while (!open.empty()) {
       if (budget <= 0) {
         exhausted = true;
@@ -201,7 +210,7 @@ class PyramidSearch {
             continue;
           }
           const Pose2D p(x, y, theta);  // a translation of the grid itself
-          if (!allowed(p)) continue;
+          if (!inWindow(p) || !allowed(p)) continue;
           ++evaluations, --budget;
           const double sc = score(0, p);
           if (sc >= threshold) {
@@ -340,7 +349,7 @@ LoopMatch LoopDetector::match(const std::vector<WeightedPoint>& points, const Fu
   };
   bool exhausted = false;
   m.second_score =
-      search.branchAndBound(bound_top, m.pose.theta, window, threshold, far, reaches,
+      search.branchAndBound(bound_top, m.pose.theta, window, threshold, m.pose, far, reaches,
                             options_.evaluations, m.second_pose, exhausted, m.evaluations);
   const CuckooResult second = m.second_score < threshold
                                   ? search.searchWindow(top, window, seed + 2, far, m.evaluations)
@@ -349,11 +358,13 @@ LoopMatch LoopDetector::match(const std::vector<WeightedPoint>& points, const Fu
     for (const Pose2D& start : search.distinctOptima(second, top, optima, threshold, far)) {
       const Pose2D p = search.refineDown(top, below, start, s += 101, far, m.evaluations);
       if (search.score(below, p) < threshold) continue;
-      // Polished as the first one was (it may only move within the mapper's
-      // small window, not back onto the first).
+      // Polished as the first one was, and refined on the grid itself among
+      // the far poses: the polish may slide back onto the first (points in a
+      // narrow cone, turned by its width, lie along the same wall).
       const RegistrationResult r = fine_reg.registerScan(pts, reference, p, s += 101);
       m.evaluations += r.evaluations;
-      const Pose2D q = far(r.pose) ? r.pose : p;
+      const Pose2D g = search.refineDown(below, 0, p, s += 101, far, m.evaluations);
+      const Pose2D q = far(r.pose) && search.score(0, r.pose) >= search.score(0, g) ? r.pose : g;
       const double sc = far(q) ? search.score(0, q) : 0.0;
       if (sc > m.second_score) m.second_pose = q, m.second_score = sc;
       if (m.second_score >= threshold) break;
