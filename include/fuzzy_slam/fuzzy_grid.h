@@ -172,7 +172,7 @@ class FuzzyGrid {
   // Visit every cell of every tile, tile by tile: fn(ix, iy, value, known)
   // with the cell's value in `layer`. Cells outside the tiles are unseen
   // (unseenValue). Writers of whole-map images fill with that and visit: no
-  // dense float copy of a layer (a 6000 x 6000 map is 144 MB per layer).
+  // dense float copy of a layer (its size follows the map's bounding box).
   template <typename Fn>
   void forEachCell(Layer layer, Fn&& fn) const {
     for (const auto& [key, tile] : tiles_) {
@@ -189,9 +189,8 @@ class FuzzyGrid {
   friend class GridWindow;
   size_t tileCount() const { return tiles_.size(); }
   size_t memoryBytes() const;
-  // 16 x 16 cells per tile: 74-79 % of a tile's cells are seen on the shared
-  // logs, against 48-55 % with 64 x 64 (Decisions: grid tiles, in
-  // bench/RESULTS.md).
+  // Small tiles: a long free ray touches few unseen cells of each tile it
+  // crosses (Decisions: grid tiles, in bench/RESULTS.md).
   static constexpr int kTileBits = 4;
   static constexpr int kTileSize = 1 << kTileBits;
 

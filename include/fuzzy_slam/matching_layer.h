@@ -1,8 +1,8 @@
 // MatchingLayer: what loop detection reads of a closed submap, compactly:
 // the registration layer (Layer::OccupiedMean by default, what LoopDetector
 // matches against) of every cell the submap saw, in 8 bits (0 = never seen,
-// 1-255 = seen, value (code - 1) / 254), on the grid's 16 x 16 tiles. About
-// 1.4 bytes per seen cell, against the full grid's 24.
+// 1-255 = seen, value (code - 1) / 254), on the grid's 16 x 16 tiles: a
+// fraction of a full grid's bytes per cell (Decisions: what a submap keeps).
 #pragma once
 
 #include <algorithm>

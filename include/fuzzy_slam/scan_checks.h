@@ -68,8 +68,7 @@ constexpr double kNoReturnBackground = 2.0;
 // below it, a no-return value has nothing below it), and beams this far
 // apart: a sensor says "no return" wherever it looks into the open, while a
 // far wall a standing robot sees through a door fills a few neighbouring
-// beams (MRPT's SENA log: 4 deg at 46.3-46.5 m). Decisions: sensor setup
-// from the first scans, in bench/RESULTS.md.
+// beams. Decisions: sensor setup from the first scans, in bench/RESULTS.md.
 constexpr size_t kNoReturnMinReadings = 5;
 constexpr double kNoReturnMinSharpness = 40.0;
 constexpr double kNoReturnMinSpread = 20.0 * M_PI / 180.0;

@@ -1,5 +1,6 @@
 #include "fuzzy_slam/io/sensor_setup.h"
 
+#include <algorithm>
 #include <cstdio>
 
 #include "fuzzy_slam/io/mapper_params.h"
@@ -71,6 +72,18 @@ std::string SensorSetup::fitWarning(const RangeFit& fit) const {
 
 SensorInputFilter SensorSetup::filter() const {
   return SensorInputFilter(no_return, options.sensor.range_max);
+}
+
+SensorProbe readSensorProbe(LogReader& reader, size_t max_records) {
+  size_t limit = 10 * kSensorProbeScans;
+  if (max_records > 0) limit = std::min(limit, max_records);
+  SensorProbe p;
+  LogRecord r;
+  while (p.scans.size() < kSensorProbeScans && p.head.size() < limit && reader.next(r)) {
+    p.head.push_back(r);
+    if (r.rejected.empty()) p.scans.push_back(r.scan);
+  }
+  return p;
 }
 
 }  // namespace io

@@ -143,13 +143,9 @@ int main(int argc, char** argv) {
     auto reader = io::openLog(input);
     // The sensor setup the offline runner would make (sensor_setup.h): the
     // first usable scans decide the profile and the no-return value.
-    std::vector<io::LogRecord> head;
-    std::vector<Scan> probe;
-    io::LogRecord r;
-    while (probe.size() < io::kSensorProbeScans && reader->next(r)) {
-      head.push_back(r);
-      if (r.rejected.empty()) probe.push_back(r.scan);
-    }
+    const io::SensorProbe read_ahead = io::readSensorProbe(*reader);
+    const std::vector<io::LogRecord>& head = read_ahead.head;
+    const std::vector<Scan>& probe = read_ahead.scans;
     if (probe.empty()) usage(input + ": no scans");
     std::vector<std::pair<std::string, std::string>> all;
     if (!sensor.empty()) all.push_back({"sensor/profile", sensor});

@@ -189,22 +189,17 @@ int main(int argc, char** argv) {
 
   // The first scans decide the sensor profile and the no-return value
   // (sensor_setup.h, as in the nodelet); they are mapped like the rest after.
-  // A log of rejected scans is not read ahead further than a few probes' worth.
   std::unique_ptr<io::LogReader> reader;
-  std::vector<io::LogRecord> head;
-  std::vector<Scan> probe;
+  io::SensorProbe read_ahead;
   try {
     reader = io::openLog(args.input, args.reader);
-    io::LogRecord r;
-    while (probe.size() < io::kSensorProbeScans && head.size() < 10 * io::kSensorProbeScans &&
-           (args.max_scans == 0 || head.size() < args.max_scans) && reader->next(r)) {
-      head.push_back(r);
-      if (r.rejected.empty()) probe.push_back(r.scan);
-    }
+    read_ahead = io::readSensorProbe(*reader, args.max_scans);
   } catch (const std::exception& e) {
     std::cerr << "fuzzy_slam_offline: " << e.what() << "\n";
     return kExitInput;
   }
+  std::vector<io::LogRecord>& head = read_ahead.head;
+  const std::vector<Scan>& probe = read_ahead.scans;
   if (head.empty()) {
     std::cerr << "fuzzy_slam_offline: " << args.input << ": no scans in the log\n";
     return kExitInput;

@@ -15,6 +15,7 @@
 #include <utility>
 #include <vector>
 
+#include "fuzzy_slam/io/log_reader.h"
 #include "fuzzy_slam/mapper.h"
 #include "fuzzy_slam/scan_checks.h"
 
@@ -45,6 +46,16 @@ struct SensorSetup {
 // the first usable scans. Throws std::invalid_argument for a bad parameter.
 SensorSetup setUpSensor(const std::vector<Scan>& probe,
                         const std::vector<std::pair<std::string, std::string>>& params);
+
+// The first records of a log, read ahead for setUpSensor and kept to be
+// mapped after: up to kSensorProbeScans usable scans, reading at most
+// `max_records` records (0: no cap of the caller's) and never more than ten
+// probes' worth (a log of rejected scans is not read ahead further).
+struct SensorProbe {
+  std::vector<LogRecord> head;  // every record read, rejected ones too
+  std::vector<Scan> scans;      // the usable ones among them
+};
+SensorProbe readSensorProbe(LogReader& reader, size_t max_records = 0);
 
 }  // namespace io
 }  // namespace fuzzy_slam

@@ -58,7 +58,7 @@ struct RosOptions {
   double map_update_interval = 2.0;        // s between map publications
   // Cells of the published `map` at most (0: no bound): a larger map goes out
   // at a multiple of the resolution (io::occupancyStep); ~dynamic_map and
-  // save_map keep the full one. 16 Mi cells: 16 MB a message.
+  // save_map keep the full one (one byte per cell in a message).
   int map_max_cells = 16 * 1024 * 1024;
   int scan_queue_size = 10;
   // A cmd_vel older than this counts as zero (s) for the commanded-velocity model.
