@@ -321,7 +321,10 @@ TEST(Mapper, FailingTrackingFallsBackToOdometryAndSaysSo) {
   // (issue 18 item 1): every beam is squeezed 57 times closer to the middle.
   // Registrations fail or score low, the self-check's verdict becomes failing,
   // and from then on scans are placed by the odometry alone: the path moves
-  // as the odometry does, and ends about as far from the truth.
+  // as the odometry does. The registrations before held the estimate further
+  // from the odometry than it can drift, so the fallback starts where the
+  // odometry carries the pose from the stretch's start: the path ends as far
+  // from the truth as the odometry does.
   const World w = officeWorld();
   const auto truth = route(120, 0.04, 0.05);
   const auto odom = odometryOf(truth, 0.97);
@@ -332,8 +335,10 @@ TEST(Mapper, FailingTrackingFallsBackToOdometryAndSaysSo) {
     s.angle_min /= 180 / M_PI;
     s.angle_increment /= 180 / M_PI;
     const MapperResult r = m.addScan(s, odom[i]);
-    if (r.status == MapperResult::Status::DeadReckoned && !first_dead_reckoned)
+    if (r.status == MapperResult::Status::DeadReckoned && !first_dead_reckoned) {
       first_dead_reckoned = i;
+      EXPECT_NE(r.message.find("registrations dropped"), std::string::npos) << r.message;
+    }
     if (first_dead_reckoned) {
       EXPECT_EQ(r.status, MapperResult::Status::DeadReckoned) << i;
     }
@@ -351,5 +356,5 @@ TEST(Mapper, FailingTrackingFallsBackToOdometryAndSaysSo) {
   const Pose2D ref = truth[0].between(truth.back()), est = traj.back().base_pose;
   const Pose2D odom_end = odom.front().between(odom.back());
   EXPECT_LT(std::hypot(est.x - ref.x, est.y - ref.y),
-            std::hypot(odom_end.x - ref.x, odom_end.y - ref.y) + 0.2);
+            std::hypot(odom_end.x - ref.x, odom_end.y - ref.y) + 0.05);
 }

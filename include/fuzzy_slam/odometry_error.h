@@ -69,6 +69,9 @@ class OdometryStretch {
   // nullopt before there is one.
   std::optional<Check> check(const MotionSince& so_far, const Pose2D& estimate,
                              const Pose2D& odom) const;
+  // The estimate at `odom` carried from the oldest placed scan of the
+  // stretch by the odometry alone; nullopt before there is one.
+  std::optional<Pose2D> carried(const Pose2D& odom) const;
 
  private:
   struct Placed {

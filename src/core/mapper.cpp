@@ -333,6 +333,7 @@ Pose2D Mapper::registerScan(const Scan& scan, const std::vector<WeightedPoint>& 
   if (options_.odometry_fallback && measured) {
     // It ends once a whole window of registrations since it began is good.
     const QualityReport recent = quality_.recent();
+    const bool starting = !dead_reckoning_ && recent.verdict == QualityVerdict::Failing;
     if (recent.verdict == QualityVerdict::Failing) {
       dead_reckoning_ = true;
       dead_reckoned_since_ = 0;
@@ -348,6 +349,22 @@ Pose2D Mapper::registerScan(const Scan& scan, const std::vector<WeightedPoint>& 
       res.message = "tracking failing (" + recent.reason + "): placed by odometry; registration: " +
                     (res.registration.ok ? "ok" : res.registration.failure);
       base = predicted;
+      // Falling back, the registrations of the last stretch are not trusted
+      // either when they took the estimate further from the odometry than it
+      // can drift: the pose is carried from the stretch's start by odometry.
+      const auto check =
+          starting ? stretch_.check(odometry_so_far_, predicted, *odom) : std::nullopt;
+      if (check && !within(check->disagreement, plausibleCorrection(model, check->motion))) {
+        base = *stretch_.carried(*odom);
+        stretch_.clear();
+        char buf[160];
+        std::snprintf(buf, sizeof(buf),
+                      "; the last %.1f m of registrations dropped (%.3f m / %.2f deg off the "
+                      "odometry)",
+                      check->motion.path, check->disagreement.norm(),
+                      check->disagreement.theta * 180 / M_PI);
+        res.message += buf;
+      }
     }
   }
   return base;

@@ -52,4 +52,10 @@ std::optional<OdometryStretch::Check> OdometryStretch::check(const MotionSince& 
   return c;
 }
 
+std::optional<Pose2D> OdometryStretch::carried(const Pose2D& odom) const {
+  if (placed_.empty()) return std::nullopt;
+  const Placed& start = placed_.front();
+  return start.estimate.compose(start.odom.between(odom));
+}
+
 }  // namespace fuzzy_slam

@@ -401,7 +401,9 @@ std::vector<MapperParameter> buildMapperGroup() {
          "overlap on (0: off)");
   t.flag("mapper/odometry_fallback", &O::odometry_fallback,
          "With odometry, place scans by odometry alone while the tracking quality verdict is "
-         "failing (registration still judged)");
+         "failing (registration still judged), from where the odometry carries the pose over "
+         "the last odometry_error/stretch when the registrations took it further than it can "
+         "drift");
   t.real("mapper/max_prediction_gap", "s", above(0), &O::max_prediction_gap,
          "Velocity-based predictions extrapolate over at most this long");
   t.flag("mapper/deskew", &O::deskew,

@@ -279,7 +279,14 @@ bool FuzzySlamNodelet::probeSensor(PendingScan in) {
   // Caller holds mapper_mutex_. The first scans wait until they tell the
   // sensor (io/sensor_setup.h, as in the offline runner), then all are mapped.
   pending_.push_back(std::move(in));
-  if (pending_.size() < io::kSensorProbeScans) return false;
+  const double span = pending_.back().scan.stamp - pending_.front().scan.stamp;
+  if (pending_.size() < io::kSensorProbeScans && span < io::kSensorProbeSeconds) {
+    if (pending_.size() == 1)
+      NODELET_INFO("fuzzy_slam: holding the first scans (up to %zu or %.0f s) to identify the "
+                   "sensor; they are mapped after",
+                   io::kSensorProbeScans, io::kSensorProbeSeconds);
+    return false;
+  }
   std::vector<Scan> probe;
   for (const PendingScan& p : pending_) probe.push_back(p.scan);
   try {

@@ -24,6 +24,10 @@ namespace io {
 
 // How many usable scans the decision waits for (about 2 s of a 10 Hz laser).
 constexpr size_t kSensorProbeScans = 20;
+// Live input (the nodelet) waits for no more than this span of scan time:
+// a slow or throttled scan topic is mapped after a few seconds, on fewer
+// probe scans. A log is read ahead for the whole count (it costs no waiting).
+constexpr double kSensorProbeSeconds = 5.0;
 
 struct SensorSetup {
   MapperOptions options;  // the parameters applied, with the profile chosen
