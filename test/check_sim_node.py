@@ -36,7 +36,10 @@ class SimNodeTest(unittest.TestCase):
         first, last = truth[0].pose.pose, truth[-1].pose.pose
         self.assertEqual(truth[0].header.frame_id, "world")
         self.assertEqual(truth[0].child_frame_id, "base_link")
-        self.assertAlmostEqual(first.position.x, 0.0, places=3)
+        # The first message heard may come after the start (the subscriber connects while the
+        # robot drives on; the truth file below holds the start): somewhere on the first leg.
+        self.assertGreaterEqual(first.position.x, -1e-6)
+        self.assertLess(first.position.x, last.position.x)
         self.assertAlmostEqual(first.position.y, 0.0, places=6)
         self.assertGreater(last.position.x, 2.0)
         self.assertAlmostEqual(last.position.y, 0.0, places=6)  # a straight leg along y = 0
