@@ -27,8 +27,8 @@ find_package(mrpt-graphslam REQUIRED)
 find_package(Threads REQUIRED)
 
 # The save_map service type (srv/SaveMap.srv): a path in, errors back out.
-add_service_files(FILES SaveMap.srv)
-generate_messages(DEPENDENCIES std_msgs)
+add_service_files(FILES SaveMap.srv SaveState.srv LoadState.srv)
+generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 
 catkin_package(
   INCLUDE_DIRS include

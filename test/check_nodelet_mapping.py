@@ -14,7 +14,7 @@ import unittest
 import rospy
 import rostest
 import tf2_ros
-from geometry_msgs.msg import PoseWithCovarianceStamped
+from geometry_msgs.msg import Pose2D, PoseWithCovarianceStamped
 from nav_msgs.msg import OccupancyGrid
 from nav_msgs.srv import GetMap
 from std_srvs.srv import Empty, SetBool
@@ -22,7 +22,7 @@ from std_srvs.srv import Empty, SetBool
 sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
 from fuzzy_slam_rostest import Diagnostics, SimScanSource, known_cells, wait_for  # noqa: E402
 
-from fuzzy_slam.srv import SaveMap  # noqa: E402
+from fuzzy_slam.srv import LoadState, SaveMap, SaveState  # noqa: E402
 
 
 def read_pgm(path):
@@ -64,12 +64,15 @@ class NodeletMapping(unittest.TestCase):
         cls.tf_buffer = tf2_ros.Buffer()
         cls.tf_listener = tf2_ros.TransformListener(cls.tf_buffer)
         cls.diagnostics = Diagnostics()
-        for s in ("/dynamic_map", "/fuzzy_slam/pause", "/fuzzy_slam/reset", "/fuzzy_slam/save_map"):
+        for s in ("/dynamic_map", "/fuzzy_slam/pause", "/fuzzy_slam/reset", "/fuzzy_slam/save_map",
+                  "/fuzzy_slam/save_state", "/fuzzy_slam/load_state"):
             rospy.wait_for_service(s, timeout=60)
         cls.get_map = rospy.ServiceProxy("/dynamic_map", GetMap)
         cls.pause = rospy.ServiceProxy("/fuzzy_slam/pause", SetBool)
         cls.reset = rospy.ServiceProxy("/fuzzy_slam/reset", Empty)
         cls.save_map = rospy.ServiceProxy("/fuzzy_slam/save_map", SaveMap)
+        cls.save_state = rospy.ServiceProxy("/fuzzy_slam/save_state", SaveState)
+        cls.load_state = rospy.ServiceProxy("/fuzzy_slam/load_state", LoadState)
         cls.source = SimScanSource(speedup=1.0)
         cls.tmp = tempfile.mkdtemp(prefix="fuzzy_slam_test_")
 
@@ -180,6 +183,38 @@ class NodeletMapping(unittest.TestCase):
         bad = self.save_map("/nonexistent_dir_for_fuzzy_slam/map")
         self.assertFalse(bad.success)
         self.assertIn("/nonexistent_dir_for_fuzzy_slam/map", bad.message)
+
+    def test_4b_save_state_then_load_state_gives_the_map_back(self):
+        # Still paused: the state saved is the map served now.
+        path = os.path.join(self.tmp, "state.fzs")
+        r = self.save_state(path)
+        self.assertTrue(r.success, r.message)
+        self.assertIn(path, r.message)
+        self.assertGreater(os.path.getsize(path), 0)
+        saved = self.get_map().map
+        self.reset()
+        self.assertEqual(known_cells(self.get_map().map), 0)
+        r = self.load_state(path, False, Pose2D())
+        self.assertTrue(r.success, r.message)
+        self.assertIn("loaded " + path, r.message)
+        loaded = self.get_map().map
+        self.assertEqual((loaded.info.width, loaded.info.height),
+                         (saved.info.width, saved.info.height))
+        self.assertEqual(loaded.data, saved.data, "the loaded map is not the saved one")
+        # A file that is not a state, or none: refused, and the map stays.
+        junk = os.path.join(self.tmp, "junk.fzs")
+        with open(junk, "wb") as f:
+            f.write(b"P5\n2 2\n255\n\x00\x00\x00\x00")
+        bad = self.load_state(junk, False, Pose2D())
+        self.assertFalse(bad.success)
+        self.assertIn(junk + ": not a fuzzy_slam state file", bad.message)
+        missing = self.load_state(os.path.join(self.tmp, "absent.fzs"), False, Pose2D())
+        self.assertFalse(missing.success)
+        self.assertIn("cannot open", missing.message)
+        self.assertEqual(self.get_map().map.data, saved.data, "a refused load changed the map")
+        unwritable = self.save_state("/nonexistent_dir_for_fuzzy_slam/state.fzs")
+        self.assertFalse(unwritable.success)
+        self.assertIn("/nonexistent_dir_for_fuzzy_slam/state.fzs", unwritable.message)
 
     def test_5_reset_clears_and_mapping_resumes(self):
         self.assertGreater(known_cells(self.get_map().map), 0)

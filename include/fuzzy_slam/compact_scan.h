@@ -27,6 +27,20 @@ class CompactScan {
   const Pose2D& laserPose() const { return laser_pose_; }
   size_t memoryBytes() const { return sizeof(*this) + ranges_.capacity() * sizeof(uint16_t); }
 
+  // What it keeps, for a state file; the constructor from it throws
+  // std::invalid_argument on a step other than 1 or 2 mm.
+  struct Stored {
+    Pose2D laser_pose;
+    double angle_min = 0, angle_increment = 0, range_min = 0, range_max = 0;
+    int mm_per_step = 1;
+    std::vector<uint16_t> ranges;
+  };
+  Stored stored() const {
+    return {laser_pose_, angle_min_,   angle_increment_, range_min_,
+            range_max_,  mm_per_step_, ranges_};
+  }
+  explicit CompactScan(Stored s);
+
  private:
   static constexpr uint16_t kInvalid = 0, kNoReturn = 0xffff;
   // Whole millimetres over 1000: the float a reader makes of the logged

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <deque>
 #include <memory>
 #include <optional>
 #include <string>
@@ -131,6 +132,37 @@ struct TrajectoryEntry {
   double score;
 };
 
+// What addScan tracks from scan to scan (a state file keeps it to continue
+// the same log as if the run had not stopped; Mapper::resumeAt starts a new one).
+struct MapperTracking {
+  std::optional<double> last_stamp;
+  std::optional<Pose2D> last_update_pose;
+  double update_distance = 0.0;
+  size_t integrated = 0, failures = 0, consecutive_failures = 0;
+  MotionSince since_placed;
+  size_t scans_since_placed = 0;
+  MotionSince odometry_so_far;
+  std::deque<OdometryStretch::Placed> stretch;
+  std::optional<Pose2D> motion_odom;
+  std::optional<double> last_placed_stamp;
+  TrackingQuality::State quality;
+  bool dead_reckoning = false;
+  size_t dead_reckoned_since = 0, dead_reckoned = 0;
+  uint64_t scan_count = 0;  // the next scan's registration seed is seed + scan_count
+  uint64_t map_version = 0;
+  bool finished = false;
+  MotionPredictor::State predictor;
+};
+
+// A mapper's whole state but its options (io/state_mapper.h reads and writes it).
+struct MapperState {
+  MapperTracking tracking;
+  std::vector<TrajectoryEntry> trajectory;
+  SubmapGraph::State graph;  // loop closure on: the map is drawn from its submaps
+  FuzzyGrid map;             // loop closure off: the map itself
+  FuzzyGrid previous;        // reference previous_scan: the last scan's map
+};
+
 class Mapper {
  public:
   explicit Mapper(MapperOptions options = MapperOptions());
@@ -169,6 +201,24 @@ class Mapper {
   uint64_t mapVersion() const { return map_version_; }
   // Submaps, pose graph and loops (empty when loop_closure.enabled is false).
   const SubmapGraph& submapGraph() const { return graph_; }
+  const FuzzyGrid& previousScanMap() const { return previous_; }
+
+  // Saving and resuming (issue 21). settle() draws the map whole from the
+  // submaps, and the open submap's grid from its kept scans: what restore()
+  // draws, so that this mapper and one restored from its state continue
+  // alike (call it before the state is taken).
+  void settle();
+  MapperTracking tracking() const;
+  // Takes a saved state (into a mapper built with the options it was saved
+  // with). Throws std::invalid_argument naming what disagrees (the
+  // trajectory and the submaps' path of different lengths, ...), before
+  // anything changes.
+  void restore(MapperState state);
+  // A new log starts with the base at `base` (map frame): the next scan is
+  // registered against the map from there; what tracked the old log's
+  // odometry and time is forgotten. Without it, a restored mapper continues
+  // the saved log (its odometry and time).
+  void resumeAt(const Pose2D& base);
 
  private:
   // The steps of addScan.

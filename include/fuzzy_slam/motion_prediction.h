@@ -35,6 +35,22 @@ class MotionPredictor {
   void setCommand(double v, double w) { cmd_v_ = v, cmd_w_ = w; }
   void reset();
   bool initialized() const { return has_last_; }
+  // What it predicts from, for a state file (io/state_mapper.h).
+  struct State {
+    bool has_last = false;
+    double last_stamp = 0.0;
+    Pose2D last_estimate;
+    std::optional<Pose2D> last_odom;
+    Pose2D velocity;
+    double cmd_v = 0.0, cmd_w = 0.0;
+  };
+  State state() const {
+    return {has_last_, last_stamp_, last_estimate_, last_odom_, velocity_, cmd_v_, cmd_w_};
+  }
+  void restore(const State& s) {
+    has_last_ = s.has_last, last_stamp_ = s.last_stamp, last_estimate_ = s.last_estimate;
+    last_odom_ = s.last_odom, velocity_ = s.velocity, cmd_v_ = s.cmd_v, cmd_w_ = s.cmd_w;
+  }
 
  private:
   MotionModel model_;

@@ -70,11 +70,15 @@ class OdometryStretch {
   std::optional<Check> check(const MotionSince& so_far, const Pose2D& estimate,
                              const Pose2D& odom) const;
 
- private:
   struct Placed {
     MotionSince so_far;
     Pose2D estimate, odom;
   };
+  // The placed scans it checks against, for a state file.
+  const std::deque<Placed>& placed() const { return placed_; }
+  void restore(std::deque<Placed> placed) { placed_ = std::move(placed); }
+
+ private:
   double stretch_;
   std::deque<Placed> placed_;
 };

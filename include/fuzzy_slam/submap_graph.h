@@ -116,6 +116,36 @@ class SubmapGraph {
   // grid and points, the pose graph.
   size_t memoryBytes() const;
 
+  // What a state file keeps of it (io/state_mapper.h): the parts above and
+  // these; the rest is scratch space or is drawn again.
+  const std::vector<WeightedPoint>& openPoints() const { return open_points_; }
+  const std::vector<Pose2D>& gridFrameBase() const { return grid_frame_base_; }
+  const std::vector<size_t>& entrySubmap() const { return entry_submap_; }
+  double pathLength() const { return path_length_; }
+  double reach() const { return reach_; }
+  struct State {
+    std::vector<Submap> submaps;
+    PoseGraph graph;
+    std::vector<LoopCandidate> loop_log;
+    std::vector<WeightedPoint> open_points;
+    std::vector<Pose2D> grid_frame_base;  // per trajectory entry
+    std::vector<size_t> entry_submap;     // per trajectory entry
+    double path_length = 0.0;
+    size_t optimizations = 0, renders = 0;
+    double loop_search_seconds = 0.0;
+    double reach = 0.0;
+  };
+  // Throws std::invalid_argument naming what disagrees (a submap's node
+  // beyond the graph, a loop candidate naming a submap that does not exist,
+  // ...) before it changes anything; then takes `s`, draws `map` from the
+  // submaps (render) and the open submap's grid from its scans
+  // (redrawOpenGrid); renders() stays the saved count.
+  static void check(const State& s);
+  void restore(State s, FuzzyGrid& map);
+  // The open submap's grid drawn again from its kept scans (as restore()
+  // draws it), so that a running graph and one restored from it agree.
+  void redrawOpenGrid();
+
  private:
   // The older submaps the closed submap `query` is matched against, nearest
   // first: anchors within search_radius, min_path_separation of path behind,

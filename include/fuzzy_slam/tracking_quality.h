@@ -85,6 +85,19 @@ class TrackingQuality {
   // wrong for a while and recovered is still reported.
   const QualityReport& worst() const { return worst_; }
 
+  // Its figures, for a state file.
+  struct State {
+    std::deque<RegistrationOutcome> window;
+    QualityFigures recent, total;
+    QualityReport worst;
+    double worst_severity = -1.0;
+  };
+  State state() const { return {window_, recent_, total_, worst_, worst_severity_}; }
+  void restore(State s) {
+    window_ = std::move(s.window), recent_ = s.recent, total_ = s.total;
+    worst_ = std::move(s.worst), worst_severity_ = s.worst_severity;
+  }
+
  private:
   QualityReport judge(const QualityFigures& f) const;
   // How far past its limits a window is (the largest share over its fail

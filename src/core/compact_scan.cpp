@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 namespace fuzzy_slam {
 
@@ -39,6 +40,19 @@ CompactScan::CompactScan(const Scan& scan, const Pose2D& laser_pose)
     }
     ranges_[k] = best;
   }
+}
+
+CompactScan::CompactScan(Stored s)
+    : laser_pose_(s.laser_pose),
+      angle_min_(s.angle_min),
+      angle_increment_(s.angle_increment),
+      range_min_(s.range_min),
+      range_max_(s.range_max),
+      mm_per_step_(s.mm_per_step),
+      ranges_(std::move(s.ranges)) {
+  if (mm_per_step_ != 1 && mm_per_step_ != 2)
+    throw std::invalid_argument("compact scan with a range step of " +
+                                std::to_string(mm_per_step_) + " mm (1 or 2 expected)");
 }
 
 void CompactScan::decode(Scan& out) const {

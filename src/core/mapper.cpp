@@ -113,6 +113,108 @@ void Mapper::renderNear(const Pose2D& laser) {
   if (options_.loop_closure.enabled && graph_.renderNear(grid_, {laser.x, laser.y})) ++map_version_;
 }
 
+void Mapper::settle() {
+  if (!options_.loop_closure.enabled || graph_.submaps().empty()) return;
+  graph_.render(grid_);
+  graph_.redrawOpenGrid();
+  ++map_version_;
+}
+
+MapperTracking Mapper::tracking() const {
+  MapperTracking t;
+  t.last_stamp = last_stamp_;
+  t.last_update_pose = last_update_pose_;
+  t.update_distance = update_distance_;
+  t.integrated = integrated_, t.failures = failures_;
+  t.consecutive_failures = consecutive_failures_;
+  t.since_placed = since_placed_;
+  t.scans_since_placed = scans_since_placed_;
+  t.odometry_so_far = odometry_so_far_;
+  t.stretch = stretch_.placed();
+  t.motion_odom = motion_odom_;
+  t.last_placed_stamp = last_placed_stamp_;
+  t.quality = quality_.state();
+  t.dead_reckoning = dead_reckoning_;
+  t.dead_reckoned_since = dead_reckoned_since_, t.dead_reckoned = dead_reckoned_;
+  t.scan_count = scan_count_, t.map_version = map_version_;
+  t.finished = finished_;
+  t.predictor = predictor_.state();
+  return t;
+}
+
+void Mapper::restore(MapperState s) {
+  auto fail = [](const std::string& what) { throw std::invalid_argument(what); };
+  const bool lc = options_.loop_closure.enabled;
+  if (lc) {
+    SubmapGraph::check(s.graph);
+    if (s.graph.entry_submap.size() != s.trajectory.size())
+      fail("the trajectory has " + std::to_string(s.trajectory.size()) +
+           " entries but the submaps' path " + std::to_string(s.graph.entry_submap.size()));
+    if (!s.map.empty()) fail("a map of its own with loop closure on (drawn from the submaps)");
+  } else if (!s.graph.submaps.empty() || s.graph.graph.nodes().size() > 0) {
+    fail("submaps with loop closure off");
+  }
+  if (s.map.resolution() != options_.local_map.resolution ||
+      s.previous.resolution() != options_.local_map.resolution)
+    fail("a map of another resolution than local_map/resolution");
+  if (s.tracking.integrated > s.trajectory.size())
+    fail(std::to_string(s.tracking.integrated) + " scans integrated but a trajectory of " +
+         std::to_string(s.trajectory.size()));
+  if (s.tracking.scan_count < s.trajectory.size())
+    fail("a trajectory of " + std::to_string(s.trajectory.size()) + " entries from " +
+         std::to_string(s.tracking.scan_count) + " scans");
+  if (!s.trajectory.empty() && !s.tracking.predictor.has_last)
+    fail("a trajectory but no last pose to predict from");
+  // Checked: from here on nothing throws but allocation.
+  const MapperTracking& t = s.tracking;
+  last_stamp_ = t.last_stamp;
+  last_update_pose_ = t.last_update_pose;
+  update_distance_ = t.update_distance;
+  integrated_ = t.integrated, failures_ = t.failures;
+  consecutive_failures_ = t.consecutive_failures;
+  since_placed_ = t.since_placed;
+  scans_since_placed_ = t.scans_since_placed;
+  odometry_so_far_ = t.odometry_so_far;
+  stretch_.restore(t.stretch);
+  motion_odom_ = t.motion_odom;
+  last_placed_stamp_ = t.last_placed_stamp;
+  quality_.restore(t.quality);
+  dead_reckoning_ = t.dead_reckoning;
+  dead_reckoned_since_ = t.dead_reckoned_since, dead_reckoned_ = t.dead_reckoned;
+  scan_count_ = t.scan_count;
+  finished_ = t.finished;
+  predictor_.restore(t.predictor);
+  trajectory_ = std::move(s.trajectory);
+  previous_ = std::move(s.previous);
+  if (lc) {
+    graph_.restore(std::move(s.graph), grid_);
+  } else {
+    graph_.clear();
+    grid_ = std::move(s.map);
+  }
+  map_version_ = t.map_version + 1;
+}
+
+void Mapper::resumeAt(const Pose2D& base) {
+  // The prediction of the next scan is `base` (no odometry or time to go by
+  // yet); the next odometry reading starts the new log's motion.
+  MotionPredictor::State p;
+  p.has_last = true;
+  p.last_estimate = base;
+  p.last_stamp = 0.0;
+  predictor_.restore(p);
+  last_stamp_.reset();
+  motion_odom_.reset();
+  since_placed_.clear();
+  scans_since_placed_ = 0;
+  odometry_so_far_.clear();
+  stretch_.clear();
+  last_placed_stamp_.reset();
+  consecutive_failures_ = 0;
+  dead_reckoning_ = false;
+  dead_reckoned_since_ = 0;
+}
+
 std::optional<Pose2D> Mapper::lastPose() const {
   if (trajectory_.empty()) return std::nullopt;
   return trajectory_.back().base_pose;

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <ctime>
+#include <stdexcept>
+#include <string>
 #include <unordered_map>
 
 namespace fuzzy_slam {
@@ -398,6 +400,72 @@ size_t SubmapGraph::renderRegion(FuzzyGrid& map, const TileRange* region) {
   }
   ++renders_;
   return built;
+}
+
+void SubmapGraph::check(const State& s) {
+  auto fail = [](const std::string& what) { throw std::invalid_argument(what); };
+  const size_t nodes = s.graph.nodes().size(), n = s.submaps.size();
+  for (size_t k = 0; k < n; ++k) {
+    const Submap& m = s.submaps[k];
+    const std::string name = "submap " + std::to_string(k);
+    if (m.node >= nodes)
+      fail(name + " is anchored at node " + std::to_string(m.node) + " of a pose graph of " +
+           std::to_string(nodes) + " nodes");
+    if (m.layer_holder > k)
+      fail(name + "'s matching layer is held by the newer submap " +
+           std::to_string(m.layer_holder));
+    if (m.footprints.size() != m.scans.size())
+      fail(name + " has " + std::to_string(m.scans.size()) + " scans but " +
+           std::to_string(m.footprints.size()) + " footprints");
+  }
+  for (size_t i = 0; i < s.loop_log.size(); ++i) {
+    const LoopCandidate& c = s.loop_log[i];
+    if (c.query_submap >= n || c.target_submap >= n)
+      fail("loop candidate " + std::to_string(i) + " names submap " +
+           std::to_string(std::max(c.query_submap, c.target_submap)) + " of " + std::to_string(n));
+  }
+  if (s.grid_frame_base.size() != s.entry_submap.size())
+    fail("the path has " + std::to_string(s.grid_frame_base.size()) + " poses but " +
+         std::to_string(s.entry_submap.size()) + " submap indices");
+  for (size_t i = 0; i < s.entry_submap.size(); ++i)
+    if (s.entry_submap[i] >= n || (i > 0 && s.entry_submap[i] < s.entry_submap[i - 1]))
+      fail("trajectory entry " + std::to_string(i) + " is in submap " +
+           std::to_string(s.entry_submap[i]) + " (" + std::to_string(n) +
+           " submaps, in order of the path)");
+  if (n > 0 && s.entry_submap.empty()) fail("submaps but no path");
+}
+
+void SubmapGraph::restore(State s, FuzzyGrid& map) {
+  check(s);
+  submaps_ = std::move(s.submaps);
+  graph_ = std::move(s.graph);
+  loop_log_ = std::move(s.loop_log);
+  open_points_ = std::move(s.open_points);
+  grid_frame_base_ = std::move(s.grid_frame_base);
+  entry_submap_ = std::move(s.entry_submap);
+  path_length_ = s.path_length;
+  optimizations_ = s.optimizations, renders_ = s.renders;
+  loop_search_seconds_ = s.loop_search_seconds;
+  reach_ = s.reach;
+  stale_.clear();
+  pending_ = false;
+  drawn_ = Box();
+  built_since_mark_ = 0;
+  ++version_;
+  render(map);
+  renders_ = s.renders;
+  redrawOpenGrid();
+}
+
+void SubmapGraph::redrawOpenGrid() {
+  open_grid_.clear();
+  if (submaps_.empty()) return;
+  // The open submap's scans at their poses as integrated (grid frame).
+  for (const CompactScan& cs : submaps_.back().scans) {
+    cs.decode(scan_);
+    builder_.build(scan_, cs.laserPose(), local_);
+    open_grid_.integrate(local_);
+  }
 }
 
 size_t SubmapGraph::memoryBytes() const {

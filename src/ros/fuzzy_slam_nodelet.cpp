@@ -7,6 +7,9 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include <unistd.h>
+
+#include "fuzzy_slam/io/state_mapper.h"
 #include "fuzzy_slam/ros/graph_markers.h"
 #include "fuzzy_slam/ros/map_saver.h"
 #include "fuzzy_slam/ros/msg_conversion.h"
@@ -53,6 +56,22 @@ void FuzzySlamNodelet::onInit() {
   if (!options_.laser_pose_from_tf)
     tf_->publishStaticLaserMount(options_.laser_frame, options_.laser_pose);
 
+  if (!options_.state_file.empty()) {
+    // Continue the saved map when there is one; a file that is there but
+    // cannot be read is an error (the map starts empty, the file is kept).
+    std::lock_guard<std::mutex> lock(mapper_mutex_);
+    if (access(options_.state_file.c_str(), F_OK) != 0) {
+      NODELET_INFO("fuzzy_slam: no state file %s yet: a new map (~save_state writes it)",
+                   options_.state_file.c_str());
+    } else {
+      try {
+        NODELET_INFO("fuzzy_slam: %s", loadState(options_.state_file, std::nullopt).c_str());
+      } catch (const std::exception& e) {
+        NODELET_ERROR("fuzzy_slam: ~state_file not loaded, mapping from scratch: %s", e.what());
+      }
+    }
+  }
+
   map_pub_ = nh.advertise<nav_msgs::OccupancyGrid>("map", 1, true);
   map_metadata_pub_ = nh.advertise<nav_msgs::MapMetaData>("map_metadata", 1, true);
   fuzzy_map_pub_ = nh.advertise<nav_msgs::OccupancyGrid>("fuzzy_map", 1, true);
@@ -69,6 +88,10 @@ void FuzzySlamNodelet::onInit() {
   save_map_srv_ = mt_pnh.advertiseService("save_map", &FuzzySlamNodelet::saveMap, this);
   reset_srv_ = mt_pnh.advertiseService("reset", &FuzzySlamNodelet::reset, this);
   pause_srv_ = mt_pnh.advertiseService("pause", &FuzzySlamNodelet::pause, this);
+  save_state_srv_ =
+      mt_pnh.advertiseService("save_state", &FuzzySlamNodelet::saveStateService, this);
+  load_state_srv_ =
+      mt_pnh.advertiseService("load_state", &FuzzySlamNodelet::loadStateService, this);
 
   // Wall-clock timers: a ros::Timer under /use_sim_time stalls after the clock
   // jumps back (a looping bag) until the clock reaches its old deadline again.
@@ -284,7 +307,11 @@ bool FuzzySlamNodelet::probeSensor(PendingScan in) {
   for (const PendingScan& p : pending_) probe.push_back(p.scan);
   try {
     sensor_setup_ = io::setUpSensor(probe, options_.mapper_params);
-    mapper_ = std::make_unique<Mapper>(sensor_setup_.options);
+    if (state_loaded_) {
+      sensor_setup_.options = mapper_->options();  // the loaded map's (loadState said so)
+    } else {
+      mapper_ = std::make_unique<Mapper>(sensor_setup_.options);
+    }
   } catch (const std::invalid_argument& e) {
     // The parameters were valid with the placeholder profile: keep it.
     NODELET_ERROR("fuzzy_slam: %s; mapping with sensor profile %s as configured", e.what(),
@@ -381,8 +408,39 @@ bool FuzzySlamNodelet::mapScan(PendingScan in) {
 void FuzzySlamNodelet::resetMapping(const std::string& why) {
   // Caller holds mapper_mutex_. The sensor stays as decided.
   mapper_->reset();
-  quality_shown_ = QualityVerdict::Good;
   pending_.clear();
+  forgetRun();
+  NODELET_INFO("fuzzy_slam: map and trajectory cleared (%s)", why.c_str());
+}
+
+std::string FuzzySlamNodelet::loadState(const std::string& path,
+                                        const std::optional<Pose2D>& start) {
+  // Caller holds mapper_mutex_. Decoded whole into a fresh mapper first.
+  std::unique_ptr<Mapper> loaded = io::loadMapperState(path);
+  io::resumeMapping(*loaded, start);
+  // The saved map was shaped by the state's options: they win over the parameters.
+  for (const std::string& d : io::optionDifferences(loaded->options(), options_.mapper))
+    NODELET_WARN("fuzzy_slam: %s: the state's option is used: %s", path.c_str(), d.c_str());
+  options_.mapper = sensor_setup_.options = loaded->options();
+  if (options_.mapper.loop_closure.enabled && !graph_pub_)
+    graph_pub_ = getNodeHandle().advertise<visualization_msgs::MarkerArray>("pose_graph", 1, true);
+  mapper_ = std::move(loaded);
+  state_loaded_ = true;
+  forgetRun();
+  optimizations_seen_ = mapper_->submapGraph().optimizations();
+  const Pose2D at = mapper_->lastPose() ? *mapper_->lastPose() : Pose2D();
+  char buf[160];
+  std::snprintf(buf, sizeof(buf), "; the next scan registered from (%.3f, %.3f, %.1f deg)",
+                start ? start->x : at.x, start ? start->y : at.y,
+                (start ? start->theta : at.theta) * 180 / M_PI);
+  return "loaded " + path + ": " + std::to_string(mapper_->trajectory().size()) + " poses, " +
+         std::to_string(mapper_->submapGraph().submaps().size()) + " submaps, " +
+         std::to_string(mapper_->submapGraph().poseGraph().loopEdgeCount()) + " loop edges" + buf;
+}
+
+void FuzzySlamNodelet::forgetRun() {
+  // Caller holds mapper_mutex_.
+  quality_shown_ = QualityVerdict::Good;
   last_stamp_.reset();
   map_dirty_ = true;
   map_published_ = false;
@@ -393,7 +451,6 @@ void FuzzySlamNodelet::resetMapping(const std::string& why) {
     std::lock_guard<std::mutex> lock(stats_mutex_);
     stats_.consecutive_failures = 0;
   }
-  NODELET_INFO("fuzzy_slam: map and trajectory cleared (%s)", why.c_str());
 }
 
 // ----------------------------------------------------------------- output
@@ -487,6 +544,47 @@ bool FuzzySlamNodelet::saveMap(fuzzy_slam::SaveMap::Request& req,
     res.success = false;
     res.message = e.what();
     NODELET_WARN("fuzzy_slam: save_map failed: %s", e.what());
+  }
+  return true;
+}
+
+bool FuzzySlamNodelet::saveStateService(fuzzy_slam::SaveState::Request& req,
+                                        fuzzy_slam::SaveState::Response& res) {
+  const std::string path = req.path.empty() ? options_.state_file : req.path;
+  std::lock_guard<std::mutex> lock(mapper_mutex_);
+  try {
+    if (path.empty()) throw std::invalid_argument("no path given and ~state_file is not set");
+    io::saveMapperState(path, *mapper_);
+    publishMaps(true);  // saving drew the map whole
+    res.success = true;
+    res.message = "saved " + std::to_string(mapper_->trajectory().size()) + " poses, " +
+                  std::to_string(mapper_->submapGraph().submaps().size()) + " submaps to " + path;
+    NODELET_INFO("fuzzy_slam: %s", res.message.c_str());
+  } catch (const std::exception& e) {
+    res.success = false;
+    res.message = e.what();
+    NODELET_WARN("fuzzy_slam: save_state failed: %s", e.what());
+  }
+  return true;
+}
+
+bool FuzzySlamNodelet::loadStateService(fuzzy_slam::LoadState::Request& req,
+                                        fuzzy_slam::LoadState::Response& res) {
+  const std::string path = req.path.empty() ? options_.state_file : req.path;
+  std::lock_guard<std::mutex> lock(mapper_mutex_);
+  try {
+    if (path.empty()) throw std::invalid_argument("no path given and ~state_file is not set");
+    std::optional<Pose2D> start;
+    if (req.use_initial_pose)
+      start = Pose2D(req.initial_pose.x, req.initial_pose.y, req.initial_pose.theta);
+    res.message = loadState(path, start);
+    res.success = true;
+    publishMaps(true);
+    NODELET_INFO("fuzzy_slam: %s", res.message.c_str());
+  } catch (const std::exception& e) {
+    res.success = false;
+    res.message = e.what();
+    NODELET_WARN("fuzzy_slam: load_state failed (the map is as it was): %s", e.what());
   }
   return true;
 }

@@ -140,6 +140,7 @@ RosOptions loadRosOptions(const ros::NodeHandle& private_nh) {
   p.get("scan_queue_size", o.scan_queue_size);
   p.get("cmd_vel_timeout", o.cmd_vel_timeout);
   p.get("map_file_prefix", o.map_file_prefix);
+  p.get("state_file", o.state_file);
 
   loadMapperParameters(p, o.mapper, o.mapper_params);
 

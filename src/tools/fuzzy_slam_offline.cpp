@@ -3,6 +3,7 @@
 //
 //   fuzzy_slam_offline --input FILE --output DIR [--sensor PROFILE] [--seed N]
 //                      [--param name=value ...] [--max-scans N] [--quiet]
+//                      [--save-state FILE] [--load-state FILE [--initial-pose X,Y,THETA]]
 //
 // Exit codes: 0 done, 1 bad input log (message names file and line),
 // 2 usage error or output not writable.
@@ -12,6 +13,7 @@
 
 #include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -30,6 +32,7 @@
 #include "fuzzy_slam/io/occupancy_raster.h"
 #include "fuzzy_slam/io/run_summary.h"
 #include "fuzzy_slam/io/sensor_setup.h"
+#include "fuzzy_slam/io/state_mapper.h"
 #include "fuzzy_slam/io/tum_trajectory.h"
 #include "fuzzy_slam/mapper.h"
 #include "fuzzy_slam/scan_checks.h"
@@ -46,6 +49,10 @@ struct Args {
   std::optional<uint64_t> seed;
   std::vector<std::pair<std::string, std::string>> params;
   size_t max_scans = 0;   // 0 = all
+  size_t start_scan = 0;  // scans of the log skipped before mapping
+  std::string save_state, load_state;
+  std::optional<Pose2D> initial_pose;
+  bool continue_log = false;
   size_t keep_every = 1;  // 1 = every scan
   bool quiet = false;
   bool no_odometry = false;
@@ -66,6 +73,14 @@ const char* kUsage =
     "  --no-odometry        ignore the log's odometry (default motion model then\n"
     "                       constant_velocity)\n"
     "  --max-scans N        stop after N scans\n"
+    "  --start-scan N       skip the log's first N scans (read, not mapped)\n"
+    "  --save-state FILE    write the whole mapping state at the end (to continue later)\n"
+    "  --load-state FILE    continue mapping from a saved state: its options win over the\n"
+    "                       command line's where they differ (they shaped the saved map);\n"
+    "                       the log's first scan is registered from the saved last pose\n"
+    "  --initial-pose X,Y,THETA  ... or from this base pose (m, m, rad; map frame)\n"
+    "  --continue-log       ... or the log continues the saved run's own (its odometry and\n"
+    "                       time go on: the second part of the same log)\n"
     "  --keep-every N       map only every N-th scan of the log (harder, thinner logs)\n"
     "  --format F           auto, carmen, urg_dat, rawlog, rosbag (default auto)\n"
     "  --scan-topic T, --odom-topic T, --odom-frame F, --base-frame F   rosbag inputs\n"
@@ -103,7 +118,23 @@ Args parseArgs(int argc, char** argv) {
       a.seed = count(o, value(i));
     else if (o == "--max-scans")
       a.max_scans = count(o, value(i));
-    else if (o == "--keep-every") {
+    else if (o == "--start-scan")
+      a.start_scan = count(o, value(i));
+    else if (o == "--save-state")
+      a.save_state = value(i);
+    else if (o == "--load-state")
+      a.load_state = value(i);
+    else if (o == "--continue-log")
+      a.continue_log = true;
+    else if (o == "--initial-pose") {
+      const std::string v = value(i);
+      double x, y, t;
+      char end;
+      if (std::sscanf(v.c_str(), "%lf,%lf,%lf%c", &x, &y, &t, &end) != 3 || !std::isfinite(x) ||
+          !std::isfinite(y) || !std::isfinite(t))
+        usageError("--initial-pose needs X,Y,THETA (three numbers), got '" + v + "'");
+      a.initial_pose = Pose2D(x, y, t);
+    } else if (o == "--keep-every") {
       a.keep_every = count(o, value(i));
       if (a.keep_every < 1) usageError("--keep-every needs N >= 1");
     } else if (o == "--param") {
@@ -137,6 +168,10 @@ Args parseArgs(int argc, char** argv) {
   }
   if (a.input.empty()) usageError("--input is required");
   if (a.output.empty()) usageError("--output is required");
+  if ((a.initial_pose || a.continue_log) && a.load_state.empty())
+    usageError("--initial-pose and --continue-log need --load-state");
+  if (a.initial_pose && a.continue_log)
+    usageError("--initial-pose and --continue-log exclude each other");
   return a;
 }
 
@@ -218,9 +253,24 @@ int main(int argc, char** argv) {
   } catch (const std::invalid_argument& e) {
     usageError(e.what());
   }
+  std::unique_ptr<Mapper> loaded;
+  if (!args.load_state.empty()) {
+    try {
+      loaded = io::loadMapperState(args.load_state);
+    } catch (const io::StateFileError& e) {
+      std::cerr << "fuzzy_slam_offline: " << e.what() << "\n";
+      return kExitInput;
+    }
+    // The saved submaps and map were shaped by the state's options: they win.
+    for (const std::string& d : io::optionDifferences(loaded->options(), setup.options))
+      std::cerr << "fuzzy_slam_offline: " << args.load_state
+                << ": the state's option is used: " << d << "\n";
+    setup.options = loaded->options();
+    if (!args.continue_log) io::resumeMapping(*loaded, args.initial_pose);
+  }
   const MapperOptions& options = setup.options;
-
-  Mapper mapper(options);
+  std::unique_ptr<Mapper> owned = loaded ? std::move(loaded) : std::make_unique<Mapper>(options);
+  Mapper& mapper = *owned;
   io::RunSummary summary;
   summary.input = args.input;
   summary.format = reader->format();
@@ -294,6 +344,7 @@ int main(int argc, char** argv) {
     while (nextRecord()) {
       ++summary.scans_read;
       readerWarnings();
+      if (summary.scans_read <= args.start_scan) continue;
       if (args.keep_every > 1 && (summary.scans_read - 1) % args.keep_every != 0) continue;
       ++fed;
       if (record.odom)
@@ -332,6 +383,15 @@ int main(int argc, char** argv) {
   }
   if (progress) std::fprintf(stderr, "\n");
   mapper.finish();  // the last submap's loops (loop closure)
+  if (!args.save_state.empty()) {
+    // Before the maps are written: they are then the map the state restores.
+    try {
+      io::saveMapperState(args.save_state, mapper);
+    } catch (const io::StateFileError& e) {
+      std::cerr << "fuzzy_slam_offline: " << e.what() << "\n";
+      return kExitUsage;
+    }
+  }
   if (rejected_shown > 10)
     std::cerr << "fuzzy_slam_offline: " << summary.scans_rejected << " scans rejected in all\n";
   summary.sensor.no_return_readings = filter.noReturnReadings();

@@ -22,7 +22,9 @@
 #include <string>
 #include <vector>
 
+#include "fuzzy_slam/LoadState.h"
 #include "fuzzy_slam/SaveMap.h"
+#include "fuzzy_slam/SaveState.h"
 #include "fuzzy_slam/io/sensor_setup.h"
 #include "fuzzy_slam/mapper.h"
 #include "fuzzy_slam/ros/hokuyo_driver.h"
@@ -67,6 +69,13 @@ class FuzzySlamNodelet : public nodelet::Nodelet {
   // True when the scan should be mapped; resets on a backwards time jump.
   bool checkTime(double stamp);
   void resetMapping(const std::string& why);
+  // What the nodelet tracks of the mapper's run (published maps, tf, the
+  // stamps checked): forgotten when the mapper is reset or replaced.
+  void forgetRun();
+  // Takes the state in `path` in place of the mapper (issue 21), the next
+  // scan registered from `start` or the saved last pose. Returns the
+  // message; throws io::StateFileError, leaving the mapper as it was.
+  std::string loadState(const std::string& path, const std::optional<Pose2D>& start);
 
   void publishTransform(const ros::WallTimerEvent&);
   void publishMapsTimer(const ros::WallTimerEvent&);
@@ -76,6 +85,8 @@ class FuzzySlamNodelet : public nodelet::Nodelet {
   bool dynamicMap(nav_msgs::GetMap::Request& req, nav_msgs::GetMap::Response& res);
   bool saveMap(fuzzy_slam::SaveMap::Request& req, fuzzy_slam::SaveMap::Response& res);
   bool reset(std_srvs::Empty::Request& req, std_srvs::Empty::Response& res);
+  bool saveStateService(fuzzy_slam::SaveState::Request& req, fuzzy_slam::SaveState::Response& res);
+  bool loadStateService(fuzzy_slam::LoadState::Request& req, fuzzy_slam::LoadState::Response& res);
   bool pause(std_srvs::SetBool::Request& req, std_srvs::SetBool::Response& res);
 
   void diagnoseInput(diagnostic_updater::DiagnosticStatusWrapper& stat);
@@ -99,6 +110,10 @@ class FuzzySlamNodelet : public nodelet::Nodelet {
   size_t optimizations_seen_ = 0;
   ros::Subscriber scan_sub_, cmd_vel_sub_;
   ros::ServiceServer dynamic_map_srv_, save_map_srv_, reset_srv_, pause_srv_;
+  ros::ServiceServer save_state_srv_, load_state_srv_;
+  // The mapper came from a state file: the sensor probe keeps it (its
+  // options are the state's).
+  bool state_loaded_ = false;
   ros::WallTimer tf_timer_, map_timer_, diagnostics_timer_;
 
   // The mapper and everything derived from it; scans, services and the map

@@ -1,0 +1,113 @@
+#!/usr/bin/env python3
+"""Resume benchmark (issue 21): intel with loop closure mapped in two halves. The first half is
+mapped and saved (--save-state), a fresh run loads the state and maps the second half
+(--load-state --start-scan N) from the known pose, either as a new log (registered from the saved
+last pose, the odometry's anchors forgotten: --load-state alone) or as the same log going on
+(--continue-log). Final ATE of the whole trajectory against the uninterrupted run's (target within
+10 %), the state file's size against the map images of the first half (target at most 2x), peak
+RSS (/usr/bin/time -v) of every run. Writes the section "## Resume (bench/run_resume.sh)" of
+bench/RESULTS.md."""
+import argparse
+import datetime
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from bench_common import LOOP_ON, code_version, machine, replace_section, run_one  # noqa: E402
+import score  # noqa: E402
+
+HEADING = '## Resume (bench/run_resume.sh)'
+
+
+def ate(out, ref):
+    return score.score(score.load(os.path.join(out, 'trajectory.tum')), score.load(ref))['ate_rmse']
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument('--binary', required=True)
+    ap.add_argument('--data', required=True)
+    ap.add_argument('--out', required=True)
+    ap.add_argument('--results', required=True)
+    ap.add_argument('--seeds', default='1')
+    ap.add_argument('--command', default='bash bench/run_resume.sh')
+    ap.add_argument('--section', default=HEADING)
+    ap.add_argument('--jobs', default='1')  # runs are sequential (peak RSS, CPU clean)
+    ap.add_argument('--cases', default='')
+    a = ap.parse_args()
+    log, ref = a.data + '/intel.raw.log.gz', a.data + '/intel.gt.tum'
+    if not (os.path.exists(log) and os.path.exists(ref)):
+        print('run_resume: %s or %s missing, nothing to run' % (log, ref))
+        return 0
+    rows = []
+    for seed in [int(s) for s in a.seeds.split()]:
+        base = {'input': log, 'args': list(LOOP_ON)}
+        full_out, full = run_one(a.binary, dict(base, name='full'), seed, a.out, timed=True)
+        half = full['scans_read'] // 2
+        state = os.path.join(a.out, 'state_seed%d.fzs' % seed)
+        half_out, first = run_one(a.binary, dict(base, name='first_half',
+                                                 args=base['args'] + ['--max-scans', str(half),
+                                                                      '--save-state', state]),
+                                  seed, a.out, timed=True)
+        resumed = {}
+        for name, extra in (('resumed_known_pose', []), ('resumed_same_log', ['--continue-log'])):
+            out, s = run_one(a.binary, dict(base, name=name,
+                                            args=base['args'] + ['--load-state', state,
+                                                                 '--start-scan', str(half)] + extra),
+                             seed, a.out, timed=True)
+            resumed[name] = (out, s)
+        images = sum(os.path.getsize(os.path.join(half_out, f))
+                     for f in ('occupied.png', 'space.png', 'combined.png'))
+        pgm = os.path.getsize(os.path.join(half_out, 'map.pgm'))
+        full_ate = ate(full_out, ref)
+        row = {'seed': seed, 'half': half, 'scans': full['scans_read'], 'full_ate': full_ate,
+               'state_bytes': os.path.getsize(state), 'png_bytes': images, 'pgm_bytes': pgm,
+               'rss': {'full': full['time_v']['max_rss_mb'], 'first_half': first['time_v']['max_rss_mb']},
+               'wall': {'full': full['time_v']['wall_s'], 'first_half': first['time_v']['wall_s']}}
+        for name, (out, s) in resumed.items():
+            row[name] = ate(out, ref)
+            row['rss'][name] = s['time_v']['max_rss_mb']
+            row['wall'][name] = s['time_v']['wall_s']
+            row[name + '_loops'] = s['loops_accepted']
+        row['full_loops'] = full['loops_accepted']
+        rows.append(row)
+        print('seed %d: full ATE %.4f m, known pose %.4f m, same log %.4f m; state %.2f MB, PNGs %.2f MB'
+              % (seed, full_ate, row['resumed_known_pose'], row['resumed_same_log'],
+                 row['state_bytes'] / 1e6, images / 1e6))
+
+    mb = 1024.0 * 1024.0
+    lines = [a.section, '',
+             'Machine: %s. Date: %s. Commit: %s. Command: `%s`.' % (
+                 machine(), datetime.date.today().isoformat(), code_version(), a.command), '',
+             'intel (`intel.raw.log.gz`, loop closure on, `--param loop_closure/enabled=true`), split at '
+             'half its scans: the first half mapped with `--max-scans N --save-state FILE`, then a fresh '
+             'process `--load-state FILE --start-scan N` maps the second half. *Known pose*: the second '
+             'half as a new log, its first scan registered from the saved last pose (the saved '
+             'odometry anchors forgotten, `Mapper::resumeAt`); *same log*: `--continue-log`, the saved '
+             'tracking state goes on. ATE (RMSE, m) of the whole trajectory (both halves) against '
+             '`intel.gt.tum`; target: within 10 % of the uninterrupted run. State file against the '
+             'first half\'s three fuzzy layer PNGs (occupied, space, combined; `--save-map` writes the '
+             'same) and its map.pgm; target: at most 2x the PNGs. Peak RSS: `/usr/bin/time -v`.', '',
+             '| seed | scans (half) | ATE full | ATE known pose (ratio) | ATE same log (ratio) | loops full / known / same '
+             '| state file MB | PNGs MB (ratio) | map.pgm MB | peak RSS MB full / first / known / same '
+             '| wall s full / first / known / same |',
+             '|---|---|---|---|---|---|---|---|---|---|---|']
+    for r in rows:
+        lines.append('| %d | %d (%d) | %.4f | %.4f (%.3f) | %.4f (%.3f) | %d / %d / %d | %.2f | %.2f (%.2fx) | %.2f '
+                     '| %.0f / %.0f / %.0f / %.0f | %.1f / %.1f / %.1f / %.1f |' % (
+                         r['seed'], r['scans'], r['half'], r['full_ate'],
+                         r['resumed_known_pose'], r['resumed_known_pose'] / r['full_ate'],
+                         r['resumed_same_log'], r['resumed_same_log'] / r['full_ate'],
+                         r['full_loops'], r['resumed_known_pose_loops'], r['resumed_same_log_loops'],
+                         r['state_bytes'] / mb, r['png_bytes'] / mb, r['state_bytes'] / r['png_bytes'],
+                         r['pgm_bytes'] / mb,
+                         r['rss']['full'], r['rss']['first_half'], r['rss']['resumed_known_pose'],
+                         r['rss']['resumed_same_log'],
+                         r['wall']['full'], r['wall']['first_half'], r['wall']['resumed_known_pose'],
+                         r['wall']['resumed_same_log']))
+    replace_section(a.results, a.section, '\n'.join(lines) + '\n')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

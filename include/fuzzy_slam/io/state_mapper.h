@@ -1,0 +1,57 @@
+// A mapper's whole state in a state file (io/state_file.h), to continue
+// mapping later (issue 21). Sections, each encoded and decoded here:
+//   options     every parameter (io/state_options.h)
+//   tracking    what addScan tracks from scan to scan (MapperTracking)
+//   trajectory  stamp, laser and base pose, score per placed scan
+//   pose_graph  nodes, edges (measurement, information, kind, weight)
+//   submaps     anchor, corrections, kept scans (CompactScan), footprints,
+//               matching layer, path bookkeeping
+//   loops       the loop candidate log
+//   path        per trajectory entry its submap and grid-frame base pose,
+//               the open submap's hit points, counters
+//   map         the map itself, loop closure off only (on: drawn from the
+//               submaps on load)
+//   previous    the last scan's map (registration/reference previous_scan)
+// A file is decoded whole into a fresh Mapper, which the caller then takes:
+// a file whose sections disagree (an edge naming a node that does not
+// exist, a trajectory longer than the submaps' path) is refused, naming
+// what disagrees, and nothing is half-loaded.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "fuzzy_slam/io/state_file.h"
+#include "fuzzy_slam/mapper.h"
+
+namespace fuzzy_slam {
+namespace io {
+
+// The sections of `mapper` as it is (settle() it first: saveMapperState).
+std::vector<StateSection> mapperSections(const Mapper& mapper);
+// Settles `mapper` (Mapper::settle: the map drawn whole) and writes it to
+// `path`. Throws StateFileError.
+void saveMapperState(const std::string& path, Mapper& mapper);
+
+// A mapper with the file's options and state. Throws StateFileError naming
+// the file: the container's refusals (truncated, corrupt, foreign, newer),
+// a section that does not decode, or sections that disagree.
+std::unique_ptr<Mapper> mapperFromState(const StateFile& file);
+std::unique_ptr<Mapper> loadMapperState(const std::string& path);
+
+// A loaded mapper goes on with a new log from `start`, or (none given) from
+// the saved last pose (Mapper::resumeAt). The one place where a start pose is
+// decided: an unknown one is the global relocalization's to find (issue 21
+// item 2).
+void resumeMapping(Mapper& mapper, const std::optional<Pose2D>& start);
+
+// The parameters `requested` sets otherwise than the state's `saved`
+// ("name: VALUE (state) vs VALUE (requested)"), for the message that the
+// state's options win: they shaped the saved map and submaps.
+std::vector<std::string> optionDifferences(const MapperOptions& saved,
+                                           const MapperOptions& requested);
+
+}  // namespace io
+}  // namespace fuzzy_slam

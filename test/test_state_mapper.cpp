@@ -1,0 +1,260 @@
+// The mapper's state file (io/state_mapper.h): a run saved halfway, loaded
+// into a fresh mapper and continued gives the uninterrupted run's trajectory
+// and map exactly; a file that is truncated, corrupt, newer or whose sections
+// disagree is refused with a message, and nothing is loaded.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+#include "fuzzy_slam/io/state_file.h"
+#include "fuzzy_slam/io/state_mapper.h"
+#include "fuzzy_slam/mapper.h"
+#include "io_test_support.h"
+#include "synthetic_world.h"
+
+using namespace fuzzy_slam;
+using fuzzy_slam::io::StateSection;
+using namespace fuzzy_slam::testing;
+using fuzzy_slam::test::ScratchDir;
+
+namespace {
+
+// Two laps of the office, with odometry that drifts (loops to close).
+struct Drive {
+  std::vector<Scan> scans;
+  std::vector<Pose2D> odom, truth;
+};
+Drive officeDrive(int laps) {
+  std::vector<Pose2D> route{Pose2D(-1.5, -0.5, 0.0)};
+  for (int lap = 0; lap < laps; ++lap)
+    for (int side = 0; side < 4; ++side) {
+      const int steps = side % 2 == 0 ? 30 : 10;
+      for (int i = 0; i < steps; ++i) route.push_back(route.back().compose({0.1, 0, 0}));
+      for (int i = 0; i < 9; ++i) route.push_back(route.back().compose({0, 0, 10.0 * M_PI / 180}));
+    }
+  const World w = officeWorld();
+  Drive d;
+  Pose2D odom;
+  for (size_t k = 0; k < route.size(); ++k) {
+    if (k > 0) odom = odom.compose(route[k - 1].between(route[k]).compose(Pose2D(0.003, 0, 0.003)));
+    d.scans.push_back(makeScan(w, route[k], LaserSpec(), 0.005, static_cast<uint32_t>(k), 0.1 * k));
+    d.odom.push_back(odom);
+    d.truth.push_back(route[k]);
+  }
+  return d;
+}
+
+MapperOptions loopOptions() {
+  MapperOptions o;
+  o.loop_closure.enabled = true;
+  o.loop_closure.submap_distance = 1.0;
+  o.loop_closure.min_path_separation = 3.0;
+  o.seed = 11;
+  return o;
+}
+
+void feed(Mapper& m, const Drive& d, size_t from, size_t to) {
+  for (size_t k = from; k < to; ++k) m.addScan(d.scans[k], d.odom[k]);
+}
+
+void expectSamePose(const Pose2D& a, const Pose2D& b, const std::string& what) {
+  EXPECT_EQ(a.x, b.x) << what;
+  EXPECT_EQ(a.y, b.y) << what;
+  EXPECT_EQ(a.theta, b.theta) << what;
+}
+
+// Every cell of every tile, every field.
+void expectSameMap(const FuzzyGrid& a, const FuzzyGrid& b) {
+  ASSERT_EQ(a.tileCount(), b.tileCount());
+  size_t differ = 0;
+  a.forEachTile([&](int tx, int ty) {
+    for (int k = 0; k < FuzzyGrid::kTileSize * FuzzyGrid::kTileSize; ++k) {
+      const int ix = tx * FuzzyGrid::kTileSize + k % FuzzyGrid::kTileSize;
+      const int iy = ty * FuzzyGrid::kTileSize + k / FuzzyGrid::kTileSize;
+      const auto ca = a.cell(ix, iy), cb = b.cell(ix, iy);
+      if (!cb || ca->occ_peak != cb->occ_peak || ca->space_peak != cb->space_peak ||
+          ca->occ_evidence != cb->occ_evidence || ca->space_evidence != cb->space_evidence ||
+          ca->occ_mean != cb->occ_mean || ca->hit_w != cb->hit_w || ca->hits != cb->hits ||
+          ca->passes != cb->passes)
+        ++differ;
+    }
+  });
+  EXPECT_EQ(differ, 0u) << "cells differ";
+}
+
+void expectSameRun(const Mapper& a, const Mapper& b) {
+  ASSERT_EQ(a.trajectory().size(), b.trajectory().size());
+  for (size_t i = 0; i < a.trajectory().size(); ++i) {
+    expectSamePose(a.trajectory()[i].base_pose, b.trajectory()[i].base_pose,
+                   "entry " + std::to_string(i));
+    EXPECT_EQ(a.trajectory()[i].score, b.trajectory()[i].score) << i;
+  }
+  expectSameMap(a.map(), b.map());
+  EXPECT_EQ(a.scansIntegrated(), b.scansIntegrated());
+  EXPECT_EQ(a.registrationFailures(), b.registrationFailures());
+  const SubmapGraph &ga = a.submapGraph(), &gb = b.submapGraph();
+  EXPECT_EQ(ga.submaps().size(), gb.submaps().size());
+  EXPECT_EQ(ga.poseGraph().edges().size(), gb.poseGraph().edges().size());
+  EXPECT_EQ(ga.loopCandidates().size(), gb.loopCandidates().size());
+  EXPECT_EQ(ga.optimizations(), gb.optimizations());
+  EXPECT_EQ(a.quality().total().registrations, b.quality().total().registrations);
+}
+
+std::string loadRefusal(const std::string& path) {
+  try {
+    io::loadMapperState(path);
+  } catch (const io::StateFileError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::vector<uint8_t> readBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::vector<uint8_t>((std::istreambuf_iterator<char>(in)),
+                              std::istreambuf_iterator<char>());
+}
+void writeBytes(const std::string& path, const std::vector<uint8_t>& bytes, size_t n) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(reinterpret_cast<const char*>(bytes.data()), n);
+}
+
+}  // namespace
+
+TEST(StateMapper, SavedHalfwayAndContinuedIsTheUninterruptedRun) {
+  const Drive d = officeDrive(2);
+  const size_t half = d.scans.size() / 2;
+  ScratchDir dir;
+  const std::string path = dir.file("half.fzs");
+  Mapper whole(loopOptions());
+  feed(whole, d, 0, half);
+  ASSERT_GT(whole.submapGraph().submaps().size(), 3u);
+  io::saveMapperState(path, whole);  // settles `whole` as the loaded one will be
+  std::unique_ptr<Mapper> resumed = io::loadMapperState(path);
+  expectSameRun(whole, *resumed);  // what was saved comes back
+  feed(whole, d, half, d.scans.size());
+  feed(*resumed, d, half, d.scans.size());
+  whole.finish();
+  resumed->finish();
+  EXPECT_GT(whole.submapGraph().poseGraph().loopEdgeCount(), 0u) << "the second lap closes loops";
+  expectSameRun(whole, *resumed);
+  // And it maps: the last pose where the drive ended (the map frame is the
+  // first scan's pose).
+  const Pose2D end = *resumed->lastPose(), truth = d.truth.front().between(d.truth.back());
+  EXPECT_LT(std::hypot(end.x - truth.x, end.y - truth.y), 0.1);
+}
+
+TEST(StateMapper, WithoutLoopClosureTheMapItselfIsSaved) {
+  const Drive d = officeDrive(1);
+  const size_t half = d.scans.size() / 2;
+  ScratchDir dir;
+  const std::string path = dir.file("half.fzs");
+  MapperOptions o;
+  o.seed = 5;
+  Mapper whole(o);
+  feed(whole, d, 0, half);
+  io::saveMapperState(path, whole);
+  std::unique_ptr<Mapper> resumed = io::loadMapperState(path);
+  feed(whole, d, half, d.scans.size());
+  feed(*resumed, d, half, d.scans.size());
+  expectSameRun(whole, *resumed);
+}
+
+TEST(StateMapper, ANewLogStartsAtTheGivenPose) {
+  // The second half as a log of its own: odometry from zero, the first scan
+  // registered from the saved last pose (resumeAt), not from the old
+  // odometry. The resumed poses follow the uninterrupted run's closely.
+  const Drive d = officeDrive(1);
+  const size_t half = d.scans.size() / 2;
+  ScratchDir dir;
+  const std::string path = dir.file("half.fzs");
+  Mapper whole(loopOptions());
+  feed(whole, d, 0, half);
+  io::saveMapperState(path, whole);
+  std::unique_ptr<Mapper> resumed = io::loadMapperState(path);
+  feed(whole, d, half, d.scans.size());
+  resumed->resumeAt(*resumed->lastPose());
+  const Pose2D origin = d.odom[half];
+  for (size_t k = half; k < d.scans.size(); ++k)
+    resumed->addScan(d.scans[k], origin.between(d.odom[k]));
+  ASSERT_EQ(resumed->trajectory().size(), whole.trajectory().size());
+  double worst = 0.0;
+  for (size_t i = half; i < whole.trajectory().size(); ++i) {
+    const Pose2D a = whole.trajectory()[i].base_pose, b = resumed->trajectory()[i].base_pose;
+    worst = std::max(worst, std::hypot(a.x - b.x, a.y - b.y));
+  }
+  EXPECT_LT(worst, 0.05) << "m from the uninterrupted run";
+}
+
+TEST(StateMapper, DamagedOrNewerFilesAreRefusedWithAMessage) {
+  const Drive d = officeDrive(1);
+  ScratchDir dir;
+  const std::string path = dir.file("state.fzs"), bad = dir.file("bad.fzs");
+  Mapper m(loopOptions());
+  feed(m, d, 0, 60);
+  io::saveMapperState(path, m);
+  const std::vector<uint8_t> bytes = readBytes(path);
+  ASSERT_TRUE(loadRefusal(path).empty()) << loadRefusal(path);
+
+  writeBytes(bad, bytes, bytes.size() / 2);
+  EXPECT_NE(loadRefusal(bad).find(bad + ": truncated"), std::string::npos) << loadRefusal(bad);
+
+  std::vector<uint8_t> flipped = bytes;
+  flipped[bytes.size() - 20] ^= 0x01;  // inside the last section
+  writeBytes(bad, flipped, flipped.size());
+  EXPECT_NE(loadRefusal(bad).find("is corrupt (CRC mismatch)"), std::string::npos)
+      << loadRefusal(bad);
+
+  std::vector<uint8_t> newer = bytes;
+  newer[8] = static_cast<uint8_t>(io::kStateFormatVersion + 1);
+  writeBytes(bad, newer, newer.size());
+  EXPECT_NE(loadRefusal(bad).find("newer fuzzy_slam"), std::string::npos) << loadRefusal(bad);
+}
+
+TEST(StateMapper, SectionsThatDisagreeAreRefusedNamingWhat) {
+  const Drive d = officeDrive(1);
+  ScratchDir dir;
+  const std::string bad = dir.file("bad.fzs");
+  Mapper m(loopOptions()), shorter(loopOptions());
+  feed(m, d, 0, 60);
+  feed(shorter, d, 0, 30);
+  m.settle();
+  shorter.settle();
+  auto replaced = [&](const std::string& name, const StateSection& by) {
+    std::vector<StateSection> s = io::mapperSections(m);
+    for (StateSection& x : s)
+      if (x.name == name) x = by;
+    io::writeStateFile(bad, s);
+    return loadRefusal(bad);
+  };
+  auto sectionOf = [](const Mapper& from, const std::string& name) {
+    for (const StateSection& x : io::mapperSections(from))
+      if (x.name == name) return x;
+    return StateSection();
+  };
+  // A trajectory of another run's length.
+  std::string why = replaced("trajectory", sectionOf(shorter, "trajectory"));
+  EXPECT_NE(why.find(bad + ": sections disagree: the trajectory has"), std::string::npos) << why;
+  // An edge naming a node that does not exist.
+  io::StateWriter w;
+  w.u64(1);
+  w.f64(0), w.f64(0), w.f64(0);
+  w.u64(1);
+  w.u64(0), w.u64(7);
+  for (int i = 0; i < 3 + 9; ++i) w.f64(i < 3 ? 0.0 : 1.0);
+  w.u8(0);
+  w.f64(1.0);
+  why = replaced("pose_graph", {"pose_graph", w.take()});
+  EXPECT_NE(why.find("section 'pose_graph': edge 0 names node 7, which does not exist (1 nodes)"),
+            std::string::npos)
+      << why;
+  // Submaps anchored at nodes a shorter graph does not have.
+  why = replaced("pose_graph", sectionOf(shorter, "pose_graph"));
+  EXPECT_NE(why.find("sections disagree: submap"), std::string::npos) << why;
+  // A section missing altogether.
+  std::vector<StateSection> s = io::mapperSections(m);
+  s.erase(s.begin() + 4);
+  io::writeStateFile(bad, s);
+  EXPECT_NE(loadRefusal(bad).find("no section 'submaps'"), std::string::npos) << loadRefusal(bad);
+}
