@@ -1,9 +1,10 @@
 #!/usr/bin/env python3
 """Resume benchmark (issue 21): intel with loop closure mapped in two halves. The first half is
 mapped and saved (--save-state), a fresh run loads the state and maps the second half
-(--load-state --start-scan N) from the known pose, either as a new log (registered from the saved
-last pose, the odometry's anchors forgotten: --load-state alone) or as the same log going on
-(--continue-log). Final ATE of the whole trajectory against the uninterrupted run's (target within
+(--load-state --start-scan N): as the same log going on (--continue-log); as a new log from a known
+pose (--initial-pose: the saved last pose moved by the log's odometry to the second half's first
+scan; the saved odometry anchors and tracking forgotten); and as a new log from the saved last pose
+itself (--load-state alone: wrong by the robot's motion between the two scans). Final ATE of the whole trajectory against the uninterrupted run's (target within
 10 %), the state file's size against the map images of the first half (target at most 2x), peak
 RSS (/usr/bin/time -v) of every run. Writes the section "## Resume (bench/run_resume.sh)" of
 bench/RESULTS.md."""
@@ -16,7 +17,20 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from bench_common import LOOP_ON, code_version, machine, replace_section, run_one  # noqa: E402
 import score  # noqa: E402
 
+import numpy as np  # noqa: E402
+
 HEADING = '## Resume (bench/run_resume.sh)'
+
+
+def known_pose(first_out, full_out):
+    """The base pose at the second half's first scan: the saved last pose moved by the log's odometry
+    from the last scan of the first half to it (intel's laser sits at the base: the log's laser and
+    odometry poses coincide)."""
+    last = score.load(os.path.join(first_out, 'trajectory.tum'))[-1]
+    odom = score.load(os.path.join(full_out, 'odometry.tum'))
+    k = int(np.searchsorted(odom[:, 0], last[0], side='right'))
+    step = score.between(odom[k - 1, 1:4], odom[k, 1:4])
+    return score.compose(last[1:4], step)
 
 
 def ate(out, ref):
@@ -50,7 +64,10 @@ def main():
                                                                       '--save-state', state]),
                                   seed, a.out, timed=True)
         resumed = {}
-        for name, extra in (('resumed_known_pose', []), ('resumed_same_log', ['--continue-log'])):
+        pose = ','.join('%.9f' % v for v in known_pose(half_out, full_out))
+        for name, extra in (('resumed_same_log', ['--continue-log']),
+                            ('resumed_known_pose', ['--initial-pose', pose]),
+                            ('resumed_last_pose', [])):
             out, s = run_one(a.binary, dict(base, name=name,
                                             args=base['args'] + ['--load-state', state,
                                                                  '--start-scan', str(half)] + extra),
@@ -71,9 +88,10 @@ def main():
             row[name + '_loops'] = s['loops_accepted']
         row['full_loops'] = full['loops_accepted']
         rows.append(row)
-        print('seed %d: full ATE %.4f m, known pose %.4f m, same log %.4f m; state %.2f MB, PNGs %.2f MB'
-              % (seed, full_ate, row['resumed_known_pose'], row['resumed_same_log'],
-                 row['state_bytes'] / 1e6, images / 1e6))
+        print('seed %d: full ATE %.4f m, same log %.4f m, known pose %.4f m, saved last pose %.4f m; '
+              'state %.2f MB, PNGs %.2f MB' % (seed, full_ate, row['resumed_same_log'],
+                                                row['resumed_known_pose'], row['resumed_last_pose'],
+                                                row['state_bytes'] / 1e6, images / 1e6))
 
     mb = 1024.0 * 1024.0
     lines = [a.section, '',
@@ -82,29 +100,29 @@ def main():
              'intel (`intel.raw.log.gz`, loop closure on, `--param loop_closure/enabled=true`), split at '
              'half its scans: the first half mapped with `--max-scans N --save-state FILE`, then a fresh '
              'process `--load-state FILE --start-scan N` maps the second half. *Known pose*: the second '
-             'half as a new log, its first scan registered from the saved last pose (the saved '
-             'odometry anchors forgotten, `Mapper::resumeAt`); *same log*: `--continue-log`, the saved '
-             'tracking state goes on. ATE (RMSE, m) of the whole trajectory (both halves) against '
+             'half as a new log from `--initial-pose`: the saved last pose moved by the log\'s odometry '
+             'to the second half\'s first scan (the saved odometry anchors and tracking forgotten, '
+             '`Mapper::resumeAt`); *last pose*: a new log from the saved last pose itself (no '
+             '`--initial-pose`), wrong by the robot\'s motion between two scans (intel\'s scans are '
+             'up to 1 m apart: beyond the registration window); *same log*: `--continue-log`, the '
+             'saved tracking state goes on. ATE (RMSE, m) of the whole trajectory (both halves) against '
              '`intel.gt.tum`; target: within 10 % of the uninterrupted run. State file against the '
              'first half\'s three fuzzy layer PNGs (occupied, space, combined; `--save-map` writes the '
              'same) and its map.pgm; target: at most 2x the PNGs. Peak RSS: `/usr/bin/time -v`.', '',
-             '| seed | scans (half) | ATE full | ATE known pose (ratio) | ATE same log (ratio) | loops full / known / same '
-             '| state file MB | PNGs MB (ratio) | map.pgm MB | peak RSS MB full / first / known / same '
-             '| wall s full / first / known / same |',
-             '|---|---|---|---|---|---|---|---|---|---|---|']
+             '| seed | scans (half) | ATE full | ATE same log (ratio) | ATE known pose (ratio) '
+             '| ATE last pose (ratio) | loops full / same / known / last '
+             '| state file MB | PNGs MB (ratio) | map.pgm MB | peak RSS MB full / first / same / known / last '
+             '| wall s full / first / same / known / last |',
+             '|---|---|---|---|---|---|---|---|---|---|---|---|']
     for r in rows:
-        lines.append('| %d | %d (%d) | %.4f | %.4f (%.3f) | %.4f (%.3f) | %d / %d / %d | %.2f | %.2f (%.2fx) | %.2f '
-                     '| %.0f / %.0f / %.0f / %.0f | %.1f / %.1f / %.1f / %.1f |' % (
-                         r['seed'], r['scans'], r['half'], r['full_ate'],
-                         r['resumed_known_pose'], r['resumed_known_pose'] / r['full_ate'],
-                         r['resumed_same_log'], r['resumed_same_log'] / r['full_ate'],
-                         r['full_loops'], r['resumed_known_pose_loops'], r['resumed_same_log_loops'],
-                         r['state_bytes'] / mb, r['png_bytes'] / mb, r['state_bytes'] / r['png_bytes'],
-                         r['pgm_bytes'] / mb,
-                         r['rss']['full'], r['rss']['first_half'], r['rss']['resumed_known_pose'],
-                         r['rss']['resumed_same_log'],
-                         r['wall']['full'], r['wall']['first_half'], r['wall']['resumed_known_pose'],
-                         r['wall']['resumed_same_log']))
+        names = ('resumed_same_log', 'resumed_known_pose', 'resumed_last_pose')
+        lines.append('| %d | %d (%d) | %.4f | %s | %s / %s | %.2f | %.2f (%.2fx) | %.2f | %s | %s |' % (
+            r['seed'], r['scans'], r['half'], r['full_ate'],
+            ' | '.join('%.4f (%.3f)' % (r[n], r[n] / r['full_ate']) for n in names),
+            r['full_loops'], ' / '.join('%d' % r[n + '_loops'] for n in names),
+            r['state_bytes'] / mb, r['png_bytes'] / mb, r['state_bytes'] / r['png_bytes'], r['pgm_bytes'] / mb,
+            ' / '.join('%.0f' % r['rss'][n] for n in ('full', 'first_half') + names),
+            ' / '.join('%.1f' % r['wall'][n] for n in ('full', 'first_half') + names)))
     replace_section(a.results, a.section, '\n'.join(lines) + '\n')
     return 0
 

@@ -6,9 +6,12 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <cstdint>
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <string>
+#include <vector>
 
 namespace fuzzy_slam {
 namespace test {
@@ -37,6 +40,17 @@ inline std::string toolBinary(const std::string& name) {
   const ssize_t n = readlink("/proc/self/exe", buf, sizeof(buf) - 1);
   const std::string self(buf, n > 0 ? n : 0);
   return self.substr(0, self.rfind('/')) + "/" + name;
+}
+
+// A whole file's bytes, and the first n of `bytes` written as a file.
+inline std::vector<uint8_t> readBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::vector<uint8_t>((std::istreambuf_iterator<char>(in)),
+                              std::istreambuf_iterator<char>());
+}
+inline void writeBytes(const std::string& path, const std::vector<uint8_t>& bytes, size_t n) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(reinterpret_cast<const char*>(bytes.data()), n);
 }
 
 // A fresh directory under the test temp dir, removed with its files at the end.

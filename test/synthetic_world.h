@@ -44,6 +44,19 @@ struct World {
   }
 };
 
+// Laps round the office's inner loop: 3 m, 1 m, 3 m, 1 m, turning left (0.1 m
+// and 10 deg steps).
+inline std::vector<Pose2D> officeLaps(int laps) {
+  std::vector<Pose2D> route{Pose2D(-1.5, -0.5, 0.0)};
+  for (int lap = 0; lap < laps; ++lap)
+    for (int side = 0; side < 4; ++side) {
+      const int steps = side % 2 == 0 ? 30 : 10;
+      for (int i = 0; i < steps; ++i) route.push_back(route.back().compose({0.1, 0, 0}));
+      for (int i = 0; i < 9; ++i) route.push_back(route.back().compose({0, 0, 10.0 * M_PI / 180}));
+    }
+  return route;
+}
+
 // A rectangular room with a few boxes: enough structure for registration.
 inline World officeWorld() {
   World w;
@@ -80,6 +93,14 @@ inline Scan makeScan(const World& world, const Pose2D& pose, const LaserSpec& sp
     if (noise > 0 && std::isfinite(r)) r += n01(rng) * std::max(0.01 / 3, noise * r / 3);
     s.ranges[k] = (std::isfinite(r) && r < spec.range_max) ? static_cast<float>(r) : 0.f;
   }
+  return s;
+}
+
+// The scan's ranges in whole millimetres, as a log records them and the kept
+// scans (CompactScan) give them back.
+inline Scan inMillimetres(Scan s) {
+  for (float& r : s.ranges)
+    if (std::isfinite(r)) r = static_cast<float>(std::round(r * 1000.0) / 1000.0);
   return s;
 }
 

@@ -14,20 +14,11 @@
 #include "io_test_support.h"
 
 using namespace fuzzy_slam::io;
+using fuzzy_slam::test::readBytes;
 using fuzzy_slam::test::ScratchDir;
+using fuzzy_slam::test::writeBytes;
 
 namespace {
-
-std::vector<uint8_t> readBytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::vector<uint8_t>((std::istreambuf_iterator<char>(in)),
-                              std::istreambuf_iterator<char>());
-}
-
-void writeBytes(const std::string& path, const std::vector<uint8_t>& bytes, size_t n) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out.write(reinterpret_cast<const char*>(bytes.data()), n);
-}
 
 // Two sections: every value type, and an empty one.
 std::vector<StateSection> sample() {

@@ -16,7 +16,9 @@
 using namespace fuzzy_slam;
 using fuzzy_slam::io::StateSection;
 using namespace fuzzy_slam::testing;
+using fuzzy_slam::test::readBytes;
 using fuzzy_slam::test::ScratchDir;
+using fuzzy_slam::test::writeBytes;
 
 namespace {
 
@@ -26,19 +28,15 @@ struct Drive {
   std::vector<Pose2D> odom, truth;
 };
 Drive officeDrive(int laps) {
-  std::vector<Pose2D> route{Pose2D(-1.5, -0.5, 0.0)};
-  for (int lap = 0; lap < laps; ++lap)
-    for (int side = 0; side < 4; ++side) {
-      const int steps = side % 2 == 0 ? 30 : 10;
-      for (int i = 0; i < steps; ++i) route.push_back(route.back().compose({0.1, 0, 0}));
-      for (int i = 0; i < 9; ++i) route.push_back(route.back().compose({0, 0, 10.0 * M_PI / 180}));
-    }
+  const std::vector<Pose2D> route = officeLaps(laps);
   const World w = officeWorld();
   Drive d;
   Pose2D odom;
   for (size_t k = 0; k < route.size(); ++k) {
     if (k > 0) odom = odom.compose(route[k - 1].between(route[k]).compose(Pose2D(0.003, 0, 0.003)));
-    d.scans.push_back(makeScan(w, route[k], LaserSpec(), 0.005, static_cast<uint32_t>(k), 0.1 * k));
+    // In millimetres, as logs have them: the kept scans give them back exactly.
+    d.scans.push_back(inMillimetres(
+        makeScan(w, route[k], LaserSpec(), 0.005, static_cast<uint32_t>(k), 0.1 * k)));
     d.odom.push_back(odom);
     d.truth.push_back(route[k]);
   }
@@ -108,16 +106,6 @@ std::string loadRefusal(const std::string& path) {
     return e.what();
   }
   return "";
-}
-
-std::vector<uint8_t> readBytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::vector<uint8_t>((std::istreambuf_iterator<char>(in)),
-                              std::istreambuf_iterator<char>());
-}
-void writeBytes(const std::string& path, const std::vector<uint8_t>& bytes, size_t n) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out.write(reinterpret_cast<const char*>(bytes.data()), n);
 }
 
 }  // namespace

@@ -18,12 +18,6 @@ using namespace fuzzy_slam::testing;
 
 namespace {
 // Ranges in whole millimetres, as the logs record them.
-Scan inMillimetres(Scan s) {
-  for (float& r : s.ranges)
-    if (std::isfinite(r)) r = static_cast<float>(std::round(r * 1000.0) / 1000.0);
-  return s;
-}
-
 enum class Kind { Hit, NoReturn, Invalid };
 Kind kindOf(const Scan& s, size_t k) {
   return s.isValid(k) ? Kind::Hit : s.isMaxRange(k) ? Kind::NoReturn : Kind::Invalid;
@@ -186,18 +180,6 @@ TEST(SubmapGraph, VersionChangesWithTheGraph) {
 }
 
 namespace {
-// Laps round the office's inner loop: 3 m, 1 m, 3 m, 1 m, turning left.
-std::vector<Pose2D> officeLaps(int laps) {
-  std::vector<Pose2D> route{Pose2D(-1.5, -0.5, 0.0)};
-  for (int lap = 0; lap < laps; ++lap)
-    for (int side = 0; side < 4; ++side) {
-      const int steps = side % 2 == 0 ? 30 : 10;
-      for (int i = 0; i < steps; ++i) route.push_back(route.back().compose({0.1, 0, 0}));
-      for (int i = 0; i < 9; ++i) route.push_back(route.back().compose({0, 0, 10.0 * M_PI / 180}));
-    }
-  return route;
-}
-
 // Matching layers and the graph's memory after each of `laps` laps, driven
 // by the mapper with loop closure.
 struct LapMemory {

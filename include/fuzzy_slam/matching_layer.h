@@ -46,18 +46,13 @@ class MatchingLayer {
         if (t.code[k]) fn(t.tx * S + (k % S), t.ty * S + (k / S));
   }
 
-  // Its tiles as kept (code 0: unseen), for a state file; fromTiles() checks
-  // the order and throws std::invalid_argument when they are not sorted.
+ private:
+  static uint8_t encode(float v);
+  static float decode(uint8_t code) { return (code - 1) / 254.f; }
   struct Tile {
     int32_t tx, ty;
     uint8_t code[FuzzyGrid::kTileSize * FuzzyGrid::kTileSize];
   };
-  const std::vector<Tile>& tiles() const { return tiles_; }
-  static MatchingLayer fromTiles(std::vector<Tile> tiles);
-
- private:
-  static uint8_t encode(float v);
-  static float decode(uint8_t code) { return (code - 1) / 254.f; }
   std::vector<Tile> tiles_;  // sorted by (ty, tx)
   size_t seen_ = 0;
 };

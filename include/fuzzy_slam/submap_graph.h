@@ -134,6 +134,9 @@ class SubmapGraph {
     size_t optimizations = 0, renders = 0;
     double loop_search_seconds = 0.0;
     double reach = 0.0;
+    // Submaps whose matching layer restore() draws again from their scans
+    // (as keepLayer made it from the same scans: a file need not hold it).
+    std::vector<size_t> layers_to_draw;
   };
   // Throws std::invalid_argument naming what disagrees (a submap's node
   // beyond the graph, a loop candidate naming a submap that does not exist,
@@ -146,6 +149,11 @@ class SubmapGraph {
   // draws it), so that a running graph and one restored from it agree.
   void redrawOpenGrid();
 
+ private:
+  // Submap k's kept scans integrated into `grid` (its grid frame).
+  void drawSubmap(size_t k, FuzzyGrid& grid);
+
+ public:
  private:
   // The older submaps the closed submap `query` is matched against, nearest
   // first: anchors within search_radius, min_path_separation of path behind,

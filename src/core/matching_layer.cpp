@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
-#include <stdexcept>
 #include <utility>
 
 namespace fuzzy_slam {
@@ -29,19 +28,6 @@ MatchingLayer::MatchingLayer(const FuzzyGrid& grid, Layer layer) {
   for (const auto& kv : index) sorted.push_back(tiles_[kv.second]);
   tiles_ = std::move(sorted);
   tiles_.shrink_to_fit();
-}
-
-MatchingLayer MatchingLayer::fromTiles(std::vector<Tile> tiles) {
-  MatchingLayer m;
-  for (size_t i = 0; i < tiles.size(); ++i) {
-    if (i > 0 && std::make_pair(tiles[i - 1].ty, tiles[i - 1].tx) >=
-                     std::make_pair(tiles[i].ty, tiles[i].tx))
-      throw std::invalid_argument("matching layer tiles not sorted by (ty, tx)");
-    m.seen_ += static_cast<size_t>(std::count_if(std::begin(tiles[i].code), std::end(tiles[i].code),
-                                                 [](uint8_t c) { return c != 0; }));
-  }
-  m.tiles_ = std::move(tiles);
-  return m;
 }
 
 void MatchingLayer::expand(FuzzyGrid& out) const {

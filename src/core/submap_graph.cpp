@@ -433,6 +433,10 @@ void SubmapGraph::check(const State& s) {
            std::to_string(s.entry_submap[i]) + " (" + std::to_string(n) +
            " submaps, in order of the path)");
   if (n > 0 && s.entry_submap.empty()) fail("submaps but no path");
+  for (const size_t k : s.layers_to_draw)
+    if (k >= n || s.submaps[k].layer_holder != k)
+      fail("a matching layer to draw for submap " + std::to_string(k) +
+           (k >= n ? ", which does not exist" : ", whose layer another submap holds"));
 }
 
 void SubmapGraph::restore(State s, FuzzyGrid& map) {
@@ -454,18 +458,26 @@ void SubmapGraph::restore(State s, FuzzyGrid& map) {
   ++version_;
   render(map);
   renders_ = s.renders;
+  for (const size_t k : s.layers_to_draw) {
+    drawSubmap(k, open_grid_);
+    submaps_[k].layer = MatchingLayer(open_grid_, fine_.match_layer);
+  }
   redrawOpenGrid();
+}
+
+void SubmapGraph::drawSubmap(size_t k, FuzzyGrid& grid) {
+  grid.clear();
+  // The scans at their poses as integrated (grid frame).
+  for (const CompactScan& cs : submaps_[k].scans) {
+    cs.decode(scan_);
+    builder_.build(scan_, cs.laserPose(), local_);
+    grid.integrate(local_);
+  }
 }
 
 void SubmapGraph::redrawOpenGrid() {
   open_grid_.clear();
-  if (submaps_.empty()) return;
-  // The open submap's scans at their poses as integrated (grid frame).
-  for (const CompactScan& cs : submaps_.back().scans) {
-    cs.decode(scan_);
-    builder_.build(scan_, cs.laserPose(), local_);
-    open_grid_.integrate(local_);
-  }
+  if (!submaps_.empty()) drawSubmap(submaps_.size() - 1, open_grid_);
 }
 
 size_t SubmapGraph::memoryBytes() const {

@@ -250,11 +250,7 @@ StateSection submapsSection(const SubmapGraph& graph) {
     }
     for (const Box& b : s.footprints) put(w, b);
     put(w, s.extent);
-    w.u64(s.layer.tiles().size());
-    for (const MatchingLayer::Tile& t : s.layer.tiles()) {
-      w.i32(t.tx), w.i32(t.ty);
-      for (uint8_t c : t.code) w.u8(c);
-    }
+    w.u8(s.layer.empty() ? 0 : 1);  // drawn again from the scans on load
     w.f64(s.layer_reach);
     w.u64(s.layer_holder);
     w.u64(s.first_scan);
@@ -263,7 +259,7 @@ StateSection submapsSection(const SubmapGraph& graph) {
   return {"submaps", w.take()};
 }
 
-std::vector<Submap> readSubmaps(const StateFile& file) {
+std::vector<Submap> readSubmaps(const StateFile& file, std::vector<size_t>& layers_to_draw) {
   StateReader r(file, "submaps");
   std::vector<Submap> out(r.count(100));
   for (Submap& s : out) {
@@ -285,13 +281,7 @@ std::vector<Submap> readSubmaps(const StateFile& file) {
     s.footprints.resize(scans);
     for (Box& b : s.footprints) b = getBox(r);
     s.extent = getBox(r);
-    constexpr size_t kCells = FuzzyGrid::kTileSize * FuzzyGrid::kTileSize;
-    std::vector<MatchingLayer::Tile> tiles(r.count(8 + kCells));
-    for (MatchingLayer::Tile& t : tiles) {
-      t.tx = r.i32(), t.ty = r.i32();
-      for (uint8_t& c : t.code) c = r.u8();
-    }
-    s.layer = MatchingLayer::fromTiles(std::move(tiles));
+    if (r.u8()) layers_to_draw.push_back(static_cast<size_t>(&s - out.data()));
     s.layer_reach = r.f64();
     s.layer_holder = getSize(r);
     s.first_scan = getSize(r);
@@ -479,7 +469,7 @@ std::unique_ptr<Mapper> mapperFromState(const StateFile& file) {
     section = "pose_graph";
     s.graph.graph = readPoseGraph(file);
     section = "submaps";
-    s.graph.submaps = readSubmaps(file);
+    s.graph.submaps = readSubmaps(file, s.graph.layers_to_draw);
     section = "loops";
     s.graph.loop_log = readLoops(file);
     section = "path";

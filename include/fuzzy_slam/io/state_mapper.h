@@ -5,7 +5,8 @@
 //   trajectory  stamp, laser and base pose, score per placed scan
 //   pose_graph  nodes, edges (measurement, information, kind, weight)
 //   submaps     anchor, corrections, kept scans (CompactScan), footprints,
-//               matching layer, path bookkeeping
+//               path bookkeeping, whether it has a matching layer (drawn
+//               again from its scans on load, as it was made)
 //   loops       the loop candidate log
 //   path        per trajectory entry its submap and grid-frame base pose,
 //               the open submap's hit points, counters
