@@ -6,6 +6,7 @@ map (and reports an unwritable path), reset clears the map, mapping resumes afte
 
 import os
 import shutil
+import subprocess
 import sys
 import tempfile
 import threading
@@ -215,6 +216,32 @@ class NodeletMapping(unittest.TestCase):
         unwritable = self.save_state("/nonexistent_dir_for_fuzzy_slam/state.fzs")
         self.assertFalse(unwritable.success)
         self.assertIn("/nonexistent_dir_for_fuzzy_slam/state.fzs", unwritable.message)
+
+    def test_4c_state_file_is_loaded_at_start(self):
+        # A second node (in /resumed, no scans) started with ~state_file: the saved map is
+        # served at once; with a file that is not a state it starts empty and says why.
+        path = os.path.join(self.tmp, "state.fzs")  # test 4b's, the map served now (paused)
+        saved = self.get_map().map
+        junk = os.path.join(self.tmp, "junk.fzs")
+        for state, expect_map in ((path, True), (junk, False)):
+            log = open(os.path.join(self.tmp, "resumed.log"), "w+")
+            node = subprocess.Popen(["rosrun", "fuzzy_slam", "fuzzy_slam_node", "__ns:=/resumed",
+                                     "_state_file:=" + state], stdout=log, stderr=subprocess.STDOUT)
+            try:
+                rospy.wait_for_service("/resumed/dynamic_map", timeout=60)
+                grid = rospy.ServiceProxy("/resumed/dynamic_map", GetMap)().map
+                if expect_map:
+                    self.assertEqual(grid.data, saved.data, "the map loaded at start")
+                else:
+                    self.assertEqual(known_cells(grid), 0)
+            finally:
+                node.terminate()
+                node.wait(30)
+            log.seek(0)
+            text = log.read()
+            log.close()
+            if not expect_map:  # an error, on stderr (unbuffered)
+                self.assertIn("~state_file not loaded, mapping from scratch: " + junk, text)
 
     def test_5_reset_clears_and_mapping_resumes(self):
         self.assertGreater(known_cells(self.get_map().map), 0)
