@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 
 #include "fuzzy_slam/io/state_file.h"
@@ -108,18 +109,31 @@ std::string loadRefusal(const std::string& path) {
   return "";
 }
 
+// A run fed the first half of a drive and saved (which settles it as the
+// loaded one will be), and a fresh mapper loaded from the file.
+struct SavedHalfway {
+  SavedHalfway(const MapperOptions& o, const Drive& d)
+      : half(d.scans.size() / 2), path(dir.file("half.fzs")), whole(o) {
+    feed(whole, d, 0, half);
+    io::saveMapperState(path, whole);
+    resumed = io::loadMapperState(path);
+  }
+  ScratchDir dir;
+  size_t half;
+  std::string path;
+  Mapper whole;
+  std::unique_ptr<Mapper> resumed;
+};
+
 }  // namespace
 
 TEST(StateMapper, SavedHalfwayAndContinuedIsTheUninterruptedRun) {
   const Drive d = officeDrive(2);
-  const size_t half = d.scans.size() / 2;
-  ScratchDir dir;
-  const std::string path = dir.file("half.fzs");
-  Mapper whole(loopOptions());
-  feed(whole, d, 0, half);
+  SavedHalfway s(loopOptions(), d);
+  Mapper& whole = s.whole;
+  std::unique_ptr<Mapper>& resumed = s.resumed;
+  const size_t half = s.half;
   ASSERT_GT(whole.submapGraph().submaps().size(), 3u);
-  io::saveMapperState(path, whole);  // settles `whole` as the loaded one will be
-  std::unique_ptr<Mapper> resumed = io::loadMapperState(path);
   expectSameRun(whole, *resumed);  // what was saved comes back
   feed(whole, d, half, d.scans.size());
   feed(*resumed, d, half, d.scans.size());
@@ -135,18 +149,12 @@ TEST(StateMapper, SavedHalfwayAndContinuedIsTheUninterruptedRun) {
 
 TEST(StateMapper, WithoutLoopClosureTheMapItselfIsSaved) {
   const Drive d = officeDrive(1);
-  const size_t half = d.scans.size() / 2;
-  ScratchDir dir;
-  const std::string path = dir.file("half.fzs");
   MapperOptions o;
   o.seed = 5;
-  Mapper whole(o);
-  feed(whole, d, 0, half);
-  io::saveMapperState(path, whole);
-  std::unique_ptr<Mapper> resumed = io::loadMapperState(path);
-  feed(whole, d, half, d.scans.size());
-  feed(*resumed, d, half, d.scans.size());
-  expectSameRun(whole, *resumed);
+  SavedHalfway s(o, d);
+  feed(s.whole, d, s.half, d.scans.size());
+  feed(*s.resumed, d, s.half, d.scans.size());
+  expectSameRun(s.whole, *s.resumed);
 }
 
 TEST(StateMapper, ANewLogStartsAtTheGivenPose) {
@@ -154,13 +162,10 @@ TEST(StateMapper, ANewLogStartsAtTheGivenPose) {
   // registered from the saved last pose (resumeAt), not from the old
   // odometry. The resumed poses follow the uninterrupted run's closely.
   const Drive d = officeDrive(1);
-  const size_t half = d.scans.size() / 2;
-  ScratchDir dir;
-  const std::string path = dir.file("half.fzs");
-  Mapper whole(loopOptions());
-  feed(whole, d, 0, half);
-  io::saveMapperState(path, whole);
-  std::unique_ptr<Mapper> resumed = io::loadMapperState(path);
+  SavedHalfway s(loopOptions(), d);
+  Mapper& whole = s.whole;
+  std::unique_ptr<Mapper>& resumed = s.resumed;
+  const size_t half = s.half;
   feed(whole, d, half, d.scans.size());
   resumed->resumeAt(*resumed->lastPose());
   const Pose2D origin = d.odom[half];
@@ -245,4 +250,38 @@ TEST(StateMapper, SectionsThatDisagreeAreRefusedNamingWhat) {
   s.erase(s.begin() + 4);
   io::writeStateFile(bad, s);
   EXPECT_NE(loadRefusal(bad).find("no section 'submaps'"), std::string::npos) << loadRefusal(bad);
+}
+
+TEST(StateMapper, FlippedBytesUnderAValidChecksumEndInAClearErrorOrALoad) {
+  // Bytes changed inside a section with its CRC made to match (a file
+  // written wrong, not damaged later): every decoder and check either
+  // refuses it with a StateFileError or loads it; nothing else escapes.
+  const Drive d = officeDrive(1);
+  ScratchDir dir;
+  const std::string bad = dir.file("bad.fzs");
+  Mapper m(loopOptions());
+  feed(m, d, 0, 60);
+  m.settle();
+  const std::vector<StateSection> good = io::mapperSections(m);
+  size_t refused = 0, loaded = 0;
+  for (size_t s = 1; s < good.size(); ++s) {  // options: test_state_file
+    const size_t n = good[s].bytes.size();
+    for (size_t k = 0; k < 16 && n > 0; ++k) {
+      std::vector<StateSection> sections = good;
+      const size_t at = (k * 7919 + s * 104729) % n;
+      sections[s].bytes[at] ^= static_cast<uint8_t>(1u << (k % 8));
+      io::writeStateFile(bad, sections);
+      try {
+        io::loadMapperState(bad);
+        ++loaded;
+      } catch (const io::StateFileError& e) {
+        ++refused;
+        EXPECT_EQ(std::string(e.what()).rfind(bad + ": ", 0), 0u) << e.what();
+      } catch (const std::exception& e) {
+        ADD_FAILURE() << "section " << good[s].name << " byte " << at << ": " << e.what();
+      }
+    }
+  }
+  std::printf("%zu refused, %zu loaded\n", refused, loaded);
+  EXPECT_GT(refused, 0u);
 }
