@@ -73,11 +73,15 @@ class OdometryStretch {
   // stretch by the odometry alone; nullopt before there is one.
   std::optional<Pose2D> carried(const Pose2D& odom) const;
 
- private:
   struct Placed {
     MotionSince so_far;
     Pose2D estimate, odom;
   };
+  // The placed scans it checks against, for a state file.
+  const std::deque<Placed>& placed() const { return placed_; }
+  void restore(std::deque<Placed> placed) { placed_ = std::move(placed); }
+
+ private:
   double stretch_;
   std::deque<Placed> placed_;
 };
