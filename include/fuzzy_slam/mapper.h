@@ -17,6 +17,7 @@
 #include "fuzzy_slam/occupancy_rule.h"
 #include "fuzzy_slam/odometry_error.h"
 #include "fuzzy_slam/pose_graph.h"
+#include "fuzzy_slam/relocalizer.h"
 #include "fuzzy_slam/scan.h"
 #include "fuzzy_slam/scan_registration.h"
 #include "fuzzy_slam/submap_graph.h"
@@ -30,6 +31,17 @@ namespace fuzzy_slam {
 // in bench/RESULTS.md) or the previous scan's local map (the paper's
 // flowchart, Figure 8).
 enum class RegistrationReferenceKind { GlobalMap, PreviousScan };
+
+// Mapping, or localization in a frozen map (Mapper::startLocalization).
+enum class MapperMode { Mapping, Localization };
+
+// Where localization stands after a scan: Off (mapping); Localized (tracked
+// in the map); Relocalizing (no pose yet: the global search has not placed
+// the robot, some scans in a row agree so far or none was searched); Lost
+// (the last scan's global search found no acceptable pose, e.g. a map of
+// another building).
+enum class LocalizationState { Off, Localized, Relocalizing, Lost };
+std::string toString(LocalizationState s);  // "off", "localized", "relocalizing", "lost"
 
 struct MapperOptions {
   // Confidence model of the laser; "auto": the drivers pick it from the scans.
@@ -97,6 +109,12 @@ struct MapperOptions {
   LoopClosureOptions loop_closure;
   // The ternary OccupancyGrid's rule (occupancy_rule.h).
   OccupancyRule occupancy;
+  // Localization: the map frozen, every scan located in it, the robot placed
+  // by the global search (relocalizer.h) at the start and after being lost:
+  // max_consecutive_failures scans in a row not registered, or the quality
+  // verdict failing (a kidnapped robot). Needs reference global_map.
+  MapperMode mode = MapperMode::Mapping;
+  RelocalizationOptions relocalization;
 };
 // Throws std::invalid_argument naming the bad parameter (ranges: parameter_table.h).
 void validate(const MapperOptions& o);
@@ -117,6 +135,10 @@ struct MapperResult {
   bool reanchored = false;
   // Placed by the wide search after a gap (MapperOptions::odometry_error).
   bool reacquired = false;
+  // Localization: the state after this scan, and whether the global search
+  // placed it (relocalizer.h).
+  LocalizationState localization = LocalizationState::Off;
+  bool relocalized = false;
   // The registration corrected the odometry prediction by more than the
   // odometry can drift; `refused`: and the ambiguity check refused it.
   bool implausible = false;
@@ -170,13 +192,31 @@ class Mapper {
   // Submaps, pose graph and loops (empty when loop_closure.enabled is false).
   const SubmapGraph& submapGraph() const { return graph_; }
 
+  // Localization (MapperOptions::mode): freeze the map as it is (finished
+  // and drawn: no integration, no submaps, no loops from now on) and locate
+  // the following scans in it, from an unknown pose. A mapper made with mode
+  // localization starts so on its empty map; call it again once a map is in
+  // place (a mapper that just mapped, a loaded state).
+  void startLocalization();
+  bool localizing() const { return relocalizer_ != nullptr; }
+  LocalizationState localizationState() const { return localization_; }
+  const std::string& localizationReason() const { return localization_reason_; }
+  // The scans localized so far (the mapped trajectory() stays as it was).
+  const std::vector<TrajectoryEntry>& localizedPath() const { return localized_; }
+
  private:
   // The steps of addScan.
   // Why `scan` is not used (a message), or empty.
   std::string rejection(const Scan& scan) const;
+  // The opening of both addScan paths: the rated range applied to `scan`,
+  // the odometry's motion tracked; the scan's index, or none when it is
+  // rejected (res.message says why).
+  std::optional<uint64_t> admitScan(Scan& scan, const std::optional<Pose2D>& odom,
+                                    MapperResult& res);
   // The base's turn rate (rad/s) during the scan's sweep (0 for a scan with
   // no time_increment or no motion to go by).
-  double sweepTurnRate(const Scan& scan, const Pose2D& predicted) const;
+  double sweepTurnRate(const Scan& scan, const Pose2D& predicted,
+                       const std::vector<TrajectoryEntry>& path) const;
   // The odometry's motion since the last placed scan, rejected scans included.
   void trackMotion(const std::optional<Pose2D>& odom);
   // After a gap: `near_reg` in three times its window with the loop
@@ -207,6 +247,10 @@ class Mapper {
   // Draw what is stale of the map around the laser at `laser` (what its
   // registration and integration read and write).
   void renderNear(const Pose2D& laser);
+  // addScan in localization (mapper_localization.cpp).
+  MapperResult localizeScan(const Scan& input, const std::optional<Pose2D>& odom);
+  // The tracking state starts afresh (a new localization, a relocalized pose).
+  void restartTracking();
 
   MapperOptions options_;
   LocalMapBuilder builder_;
@@ -238,6 +282,12 @@ class Mapper {
   uint64_t map_version_ = 0;
   SubmapGraph graph_;
   bool finished_ = false;  // finish() ran and no scan came since
+  // Localization (startLocalization): the global search over the frozen map.
+  std::unique_ptr<Relocalizer> relocalizer_;
+  LocalizationState localization_ = LocalizationState::Off;
+  std::string localization_reason_;
+  size_t unregistered_in_a_row_ = 0;
+  std::vector<TrajectoryEntry> localized_;
 };
 
 }  // namespace fuzzy_slam

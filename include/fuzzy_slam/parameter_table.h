@@ -79,6 +79,7 @@ const std::vector<Parameter<LoopClosureOptions>>& loopClosureParameters();
 const std::vector<Parameter<OccupancyRule>>& occupancyParameters();
 const std::vector<Parameter<OdometryErrorModel>>& odometryErrorParameters();
 const std::vector<Parameter<QualityOptions>>& qualityParameters();
+const std::vector<Parameter<RelocalizationOptions>>& relocalizationParameters();
 
 // Every parameter, as fields of MapperOptions (the tables above with the
 // mapper/* group): the order of --list-params.

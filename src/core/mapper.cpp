@@ -20,6 +20,11 @@ void validate(const MapperOptions& o) {
   validate(o.occupancy);
   validate(o.odometry_error);
   validate(o.quality);
+  validate(o.relocalization);
+  if (o.mode == MapperMode::Localization && o.reference != RegistrationReferenceKind::GlobalMap)
+    throw std::invalid_argument(
+        "parameter 'mapper/mode': localization registers against the map; it needs "
+        "mapper/reference global_map");
 }
 
 namespace {
@@ -46,30 +51,42 @@ Mapper::Mapper(MapperOptions options)
       graph_(options_.loop_closure, options_.registration, builder_, options_.unknown_level,
              options_.seed),
       stretch_(options_.odometry_error.stretch),
-      quality_(options_.quality) {}
+      quality_(options_.quality) {
+  if (options_.mode == MapperMode::Localization) startLocalization();
+}
 
 void Mapper::reset() {
   grid_.clear();
   previous_.clear();
   trajectory_.clear();
-  predictor_.reset();
   last_update_pose_.reset();
   update_distance_ = 0.0;
-  integrated_ = failures_ = consecutive_failures_ = 0;
-  since_placed_.clear();
-  scans_since_placed_ = 0;
+  integrated_ = failures_ = 0;
+  restartTracking();
   odometry_so_far_.clear();
-  stretch_.clear();
   motion_odom_.reset();
-  last_placed_stamp_.reset();
-  quality_.reset();
-  dead_reckoning_ = false;
-  dead_reckoned_since_ = dead_reckoned_ = 0;
+  dead_reckoned_ = 0;
   scan_count_ = 0;
   last_stamp_.reset();
   graph_.clear();
   finished_ = false;
   ++map_version_;
+  relocalizer_.reset();  // it reads the map cleared above
+  localization_ = LocalizationState::Off;
+  if (options_.mode == MapperMode::Localization) startLocalization();
+}
+
+void Mapper::restartTracking() {
+  predictor_.reset();
+  consecutive_failures_ = 0;
+  since_placed_.clear();
+  scans_since_placed_ = 0;
+  stretch_.clear();
+  last_placed_stamp_.reset();
+  quality_.reset();
+  dead_reckoning_ = false;
+  dead_reckoned_since_ = 0;
+  unregistered_in_a_row_ = 0;
 }
 
 namespace {
@@ -131,16 +148,17 @@ double medianRange(const Scan& scan) {
 }
 }  // namespace
 
-double Mapper::sweepTurnRate(const Scan& scan, const Pose2D& predicted) const {
+double Mapper::sweepTurnRate(const Scan& scan, const Pose2D& predicted,
+                             const std::vector<TrajectoryEntry>& path) const {
   // The base's turn rate during the sweep: the predicted motion since the
   // last scan, or (no prediction) the motion between the last two scans.
-  if (scan.time_increment == 0.0 || trajectory_.empty()) return 0.0;
-  const TrajectoryEntry& last = trajectory_.back();
+  if (scan.time_increment == 0.0 || path.empty()) return 0.0;
+  const TrajectoryEntry& last = path.back();
   double turn = normalizeAngleDiff(predicted.theta - last.base_pose.theta);
   double dt = scan.stamp - last.stamp;
   if (options_.motion_model == MotionModel::None) {
-    if (trajectory_.size() < 2) return 0.0;
-    const TrajectoryEntry& before = trajectory_[trajectory_.size() - 2];
+    if (path.size() < 2) return 0.0;
+    const TrajectoryEntry& before = path[path.size() - 2];
     turn = normalizeAngleDiff(last.base_pose.theta - before.base_pose.theta);
     dt = last.stamp - before.stamp;
   }
@@ -397,7 +415,23 @@ void Mapper::integrate(const Scan& scan, const std::vector<WeightedPoint>& point
   ++map_version_;
 }
 
+std::optional<uint64_t> Mapper::admitScan(Scan& scan, const std::optional<Pose2D>& odom,
+                                          MapperResult& res) {
+  applyRatedRange(scan, options_.sensor);
+  res.message = rejection(scan);
+  // A rejected scan is no registration, but the robot moved meanwhile.
+  const bool backwards = last_stamp_ && scan.stamp < *last_stamp_;
+  if (!backwards) trackMotion(odom);
+  if (!res.message.empty()) {
+    if (!backwards) ++scans_since_placed_;
+    return std::nullopt;
+  }
+  last_stamp_ = scan.stamp;
+  return scan_count_++;
+}
+
 MapperResult Mapper::addScan(const Scan& input, const std::optional<Pose2D>& odom) {
+  if (relocalizer_) return localizeScan(input, odom);
   const auto t0 = std::chrono::steady_clock::now();
   MapperResult res;
   auto done = [&]() {
@@ -406,26 +440,16 @@ MapperResult Mapper::addScan(const Scan& input, const std::optional<Pose2D>& odo
     return res;
   };
   Scan scan = input;
-  applyRatedRange(scan, options_.sensor);
   finished_ = false;  // a scan after finish() reopens the last submap
-  res.message = rejection(scan);
-  {
-    // A rejected scan is no registration, but the robot moved meanwhile.
-    const bool backwards = last_stamp_ && scan.stamp < *last_stamp_;
-    if (!backwards) trackMotion(odom);
-    if (!res.message.empty()) {
-      if (!backwards) ++scans_since_placed_;
-      return done();
-    }
-  }
-  last_stamp_ = scan.stamp;
-  const uint64_t index = scan_count_++;
+  const std::optional<uint64_t> admitted = admitScan(scan, odom, res);
+  if (!admitted) return done();
+  const uint64_t index = *admitted;
 
   // Predict; one deskewed scan for both the registration points and the
   // local map: a map drawn from the raw scan disagrees with points that were
   // deskewed (Decisions: deskewing, in bench/RESULTS.md).
   res.predicted_base_pose = predictor_.predict(scan.stamp, odom);
-  if (options_.deskew) deskewScan(scan, sweepTurnRate(scan, res.predicted_base_pose));
+  if (options_.deskew) deskewScan(scan, sweepTurnRate(scan, res.predicted_base_pose, trajectory_));
   const std::vector<WeightedPoint> points = builder_.hitPoints(scan);
   const bool measured = predictor_.model() == MotionModel::Odometry && odom;
   renderNear(res.predicted_base_pose.compose(scan.sensor_pose));

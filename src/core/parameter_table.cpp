@@ -130,6 +130,7 @@ template struct Parameter<LoopClosureOptions>;
 template struct Parameter<OccupancyRule>;
 template struct Parameter<OdometryErrorModel>;
 template struct Parameter<QualityOptions>;
+template struct Parameter<RelocalizationOptions>;
 template struct Parameter<MapperOptions>;
 
 // ------------------------------------------------------------ table building
@@ -365,6 +366,16 @@ std::vector<MapperParameter> buildMapperGroup() {
       [](O& o, const std::string& v) { o.motion_model = motionModelFromString(v); },
       "Motion prediction (cmd_vel: the velocity commanded on the cmd_vel topic)");
   t.choice(
+      "mapper/mode", {"mapping", "localization"},
+      [](const O& o) {
+        return std::string(o.mode == MapperMode::Mapping ? "mapping" : "localization");
+      },
+      [](O& o, const std::string& v) {
+        o.mode = v == "mapping" ? MapperMode::Mapping : MapperMode::Localization;
+      },
+      "mapping, or localization: the map is frozen and every scan is located in it "
+      "(relocalized globally at the start and when lost)");
+  t.choice(
       "mapper/reference", {"global_map", "previous_scan"},
       [](const O& o) {
         return std::string(o.reference == RegistrationReferenceKind::GlobalMap ? "global_map"
@@ -448,6 +459,28 @@ std::vector<Parameter<QualityOptions>> buildQuality() {
   t.real("quality/warn_implausible", "", openClosed(0, 1), &O::warn_implausible,
          "Share of corrections beyond the odometry error model that makes it degraded (never "
          "failing: unambiguous scans are kept)");
+  return t.take();
+}
+
+// --- relocalization: the global search of localization (relocalizer.h)
+std::vector<Parameter<RelocalizationOptions>> buildRelocalization() {
+  using O = RelocalizationOptions;
+  TableBuilder<O> t;
+  t.integer("relocalization/agreeing_scans", atLeast(1), &O::agreeing_scans,
+            "Scans in a row that register where a global optimum moved by the odometry puts "
+            "them before the robot is placed");
+  t.real("relocalization/agreement_xy", "m", atLeast(0), &O::agreement_xy,
+         "They agree within this plus the odometry's plausible drift");
+  t.real("relocalization/agreement_theta", "rad", closedOpen(0, M_PI), &O::agreement_theta,
+         "... and within this heading plus its drift");
+  t.integer("relocalization/pyramid_levels", closed(1, 12), &O::pyramid_levels,
+            "Branch and bound: pyramid levels above the grid");
+  t.integer("relocalization/max_bounds", atLeast(1), &O::max_bounds,
+            "Most region bounds one scan's global search computes before it gives up (lost)");
+  t.integer("relocalization/max_points", atLeast(10), &O::max_points,
+            "Scan points the global search uses (a uniform subsample)");
+  t.integer("relocalization/search_every", atLeast(1), &O::search_every,
+            "With no optimum to verify, the global search runs on every this-many-th scan");
   return t.take();
 }
 
@@ -571,6 +604,7 @@ struct Tables {
   std::vector<Parameter<OccupancyRule>> occupancy = buildOccupancy();
   std::vector<Parameter<OdometryErrorModel>> odometry_error = buildOdometryError();
   std::vector<Parameter<QualityOptions>> quality = buildQuality();
+  std::vector<Parameter<RelocalizationOptions>> relocalization = buildRelocalization();
   std::vector<MapperParameter> all = buildAll();
 
   std::vector<MapperParameter> buildAll() const {
@@ -583,6 +617,7 @@ struct Tables {
     appendAs(out, odometry_error, &MapperOptions::odometry_error);
     appendAs(out, quality, &MapperOptions::quality);
     appendAs(out, loop_closure, &MapperOptions::loop_closure);
+    appendAs(out, relocalization, &MapperOptions::relocalization);
     appendAs(out, occupancy, &MapperOptions::occupancy);
     return out;
   }
@@ -618,6 +653,9 @@ const std::vector<Parameter<OdometryErrorModel>>& odometryErrorParameters() {
 }
 const std::vector<Parameter<QualityOptions>>& qualityParameters() {
   return tables().quality;
+}
+const std::vector<Parameter<RelocalizationOptions>>& relocalizationParameters() {
+  return tables().relocalization;
 }
 const std::vector<MapperParameter>& mapperParameters() {
   return tables().all;

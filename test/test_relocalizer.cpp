@@ -1,0 +1,207 @@
+// Relocalizer and the mapper's localization mode: a robot in a mapped
+// synthetic world placed from an unknown pose, a kidnapped one found again,
+// a scan of another world placed nowhere, and the frozen map left as it was.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <optional>
+#include <random>
+
+#include "fuzzy_slam/mapper.h"
+#include "fuzzy_slam/relocalizer.h"
+#include "synthetic_world.h"
+
+using namespace fuzzy_slam;
+using namespace fuzzy_slam::testing;
+
+namespace {
+// An office of two rooms joined by a door, furniture in both: no symmetry.
+World twoRooms() {
+  World w;
+  // Outer walls of [-3, 10] x [-2.5, 2.5]; the wall x = 5 between the rooms
+  // has a doorway for y in [-0.5, 0.5].
+  w.segments = {{-3, -2.5, 10, -2.5}, {10, -2.5, 10, 2.5}, {10, 2.5, -3, 2.5},
+                {-3, 2.5, -3, -2.5},  {5, -2.5, 5, -0.5},  {5, 0.5, 5, 2.5}};
+  // Furniture: officeWorld's in the first room, more in the second.
+  w.addBox(1.0, 0.8, 1.6, 1.4);
+  w.addBox(-1.5, -1.8, -1.0, -1.2);
+  w.addBox(3.2, -1.5, 3.5, -0.4);
+  w.segments.push_back({-2.0, 1.2, -0.5, 2.5});
+  w.addBox(7.0, 1.0, 8.0, 1.6);
+  w.addBox(8.5, -2.0, 9.0, -0.8);
+  w.segments.push_back({6.0, -2.5, 6.8, -1.6});
+  return w;
+}
+
+// A different building: a long corridor with side rooms.
+World otherBuilding() {
+  World w;
+  w.addBox(-6, -1, 12, 1);
+  for (double x = -4; x < 11; x += 3.5) w.addBox(x, 1, x + 0.4, 1.3);
+  w.addBox(2, -3, 4, -1);
+  return w;
+}
+
+// A drive through both rooms and back: forward, turning, forward.
+std::vector<Pose2D> drive() {
+  std::vector<Pose2D> p{Pose2D(-1.5, 0, 0)};
+  auto go = [&](int n, double v, double w) {
+    for (int i = 0; i < n; ++i) p.push_back(p.back().compose(Pose2D(v, 0, w)));
+  };
+  go(180, 0.05, 0.0);  // to x = 7.5 through the door
+  go(30, 0.0, 0.105);  // half a turn
+  go(160, 0.05, 0.0);  // back
+  return p;
+}
+
+Scan scanAt(const World& w, const Pose2D& truth, int i) {
+  return makeScan(w, truth, LaserSpec(), 0.01, static_cast<uint32_t>(i), 0.1 * i);
+}
+
+// A mapper that mapped `w` along `route` with exact odometry (map frame =
+// the world's frame: the route starts at the world's origin pose).
+Mapper mapped(const World& w, const std::vector<Pose2D>& route, MapperOptions o = {}) {
+  Mapper m(o);
+  for (size_t i = 0; i < route.size(); ++i)
+    m.addScan(scanAt(w, route[i], static_cast<int>(i)), route[0].between(route[i]));
+  return m;
+}
+
+// The truth of a pose of the drive in the map frame (the map starts at route[0]).
+Pose2D inMap(const std::vector<Pose2D>& route, const Pose2D& world) {
+  return route[0].between(world);
+}
+}  // namespace
+
+TEST(Relocalizer, FindsAScanAnywhereInTheMapAtAnyHeading) {
+  const World w = twoRooms();
+  const auto route = drive();
+  Mapper m = mapped(w, route);
+  RelocalizationOptions ro;
+  Relocalizer r(m.map(), ro, m.options().loop_closure, m.options().registration,
+                m.options().odometry_error, DriftBound{0.25, 0.2});
+  // Poses metres from the start and at headings far from the drive's.
+  for (const Pose2D& truth :
+       {Pose2D(3.5, 1.8, 2.5), Pose2D(8.0, 0.0, -1.2), Pose2D(0.0, -1.0, M_PI - 0.3)}) {
+    const Scan s = scanAt(w, truth, 7);
+    const GlobalMatch g = r.search(m.builder().hitPoints(s), 11);
+    const Pose2D t = inMap(route, truth);
+    ASSERT_TRUE(g.accepted) << g.reason;
+    EXPECT_LT(std::hypot(g.pose.x - t.x, g.pose.y - t.y), 0.05) << g.pose.x << " " << g.pose.y;
+    EXPECT_LT(std::abs(normalizeAngleDiff(g.pose.theta - t.theta)), 1.0 * M_PI / 180);
+    EXPECT_LT(g.second_score, m.options().loop_closure.ambiguity_ratio * g.best_grid_score);
+  }
+}
+
+TEST(Relocalizer, AScanOfAnotherBuildingIsNotPlaced) {
+  const World w = twoRooms();
+  const auto route = drive();
+  Mapper m = mapped(w, route);
+  Relocalizer r(m.map(), RelocalizationOptions(), m.options().loop_closure,
+                m.options().registration, m.options().odometry_error, DriftBound{0.25, 0.2});
+  const World other = otherBuilding();
+  int placed = 0;
+  for (int i = 0; i < 40; ++i) {
+    const Pose2D truth(-5.0 + 0.4 * i, 0.2 * std::sin(0.3 * i), 0.1 * i);
+    const Relocalization x =
+        r.add(m.builder().hitPoints(scanAt(other, truth, i)), Pose2D(), truth, 5 + i);
+    placed += x.placed;
+  }
+  EXPECT_EQ(placed, 0);
+}
+
+TEST(Localization, PlacesTheRobotFromAnUnknownPoseWithinAFewScans) {
+  const World w = twoRooms();
+  const auto route = drive();
+  Mapper m = mapped(w, route);
+  m.startLocalization();
+  EXPECT_EQ(m.localizationState(), LocalizationState::Relocalizing);
+  // A second drive starting metres away from the first and turned round,
+  // with its own odometry frame.
+  std::vector<Pose2D> second{Pose2D(8.0, -0.5, 2.8)};
+  for (int i = 0; i < 60; ++i) second.push_back(second.back().compose(Pose2D(0.04, 0, 0.01)));
+  std::optional<size_t> first_placed;
+  double worst = 0.0;
+  for (size_t i = 0; i < second.size(); ++i) {
+    const MapperResult r =
+        m.addScan(scanAt(w, second[i], 100 + static_cast<int>(i)), second[0].between(second[i]));
+    if (r.localization == LocalizationState::Localized) {
+      if (!first_placed) first_placed = i;
+      const Pose2D t = inMap(route, second[i]);
+      worst = std::max(worst, std::hypot(r.base_pose.x - t.x, r.base_pose.y - t.y));
+    } else {
+      EXPECT_FALSE(first_placed) << "lost again at scan " << i << ": " << r.message;
+    }
+  }
+  ASSERT_TRUE(first_placed);
+  EXPECT_LE(*first_placed, 5u);
+  EXPECT_LT(worst, 0.05);
+}
+
+TEST(Localization, AKidnappedRobotIsFoundAgain) {
+  const World w = twoRooms();
+  const auto route = drive();
+  Mapper m = mapped(w, route);
+  m.startLocalization();
+  // Localized in the first room, then carried into the second (the odometry
+  // does not see it) and driven on.
+  std::vector<Pose2D> truth{Pose2D(-1.0, -0.5, 0.3)};
+  for (int i = 0; i < 30; ++i) truth.push_back(truth.back().compose(Pose2D(0.04, 0, 0.0)));
+  const size_t kidnap = truth.size();
+  truth.push_back(Pose2D(8.2, 0.2, -2.0));
+  for (int i = 0; i < 60; ++i) truth.push_back(truth.back().compose(Pose2D(0.03, 0, 0.01)));
+  Pose2D odom;
+  std::optional<size_t> lost, found;
+  for (size_t i = 0; i < truth.size(); ++i) {
+    if (i > 0 && i != kidnap) odom = odom.compose(truth[i - 1].between(truth[i]));
+    if (i == kidnap) odom = odom.compose(Pose2D(0.04, 0, 0));  // what the wheels say
+    const MapperResult r = m.addScan(scanAt(w, truth[i], 300 + static_cast<int>(i)), odom);
+    if (i + 1 == kidnap) ASSERT_EQ(r.localization, LocalizationState::Localized) << r.message;
+    if (i >= kidnap && !lost && r.localization != LocalizationState::Localized) lost = i;
+    if (lost && !found && r.localization == LocalizationState::Localized) found = i;
+    if (found) {
+      const Pose2D t = inMap(route, truth[i]);
+      EXPECT_LT(std::hypot(r.base_pose.x - t.x, r.base_pose.y - t.y), 0.05) << "scan " << i;
+    }
+  }
+  ASSERT_TRUE(lost);
+  EXPECT_LE(*lost - kidnap, m.options().max_consecutive_failures);
+  ASSERT_TRUE(found);
+  EXPECT_LE(*found - *lost, 10u);
+}
+
+TEST(Localization, TheFrozenMapDoesNotChange) {
+  const World w = twoRooms();
+  const auto route = drive();
+  Mapper m = mapped(w, route);
+  m.startLocalization();
+  const uint64_t version = m.mapVersion();
+  const size_t integrated = m.scansIntegrated();
+  const size_t mapped_path = m.trajectory().size();
+  const DenseLayer before = m.map().cropAll(Layer::Combined);
+  // Scans of a changed world (a new box in the first room) and of places the
+  // drive never saw well.
+  World changed = w;
+  changed.addBox(0.0, -0.6, 0.4, -0.2);
+  for (int i = 0; i < 40; ++i)
+    m.addScan(scanAt(changed, route[static_cast<size_t>(i * 5)], 500 + i),
+              route[0].between(route[static_cast<size_t>(i * 5)]));
+  EXPECT_EQ(m.localizationState(), LocalizationState::Localized);
+  EXPECT_EQ(m.mapVersion(), version);
+  EXPECT_EQ(m.scansIntegrated(), integrated);
+  EXPECT_EQ(m.trajectory().size(), mapped_path);
+  const DenseLayer after = m.map().cropAll(Layer::Combined);
+  ASSERT_EQ(before.width, after.width);
+  ASSERT_EQ(before.height, after.height);
+  EXPECT_EQ(before.data, after.data);
+}
+
+TEST(Localization, WithoutAMapItSaysLost) {
+  MapperOptions o;
+  o.mode = MapperMode::Localization;
+  Mapper m(o);
+  const MapperResult r = m.addScan(scanAt(officeWorld(), Pose2D(), 0), Pose2D());
+  EXPECT_EQ(r.localization, LocalizationState::Lost);
+  EXPECT_EQ(r.status, MapperResult::Status::RegistrationFailed);
+  EXPECT_TRUE(m.map().empty());
+}
