@@ -35,7 +35,7 @@ double cpuSeconds() {
 [[noreturn]] void usage(const std::string& why) {
   std::cerr << "bench_localization: " << why
             << "\nusage: bench_localization --map A --localize B --output DIR "
-               "[--starts S1,S2,...] [--scans N] [--param name=value]...\n";
+               "[--starts S1,S2,...] [--scans N] [--param name=value]... [--verbose]\n";
   std::exit(2);
 }
 
@@ -63,6 +63,7 @@ int main(int argc, char** argv) {
   std::string map_log, loc_log, out;
   std::vector<size_t> starts{0};
   size_t scans = 0;
+  bool verbose = false;  // every scan's state and message on stderr
   std::vector<std::pair<std::string, std::string>> params;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -76,6 +77,8 @@ int main(int argc, char** argv) {
       loc_log = value();
     } else if (a == "--output") {
       out = value();
+    } else if (a == "--verbose") {
+      verbose = true;
     } else if (a == "--scans") {
       scans = std::stoul(value());
     } else if (a == "--starts") {
@@ -115,23 +118,27 @@ int main(int argc, char** argv) {
   }
   std::printf("mapping: %zu scans, %.2f CPU ms/scan, map %.1f MB\n", mapped, map_cpu_ms,
               mapper.map().memoryBytes() / 1048576.0);
+  std::fflush(stdout);
 
   // 2. Localize B from each start, from an unknown pose.
   std::ofstream csv(out + "/localization.csv");
   csv << "start,scans,scans_to_relocalize,relocalize_cpu_ms,cpu_ms_per_scan,localized,"
-         "relocalizing,lost,relocalizations\n";
+         "relocalizing,lost,relocalizations,tracking_cpu_ms_per_scan\n";
   for (const size_t start : starts) {
     mapper.startLocalization();
     std::vector<io::StampedPose2D> laser;
     long first = -1;
     size_t n = 0, localized = 0, relocalizing = 0, lost = 0, relocalizations = 0;
-    double reloc_cpu = 0.0;
+    double reloc_cpu = 0.0, tracking_cpu = 0.0;
     cpu0 = cpuSeconds();
     feedLog(loc_log, setup, start, scans, [&](const io::LogRecord& r) {
       const double c0 = cpuSeconds();
       const MapperResult res = mapper.addScan(r.scan, r.odom);
-      if (first < 0) reloc_cpu += cpuSeconds() - c0;
+      (first < 0 ? reloc_cpu : tracking_cpu) += cpuSeconds() - c0;
       relocalizations += res.relocalized;
+      if (verbose)
+        std::fprintf(stderr, "%zu %s %.0f ms: %s\n", start + n, toString(res.localization).c_str(),
+                     1e3 * (cpuSeconds() - c0), res.message.c_str());
       switch (res.localization) {
         case LocalizationState::Localized:
           ++localized;
@@ -150,7 +157,8 @@ int main(int argc, char** argv) {
     io::writeTum(out + "/localized_" + std::to_string(start) + ".tum", laser);
     csv << start << "," << n << "," << (first < 0 ? -1 : first + 1) << "," << 1e3 * reloc_cpu << ","
         << cpu_ms << "," << localized << "," << relocalizing << "," << lost << ","
-        << relocalizations << "\n";
+        << relocalizations << ","
+        << 1e3 * tracking_cpu / std::max<size_t>(n - (first < 0 ? n : first), 1) << "\n";
     std::printf(
         "start %zu: %zu scans; relocalized after %ld scans (%.0f CPU ms); %.2f CPU ms/scan; "
         "%zu localized, %zu relocalizing, %zu lost; %zu relocalizations; %s\n",

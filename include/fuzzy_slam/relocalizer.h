@@ -45,7 +45,7 @@ struct RelocalizationOptions {
   // cells wide), and the most bounds one scan's search may compute before
   // it gives up (lost).
   int pyramid_levels = 6;
-  int max_bounds = 400000;
+  int max_bounds = 2000000;
   // Points of the scan searched with (a uniform subsample).
   int max_points = 60;
   // With no optimum to verify, the global search runs on every this-many-th
