@@ -37,7 +37,7 @@ def run(binary, map_log, loc_log, out, starts, scans=0):
     mapping = re.search(r'mapping: (\d+) scans, ([\d.]+) CPU ms/scan', p.stdout)
     with open(os.path.join(out, 'localization.csv')) as f:
         rows = list(csv.DictReader(f))
-    return rows, float(mapping.group(2)), int(rss.group(1)) / 1024.0, ' '.join(cmd[4:])
+    return rows, float(mapping.group(2)), int(rss.group(1)) / 1024.0, ' '.join(cmd[2:])
 
 
 def errors(out, start, gt, mapping):

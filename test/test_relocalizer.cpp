@@ -100,14 +100,18 @@ TEST(Relocalizer, AScanOfAnotherBuildingIsNotPlaced) {
   Relocalizer r(m.map(), RelocalizationOptions(), m.options().loop_closure,
                 m.options().registration, m.options().odometry_error, DriftBound{0.25, 0.2});
   const World other = otherBuilding();
-  int placed = 0;
+  int placed = 0, optima = 0;
   for (int i = 0; i < 40; ++i) {
     const Pose2D truth(-5.0 + 0.4 * i, 0.2 * std::sin(0.3 * i), 0.1 * i);
     const Relocalization x =
         r.add(m.builder().hitPoints(scanAt(other, truth, i)), Pose2D(), truth, 5 + i);
     placed += x.placed;
+    optima += x.match.accepted;
   }
   EXPECT_EQ(placed, 0);
+  // Some scans of the corridor do find an unambiguous optimum in the rooms'
+  // walls: the next scans' agreement is what refuses them.
+  EXPECT_GT(optima, 0);
 }
 
 TEST(Localization, PlacesTheRobotFromAnUnknownPoseWithinAFewScans) {
