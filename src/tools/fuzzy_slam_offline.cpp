@@ -265,8 +265,13 @@ int main(int argc, char** argv) {
     for (const std::string& d : io::optionDifferences(loaded->options(), setup.options))
       std::cerr << "fuzzy_slam_offline: " << args.load_state
                 << ": the state's option is used: " << d << "\n";
+    const bool localize = setup.options.mode == MapperMode::Localization;
     setup.options = loaded->options();
-    if (!args.continue_log) io::resumeMapping(*loaded, args.initial_pose);
+    // Localization: the loaded map frozen, the pose unknown (relocalizer.h).
+    if (localize)
+      loaded->startLocalization();
+    else if (!args.continue_log)
+      io::resumeMapping(*loaded, args.initial_pose);
   }
   const MapperOptions& options = setup.options;
   std::unique_ptr<Mapper> owned = loaded ? std::move(loaded) : std::make_unique<Mapper>(options);
@@ -436,7 +441,8 @@ int main(int argc, char** argv) {
   try {
     std::vector<io::StampedPose2D> laser;
     laser.reserve(mapper.trajectory().size());
-    for (const auto& t : mapper.trajectory()) laser.push_back({t.stamp, t.laser_pose});
+    for (const auto& t : mapper.localizing() ? mapper.localizedPath() : mapper.trajectory())
+      laser.push_back({t.stamp, t.laser_pose});
     io::writeTum(args.output + "/trajectory.tum", laser);
     if (!odometry.empty()) io::writeTum(args.output + "/odometry.tum", odometry);
     io::writeMapServer(args.output + "/map.yaml", io::occupancyFrom(mapper));
