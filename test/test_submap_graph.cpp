@@ -4,7 +4,9 @@
 // again adds scans, not matching layers.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include "fuzzy_slam/compact_scan.h"
@@ -286,29 +288,78 @@ void expectSameMap(const FuzzyGrid& a, const FuzzyGrid& b) {
 }
 }  // namespace
 
-TEST(SubmapGraph, ARebuildInPartsEndsAsTheWholeRender) {
-  // A closed loop moves the submaps; the live map is drawn again around the
-  // robot at once and the rest later: once all is drawn it is, cell for
-  // cell, the map every scan gives at the optimized poses.
+namespace {
+// Loop closure on two laps of the office, with a reach well inside it (the
+// map is drawn again in parts) and every move of the graph counted
+// (rebuild_shift 0); submaps drawn again when they moved `redraw_shift`.
+MapperOptions twoLapOptions(double redraw_shift) {
   MapperOptions o;
   o.loop_closure.enabled = true;
   o.loop_closure.submap_distance = 1.0;
   o.loop_closure.min_path_separation = 3.0;
-  o.local_map.space_max_range = 2.0;   // a reach well inside the office: parts
-  o.loop_closure.rebuild_shift = 0.0;  // every move of the graph is drawn again
-  Mapper m(o);
+  o.local_map.space_max_range = 2.0;
+  o.loop_closure.rebuild_shift = 0.0;
+  o.loop_closure.redraw_shift = redraw_shift;
+  return o;
+}
+// The two laps with odometry drift, `after` called after each scan.
+template <typename After>
+void driveTwoLaps(Mapper& m, After&& after) {
   const World w = officeWorld();
   const std::vector<Pose2D> lap = officeLaps(2);
   Pose2D odom;
-  size_t partial = 0;
   for (size_t k = 0; k < lap.size(); ++k) {
     if (k > 0) odom = odom.compose(lap[k - 1].between(lap[k]).compose(Pose2D(0.002, 0, 0.002)));
     // In whole millimetres, as the kept scans (CompactScan) give them back.
     m.addScan(
         inMillimetres(makeScan(w, lap[k], LaserSpec(), 0.005, static_cast<uint32_t>(k), 0.1 * k)),
         odom);
-    partial += m.submapGraph().stale();
+    after();
   }
+}
+
+// The largest motion of a point of the submap's extent between the pose the
+// map draws it at and the graph's.
+double drawnOffset(const Submap& s) {
+  double worst = 0.0;
+  for (int k = 0; k < 4; ++k) {
+    const Point2D c{k & 1 ? s.extent.x1 : s.extent.x0, k & 2 ? s.extent.y1 : s.extent.y0};
+    const Point2D p = s.correction.transform(c), q = s.rendered_correction.transform(c);
+    worst = std::max(worst, std::hypot(p.x - q.x, p.y - q.y));
+  }
+  return worst;
+}
+
+struct Laps {
+  size_t optimizations = 0, scans_rendered = 0, submaps = 0;
+  double worst_live = 0.0, worst_final = 0.0;  // drawnOffset over the submaps
+};
+Laps driveLaps(double redraw_shift) {
+  Mapper m(twoLapOptions(redraw_shift));
+  Laps out;
+  driveTwoLaps(m, [&] {
+    for (const Submap& s : m.submapGraph().submaps())
+      out.worst_live = std::max(out.worst_live, drawnOffset(s));
+  });
+  m.refreshMap();
+  for (const Submap& s : m.submapGraph().submaps())
+    out.worst_final = std::max(out.worst_final, drawnOffset(s));
+  out.optimizations = m.submapGraph().optimizations();
+  out.scans_rendered = m.submapGraph().scansRendered();
+  out.submaps = m.submapGraph().submaps().size();
+  return out;
+}
+}  // namespace
+
+TEST(SubmapGraph, ARebuildInPartsEndsAsTheWholeRender) {
+  // A closed loop moves the submaps; the live map is drawn again around the
+  // robot at once and the rest later: once all is drawn it is, cell for
+  // cell, the map every scan gives at the optimized poses (redraw_shift 0:
+  // every submap that moved is drawn again).
+  const MapperOptions o = twoLapOptions(0.0);
+  Mapper m(o);
+  size_t partial = 0;
+  driveTwoLaps(m, [&] { partial += m.submapGraph().stale(); });
   std::printf("%zu optimizations, %zu renders, %zu scans mapped with parts stale\n",
               m.submapGraph().optimizations(), m.submapGraph().renders(), partial);
   ASSERT_GT(m.submapGraph().optimizations(), 0u);
@@ -320,4 +371,23 @@ TEST(SubmapGraph, ARebuildInPartsEndsAsTheWholeRender) {
   FuzzyGrid whole(o.local_map.resolution, o.unknown_level);
   const_cast<SubmapGraph&>(m.submapGraph()).render(whole);
   expectSameMap(m.map(), whole);
+}
+
+TEST(SubmapGraph, ARedrawDrawsAgainOnlyTheSubmapsThatMoved) {
+  // A submap whose scans moved less than redraw_shift everywhere stays drawn
+  // where it was (no scan of it drawn again); one that moved more is drawn
+  // where the graph puts it, and the final map has each within 5 mm.
+  const Laps all = driveLaps(0.0), some = driveLaps(0.025);
+  std::printf(
+      "%zu submaps, %zu optimizations; scans drawn again: %zu at redraw_shift 0, %zu at "
+      "0.025 m; worst offset live %.4f m, final %.4f m\n",
+      some.submaps, some.optimizations, all.scans_rendered, some.scans_rendered, some.worst_live,
+      some.worst_final);
+  ASSERT_GT(all.optimizations, 0u);
+  EXPECT_GT(all.scans_rendered, 0u);
+  EXPECT_LT(some.scans_rendered, all.scans_rendered);
+  EXPECT_EQ(all.worst_live, 0.0) << "redraw_shift 0: every submap drawn where the graph has it";
+  EXPECT_LE(some.worst_live, 0.025 + 1e-12);
+  EXPECT_GT(some.worst_live, 0.0) << "some submap moved and was left where it was drawn";
+  EXPECT_LE(some.worst_final, 0.005 + 1e-12);
 }

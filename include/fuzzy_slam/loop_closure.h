@@ -96,6 +96,10 @@ struct LoopClosureOptions {
   // (Decisions: map rebuilds); Mapper::finish() rebuilds for any move left.
   double rebuild_shift = 0.1;
   double rebuild_radius = 5.0;
+  // A rebuild draws again only the submaps whose scans moved more than this
+  // anywhere (half a cell by default), and the tiles they cover: the others
+  // stay drawn where they were (Decisions: redraw only what moved).
+  double redraw_shift = 0.025;
   // A closed submap keeps no matching layer (it is no loop target) when at
   // least this fraction of the cells it saw lie in tiles that older submaps'
   // layers already cover, where the graph now puts them: a robot driving the

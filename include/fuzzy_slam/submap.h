@@ -46,9 +46,12 @@ struct Submap {
   size_t node = 0;    // pose graph node of the anchor
   Pose2D origin;      // anchor base pose in the grid frame
   Pose2D correction;  // grid frame -> map frame (identity until optimized)
-  // The correction the global map was last drawn with, or, once its region
-  // is marked stale (SubmapGraph::markMoved), is being drawn again with.
+  // The correction the global map draws it with: the one it was last drawn
+  // with, or, once marked moved (SubmapGraph::markMoved), is drawn again with.
   Pose2D rendered_correction;
+  // Marked moved and not yet drawn again everywhere (SubmapGraph::renderStale).
+  bool redraw = false;
+  size_t redraw_mark = 0;          // the mark (SubmapGraph's count) that last moved it
   std::vector<CompactScan> scans;  // laser poses in the grid frame
   std::vector<Box> footprints;     // of each scan's local map, grid frame
   Box extent;                      // their union

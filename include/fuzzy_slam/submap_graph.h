@@ -86,8 +86,11 @@ class SubmapGraph {
   // Draw `map` again: every submap's scans at the poses the graph gives
   // (the same integration as live, in the same order).
   void render(FuzzyGrid& map);
-  // A rebuild in parts: mark the tiles of `map` that the moved submaps
-  // covered or cover now as stale (their scans now drawn at the new poses);
+  // A rebuild in parts: the submaps whose scans moved more than `min_shift`
+  // anywhere (their extent) since they were drawn are marked moved, and the
+  // tiles of `map` they covered or cover now stale (their scans now drawn at
+  // the new poses; the other submaps stay drawn where they were, also where
+  // they reach a stale tile: a redraw touches only what moved);
   // renderNear() draws the stale part that registration at `at` reads
   // (every tile a scan from there can reach, with a margin, so that the next
   // scans find it drawn); renderStale() draws all of it (output: save,
@@ -96,7 +99,7 @@ class SubmapGraph {
   // reach many parts). Every part is drawn from every scan that reaches it, in order:
   // once all is drawn the map is the one render() gives. Return whether they
   // drew.
-  void markMoved(const FuzzyGrid& map);
+  void markMoved(const FuzzyGrid& map, double min_shift);
   bool renderNear(FuzzyGrid& map, const Point2D& at);
   bool renderStale(FuzzyGrid& map);
   bool stale() const { return pending_; }
@@ -107,6 +110,8 @@ class SubmapGraph {
   const std::vector<LoopCandidate>& loopCandidates() const { return loop_log_; }
   size_t optimizations() const { return optimizations_; }
   size_t renders() const { return renders_; }
+  // Scans drawn again by the renders (each a local map built and integrated).
+  size_t scansRendered() const { return scans_rendered_; }
   // CPU seconds spent choosing and matching loop candidates (LoopDetector).
   double loopSearchSeconds() const { return loop_search_seconds_; }
   // Increments whenever the graph changes (a node, an edge, a candidate, an
@@ -141,8 +146,14 @@ class SubmapGraph {
     Box box(double resolution) const;  // in metres
   };
   size_t renderRegion(FuzzyGrid& map, const TileRange* region);
-  // The scans whose local maps reach `region`.
-  size_t scansReaching(const TileRange& region, double resolution) const;
+  // The scans (submap, index) that drawing `region` (all for nullptr) needs,
+  // in order: those of moved submaps that reach it, and those of the others
+  // that reach one of its stale tiles.
+  std::vector<std::pair<size_t, size_t>> scansToDraw(const TileRange* region,
+                                                     double resolution) const;
+  // The largest motion of a point of submap `s`'s extent between the
+  // correction it is drawn with and the graph's (m).
+  static double drawnOffset(const Submap& s);
 
   LoopClosureOptions options_;
   RegistrationOptions fine_;
@@ -160,7 +171,7 @@ class SubmapGraph {
       grid_frame_base_;               // per trajectory entry: base pose in its submap's grid frame
   std::vector<size_t> entry_submap_;  // per trajectory entry: its submap
   double path_length_ = 0.0;
-  size_t optimizations_ = 0, renders_ = 0;
+  size_t optimizations_ = 0, renders_ = 0, scans_rendered_ = 0;
   double loop_search_seconds_ = 0.0;
   // The rebuild in parts: tiles drawn with submaps where they no longer are
   // (FuzzyGrid::tileKey), whether moved submaps may still write into tiles
@@ -171,6 +182,12 @@ class SubmapGraph {
   Box drawn_;
   double reach_ = 0.0;
   size_t built_since_mark_ = 0;  // scans drawn by renderNear since the mark
+  size_t whole_at_mark_ = 0;     // scans drawing all that is stale took then
+  // Marks so far, and the parts drawn while something is stale, each with the
+  // marks before it: a moved submap's scan is drawn again only where no part
+  // drawn after its mark holds all of it there.
+  size_t marks_ = 0;
+  std::vector<std::pair<Box, size_t>> parts_;
   uint64_t version_ = 0;
   // Scratch space of the loop matches and the rendering.
   FuzzyGrid target_;

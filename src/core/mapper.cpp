@@ -91,7 +91,8 @@ bool Mapper::finish() {
 
 bool Mapper::refreshMap() {
   if (!options_.loop_closure.enabled) return false;
-  if (graph_.staleness() > kFinalRebuildShift) graph_.markMoved(grid_);
+  const double final_shift = std::min(kFinalRebuildShift, options_.loop_closure.redraw_shift);
+  if (graph_.staleness() > final_shift) graph_.markMoved(grid_, final_shift);
   if (!graph_.renderStale(grid_)) return false;
   ++map_version_;
   return true;
@@ -106,7 +107,8 @@ void Mapper::applyGraph() {
   }
   // Draw the global map again when a submap moved enough to matter: at
   // once only around the robot (renderNear), the rest when needed.
-  if (graph_.staleness() > options_.loop_closure.rebuild_shift) graph_.markMoved(grid_);
+  if (graph_.staleness() > options_.loop_closure.rebuild_shift)
+    graph_.markMoved(grid_, options_.loop_closure.redraw_shift);
 }
 
 void Mapper::renderNear(const Pose2D& laser) {

@@ -540,6 +540,8 @@ std::vector<Parameter<LoopClosureOptions>> buildLoopClosure() {
          "Rebuild the global map from the submaps when one moved this much");
   t.real("loop_closure/rebuild_radius", "m", atLeast(0), &O::rebuild_radius,
          "Lever arm that turns a submap's rotation into a shift for rebuild_shift");
+  t.real("loop_closure/redraw_shift", "m", atLeast(0), &O::redraw_shift,
+         "A rebuild draws again only the submaps whose scans moved more than this");
   t.real("loop_closure/layer_coverage", "", openClosed(0, 1), &O::layer_coverage,
          "A closed submap keeps no matching layer when this fraction of what it saw is "
          "covered by older submaps' layers (1: every submap keeps one)");

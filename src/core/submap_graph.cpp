@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <ctime>
+#include <limits>
 #include <unordered_map>
+#include <utility>
 
 namespace fuzzy_slam {
 
@@ -25,12 +27,13 @@ void SubmapGraph::clear() {
   grid_frame_base_.clear();
   entry_submap_.clear();
   path_length_ = 0.0;
-  optimizations_ = renders_ = 0;
+  optimizations_ = renders_ = scans_rendered_ = 0;
   stale_.clear();
   pending_ = false;
   drawn_ = Box();
   reach_ = 0.0;
-  built_since_mark_ = 0;
+  built_since_mark_ = whole_at_mark_ = marks_ = 0;
+  parts_.clear();
   ++version_;
 }
 
@@ -279,23 +282,43 @@ double SubmapGraph::staleness() const {
 void SubmapGraph::render(FuzzyGrid& map) {
   map.clear();
   stale_.clear();
-  for (Submap& s : submaps_) s.rendered_correction = s.correction;
+  for (Submap& s : submaps_) s.rendered_correction = s.correction, s.redraw = true;
+  parts_.clear();
   renderRegion(map, nullptr);
+  for (Submap& s : submaps_) s.redraw = false;
+  parts_.clear();
   pending_ = false;
 }
 
-void SubmapGraph::markMoved(const FuzzyGrid& map) {
+double SubmapGraph::drawnOffset(const Submap& s) {
+  const Pose2D& a = s.correction;
+  const Pose2D& b = s.rendered_correction;
+  if (a.x == b.x && a.y == b.y && a.theta == b.theta) return 0.0;
+  // A rigid motion's displacement is affine in the point: largest at a corner.
+  Box e = s.extent;
+  if (e.empty()) e.add(s.origin.x, s.origin.y);
+  double worst = 0.0;
+  for (int k = 0; k < 4; ++k) {
+    const Point2D c{k & 1 ? e.x1 : e.x0, k & 2 ? e.y1 : e.y0};
+    const Point2D p = a.transform(c), q = b.transform(c);
+    worst = std::max(worst, std::hypot(p.x - q.x, p.y - q.y));
+  }
+  return worst;
+}
+
+void SubmapGraph::markMoved(const FuzzyGrid& map, double min_shift) {
   std::vector<Box> boxes;  // where moved submaps were drawn and are now
   Box all;
+  ++marks_;
   for (Submap& s : submaps_) {
-    const Pose2D& a = s.correction;
-    const Pose2D& b = s.rendered_correction;
-    if (a.x == b.x && a.y == b.y && a.theta == b.theta) continue;
-    for (const Pose2D& c : {b, a}) {
+    if (drawnOffset(s) <= min_shift) continue;
+    for (const Pose2D& c : {s.rendered_correction, s.correction}) {
       boxes.push_back(s.extent.moved(c));
       all.add(boxes.back());
     }
-    s.rendered_correction = a;
+    s.rendered_correction = s.correction;
+    s.redraw = true;
+    s.redraw_mark = marks_;
   }
   if (boxes.empty()) return;
   const double tile = FuzzyGrid::kTileSize * map.resolution();
@@ -313,6 +336,7 @@ void SubmapGraph::markMoved(const FuzzyGrid& map) {
   pending_ = true;
   drawn_ = Box();
   built_since_mark_ = 0;
+  whole_at_mark_ = scansToDraw(nullptr, map.resolution()).size();
 }
 
 bool SubmapGraph::renderNear(FuzzyGrid& map, const Point2D& at) {
@@ -329,9 +353,7 @@ bool SubmapGraph::renderNear(FuzzyGrid& map, const Point2D& at) {
                          static_cast<int>(std::floor((at.y + r) / tile))};
   // The parts drawn since the mark cost at most one whole render: beyond
   // that the rest is drawn at once (long-range scans reach many parts).
-  size_t total = 0;
-  for (const Submap& s : submaps_) total += s.scans.size();
-  if (built_since_mark_ + scansReaching(region, map.resolution()) > total) {
+  if (built_since_mark_ + scansToDraw(&region, map.resolution()).size() > whole_at_mark_) {
     renderStale(map);
     return true;
   }
@@ -343,6 +365,8 @@ bool SubmapGraph::renderNear(FuzzyGrid& map, const Point2D& at) {
 bool SubmapGraph::renderStale(FuzzyGrid& map) {
   if (!pending_) return false;
   renderRegion(map, nullptr);
+  for (Submap& s : submaps_) s.redraw = false;
+  parts_.clear();
   pending_ = false;
   return true;
 }
@@ -355,21 +379,91 @@ Box SubmapGraph::TileRange::box(double resolution) const {
   return b;
 }
 
-size_t SubmapGraph::scansReaching(const TileRange& region, double resolution) const {
-  const Box area = region.box(resolution);
-  size_t n = 0;
-  for (const Submap& s : submaps_) {
-    if (!s.extent.moved(s.correction).intersects(area)) continue;
-    for (const Box& f : s.footprints) n += f.moved(s.correction).intersects(area);
+namespace {
+// Tiles marked in a box of tiles, counted by a summed-area table: whether a
+// box (m) touches one costs four reads.
+class TileCounts {
+ public:
+  TileCounts(const std::vector<std::pair<int, int>>& tiles, double tile) : tile_(tile) {
+    if (tiles.empty()) return;
+    tx0_ = ty0_ = std::numeric_limits<int>::max();
+    int tx1 = std::numeric_limits<int>::min(), ty1 = tx1;
+    for (const auto& [tx, ty] : tiles)
+      tx0_ = std::min(tx0_, tx), ty0_ = std::min(ty0_, ty), tx1 = std::max(tx1, tx),
+      ty1 = std::max(ty1, ty);
+    w_ = tx1 - tx0_ + 1, h_ = ty1 - ty0_ + 1;
+    sum_.assign(static_cast<size_t>(w_ + 1) * (h_ + 1), 0);
+    for (const auto& [tx, ty] : tiles) at(tx - tx0_ + 1, ty - ty0_ + 1) = 1;
+    for (int y = 1; y <= h_; ++y)
+      for (int x = 1; x <= w_; ++x) at(x, y) += at(x - 1, y) + at(x, y - 1) - at(x - 1, y - 1);
   }
-  return n;
+  bool touches(const Box& b) const {
+    if (sum_.empty() || b.empty()) return false;
+    const int x0 = std::max(0, static_cast<int>(std::floor(b.x0 / tile_)) - tx0_);
+    const int y0 = std::max(0, static_cast<int>(std::floor(b.y0 / tile_)) - ty0_);
+    const int x1 = std::min(w_ - 1, static_cast<int>(std::floor(b.x1 / tile_)) - tx0_);
+    const int y1 = std::min(h_ - 1, static_cast<int>(std::floor(b.y1 / tile_)) - ty0_);
+    if (x0 > x1 || y0 > y1) return false;
+    return get(x1 + 1, y1 + 1) - get(x0, y1 + 1) - get(x1 + 1, y0) + get(x0, y0) > 0;
+  }
+
+ private:
+  int32_t& at(int x, int y) { return sum_[static_cast<size_t>(y) * (w_ + 1) + x]; }
+  int32_t get(int x, int y) const { return sum_[static_cast<size_t>(y) * (w_ + 1) + x]; }
+  double tile_;
+  int tx0_ = 0, ty0_ = 0, w_ = 0, h_ = 0;
+  std::vector<int32_t> sum_;
+};
+
+bool insideRange(int tx, int ty, int tx0, int ty0, int tx1, int ty1) {
+  return tx >= tx0 && tx <= tx1 && ty >= ty0 && ty <= ty1;
+}
+}  // namespace
+
+std::vector<std::pair<size_t, size_t>> SubmapGraph::scansToDraw(const TileRange* region,
+                                                                double resolution) const {
+  std::vector<std::pair<int, int>> stale;
+  for (const int64_t k : stale_) {
+    const int tx = static_cast<int>(k >> 32), ty = static_cast<int32_t>(k & 0xffffffff);
+    if (!region || insideRange(tx, ty, region->tx0, region->ty0, region->tx1, region->ty1))
+      stale.emplace_back(tx, ty);
+  }
+  const TileCounts counts(stale, FuzzyGrid::kTileSize * resolution);
+  const Box area = region ? region->box(resolution) : Box();
+  // Whether a part drawn after mark `mark` holds all of `foot` in `area`.
+  auto drawnSince = [&](const Box& foot, size_t mark) {
+    Box clip = foot;
+    if (region)
+      clip.x0 = std::max(clip.x0, area.x0), clip.y0 = std::max(clip.y0, area.y0),
+      clip.x1 = std::min(clip.x1, area.x1), clip.y1 = std::min(clip.y1, area.y1);
+    for (const auto& [part, before] : parts_)
+      if (before >= mark && part.contains(clip)) return true;
+    return false;
+  };
+  std::vector<std::pair<size_t, size_t>> out;
+  for (size_t i = 0; i < submaps_.size(); ++i) {
+    const Submap& s = submaps_[i];
+    const Box extent = s.extent.moved(s.rendered_correction);
+    if (region && !extent.intersects(area)) continue;
+    if (!s.redraw && !counts.touches(extent)) continue;
+    for (size_t k = 0; k < s.scans.size(); ++k) {
+      const Box foot = s.footprints[k].moved(s.rendered_correction);
+      if (region && !foot.intersects(area)) continue;
+      // Stale tiles need every scan that reaches them; a moved submap's
+      // scan also the tiles it did not reach where it was drawn.
+      if (!counts.touches(foot) && (!s.redraw || drawnSince(foot, s.redraw_mark))) continue;
+      out.emplace_back(i, k);
+    }
+  }
+  return out;
 }
 
 size_t SubmapGraph::renderRegion(FuzzyGrid& map, const TileRange* region) {
   auto inside = [&](int tx, int ty) {
-    return !region ||
-           (tx >= region->tx0 && tx <= region->tx1 && ty >= region->ty0 && ty <= region->ty1);
+    return !region || insideRange(tx, ty, region->tx0, region->ty0, region->tx1, region->ty1);
   };
+  // The scans it needs, chosen while the stale tiles there are still marked.
+  const std::vector<std::pair<size_t, size_t>> todo = scansToDraw(region, map.resolution());
   // The stale tiles there go; every tile left is drawn right (fresh) and
   // gets no writes.
   std::vector<int64_t> gone;
@@ -383,21 +477,16 @@ size_t SubmapGraph::renderRegion(FuzzyGrid& map, const TileRange* region) {
   auto write = [&](int tx, int ty) {
     return inside(tx, ty) && !fresh.count(FuzzyGrid::tileKey(tx, ty));
   };
-  // The region (m), to skip the scans that do not reach it.
-  const Box area = region ? region->box(map.resolution()) : Box();
-  size_t built = 0;
-  for (const Submap& s : submaps_) {
-    if (region && !s.extent.moved(s.correction).intersects(area)) continue;
-    for (size_t k = 0; k < s.scans.size(); ++k) {
-      if (region && !s.footprints[k].moved(s.correction).intersects(area)) continue;
-      s.scans[k].decode(scan_);
-      builder_.build(scan_, s.correction.compose(s.scans[k].laserPose()), local_);
-      map.integrate(local_, write);
-      ++built;
-    }
+  for (const auto& [i, k] : todo) {
+    const Submap& s = submaps_[i];
+    s.scans[k].decode(scan_);
+    builder_.build(scan_, s.rendered_correction.compose(s.scans[k].laserPose()), local_);
+    map.integrate(local_, write);
   }
+  if (region) parts_.emplace_back(region->box(map.resolution()), marks_);
   ++renders_;
-  return built;
+  scans_rendered_ += todo.size();
+  return todo.size();
 }
 
 size_t SubmapGraph::memoryBytes() const {

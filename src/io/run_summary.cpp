@@ -100,6 +100,7 @@ void writeSummaryJson(const std::string& path, const RunSummary& s) {
     << "  \"loops_accepted\": " << s.loops_accepted << ",\n"
     << "  \"optimizations\": " << s.optimizations << ",\n"
     << "  \"map_rebuilds\": " << s.map_rebuilds << ",\n"
+    << "  \"map_rebuild_scans\": " << s.map_rebuild_scans << ",\n"
     << "  \"loop_search_ms_per_scan\": " << number(s.loop_search_ms_per_scan) << ",\n";
   o << "  \"rejected_reasons\": {";
   const char* sep = "";

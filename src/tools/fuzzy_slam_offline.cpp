@@ -360,6 +360,7 @@ int main(int argc, char** argv) {
   summary.loops_accepted = graph.poseGraph().loopEdgeCount();
   summary.optimizations = graph.optimizations();
   summary.map_rebuilds = graph.renders();
+  summary.map_rebuild_scans = graph.scansRendered();
   summary.quality_limits = options.quality;
   summary.quality = mapper.quality().worst();
   summary.quality_total = mapper.quality().total();
@@ -404,9 +405,9 @@ int main(int argc, char** argv) {
     if (summary.loop_closure)
       std::fprintf(stderr,
                    "loop closure: %zu submaps, %zu candidates, %zu accepted, %zu optimizations, "
-                   "%zu map rebuilds\n",
+                   "%zu map rebuilds (%zu scans drawn)\n",
                    summary.submaps, summary.loop_candidates, summary.loops_accepted,
-                   summary.optimizations, summary.map_rebuilds);
+                   summary.optimizations, summary.map_rebuilds, summary.map_rebuild_scans);
   }
   return 0;
 }

@@ -41,6 +41,7 @@ struct RunSummary {
   size_t loops_accepted = 0;
   size_t optimizations = 0;
   size_t map_rebuilds = 0;
+  size_t map_rebuild_scans = 0;  // scans drawn again by them
   // The mapper's self-check: the run's verdict is its worst window's.
   QualityOptions quality_limits;
   QualityReport quality;         // the worst window of the run
