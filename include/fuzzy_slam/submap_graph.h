@@ -96,9 +96,11 @@ class SubmapGraph {
   // scans find it drawn); renderStale() draws all of it (output: save,
   // finish); the parts renderNear draws after one mark cost at most one whole
   // render, beyond that it draws all that is stale at once (long-range scans
-  // reach many parts). Every part is drawn from every scan that reaches it, in order:
-  // once all is drawn the map is the one render() gives. Return whether they
-  // drew.
+  // reach many parts). A part is drawn from every scan that reaches its stale
+  // tiles and every moved submap's scan no part drawn since it moved holds,
+  // in order: once all is drawn the map is the one render() gives with each
+  // submap at the pose it is drawn at (Submap::rendered_correction, within
+  // min_shift of the graph's). Return whether they drew.
   void markMoved(const FuzzyGrid& map, double min_shift);
   bool renderNear(FuzzyGrid& map, const Point2D& at);
   bool renderStale(FuzzyGrid& map);
@@ -147,8 +149,8 @@ class SubmapGraph {
   };
   size_t renderRegion(FuzzyGrid& map, const TileRange* region);
   // The scans (submap, index) that drawing `region` (all for nullptr) needs,
-  // in order: those of moved submaps that reach it, and those of the others
-  // that reach one of its stale tiles.
+  // in order: those that reach one of its stale tiles, and those of moved
+  // submaps that reach it where no part drawn since they moved holds them.
   std::vector<std::pair<size_t, size_t>> scansToDraw(const TileRange* region,
                                                      double resolution) const;
   // The largest motion of a point of submap `s`'s extent between the
