@@ -3,9 +3,9 @@
 mapped and saved (--save-state), a fresh run loads the state and maps the second half
 (--load-state --start-scan N): as the same log going on (--continue-log); as a new log from a known
 pose (--initial-pose: the saved last pose moved by the log's odometry to the second half's first
-scan; the saved odometry anchors and tracking forgotten); and as a new log from the saved last pose
-itself (--load-state alone: wrong by the robot's motion between the two scans). Final ATE of the whole trajectory against the uninterrupted run's (target within
-10 %), the state file's size against the map images of the first half (target at most 2x), peak
+scan; the saved odometry anchors and tracking forgotten); and as a new log from an unknown pose
+(--load-state alone: its first scans placed by the global search in the saved map). Final ATE of
+the whole trajectory against the uninterrupted run's (target within 10 %), the state file's size against the map images of the first half (target at most 2x), peak
 RSS (/usr/bin/time -v) of every run. Writes the section "## Resume (bench/run_resume.sh)" of
 bench/RESULTS.md."""
 import argparse
@@ -67,7 +67,7 @@ def main():
         pose = ','.join('%.9f' % v for v in known_pose(half_out, full_out))
         for name, extra in (('resumed_same_log', ['--continue-log']),
                             ('resumed_known_pose', ['--initial-pose', pose]),
-                            ('resumed_last_pose', [])):
+                            ('resumed_unknown_pose', [])):
             out, s = run_one(a.binary, dict(base, name=name,
                                             args=base['args'] + ['--load-state', state,
                                                                  '--start-scan', str(half)] + extra),
@@ -88,9 +88,9 @@ def main():
             row[name + '_loops'] = s['loops_accepted']
         row['full_loops'] = full['loops_accepted']
         rows.append(row)
-        print('seed %d: full ATE %.4f m, same log %.4f m, known pose %.4f m, saved last pose %.4f m; '
+        print('seed %d: full ATE %.4f m, same log %.4f m, known pose %.4f m, unknown pose %.4f m; '
               'state %.2f MB, PNGs %.2f MB' % (seed, full_ate, row['resumed_same_log'],
-                                                row['resumed_known_pose'], row['resumed_last_pose'],
+                                                row['resumed_known_pose'], row['resumed_unknown_pose'],
                                                 row['state_bytes'] / 1e6, images / 1e6))
 
     mb = 1024.0 * 1024.0
@@ -102,20 +102,20 @@ def main():
              'process `--load-state FILE --start-scan N` maps the second half. *Known pose*: the second '
              'half as a new log from `--initial-pose`: the saved last pose moved by the log\'s odometry '
              'to the second half\'s first scan (the saved odometry anchors and tracking forgotten, '
-             '`Mapper::resumeAt`); *last pose*: a new log from the saved last pose itself (no '
-             '`--initial-pose`), wrong by the robot\'s motion between two scans (intel\'s scans are '
-             'up to 1 m apart: beyond the registration window); *same log*: `--continue-log`, the '
+             '`Mapper::resumeAt`); *unknown pose*: a new log with no pose given (no '
+             '`--initial-pose`): its first scans are placed by the global search in the saved map '
+             '(`Mapper::resumeByRelocalization`), then mapping goes on; *same log*: `--continue-log`, the '
              'saved tracking state goes on. ATE (RMSE, m) of the whole trajectory (both halves) against '
              '`intel.gt.tum`; target: within 10 % of the uninterrupted run. State file against the '
              'first half\'s three fuzzy layer PNGs (occupied, space, combined; `--save-map` writes the '
              'same) and its map.pgm; target: at most 2x the PNGs. Peak RSS: `/usr/bin/time -v`.', '',
              '| seed | scans (half) | ATE full | ATE same log (ratio) | ATE known pose (ratio) '
-             '| ATE last pose (ratio) | loops full / same / known / last '
-             '| state file MB | PNGs MB (ratio) | map.pgm MB | peak RSS MB full / first / same / known / last '
-             '| wall s full / first / same / known / last |',
+             '| ATE unknown pose (ratio) | loops full / same / known / unknown '
+             '| state file MB | PNGs MB (ratio) | map.pgm MB | peak RSS MB full / first / same / known / unknown '
+             '| wall s full / first / same / known / unknown |',
              '|---|---|---|---|---|---|---|---|---|---|---|---|']
     for r in rows:
-        names = ('resumed_same_log', 'resumed_known_pose', 'resumed_last_pose')
+        names = ('resumed_same_log', 'resumed_known_pose', 'resumed_unknown_pose')
         lines.append('| %d | %d (%d) | %.4f | %s | %s / %s | %.2f | %.2f (%.2fx) | %.2f | %s | %s |' % (
             r['seed'], r['scans'], r['half'], r['full_ate'],
             ' | '.join('%.4f (%.3f)' % (r[n], r[n] / r['full_ate']) for n in names),

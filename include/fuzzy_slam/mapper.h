@@ -241,6 +241,11 @@ class Mapper {
   // odometry and time is forgotten. Without it, a restored mapper continues
   // the saved log (its odometry and time).
   void resumeAt(const Pose2D& base);
+  // A restored mapper goes on with a new log from an unknown pose (issue 21
+  // item 2): the next scans are located in the map as it is by the global
+  // search (as localization does, nothing written), and once one is placed
+  // mapping goes on from there. localizing() until then.
+  void resumeByRelocalization();
 
   // Localization (MapperOptions::mode): freeze the map as it is (finished
   // and drawn: no integration, no submaps, no loops from now on) and locate
@@ -334,6 +339,7 @@ class Mapper {
   bool finished_ = false;  // finish() ran and no scan came since
   // Localization (startLocalization): the global search over the frozen map.
   std::unique_ptr<Relocalizer> relocalizer_;
+  bool map_when_placed_ = false;  // resumeByRelocalization: mapping once placed
   LocalizationState localization_ = LocalizationState::Off;
   std::string localization_reason_;
   size_t unregistered_in_a_row_ = 0;

@@ -72,6 +72,7 @@ void Mapper::reset() {
   finished_ = false;
   ++map_version_;
   relocalizer_.reset();  // it reads the map cleared above
+  map_when_placed_ = false;
   localization_ = LocalizationState::Off;
   if (options_.mode == MapperMode::Localization) startLocalization();
 }

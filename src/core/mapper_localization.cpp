@@ -39,6 +39,11 @@ void Mapper::startLocalization() {
   localization_reason_ = grid_.empty() ? "no map to localize in" : "unknown pose";
 }
 
+void Mapper::resumeByRelocalization() {
+  startLocalization();
+  map_when_placed_ = relocalizer_ != nullptr && !grid_.empty();
+}
+
 MapperResult Mapper::localizeScan(const Scan& input, const std::optional<Pose2D>& odom) {
   const auto t0 = std::chrono::steady_clock::now();
   MapperResult res;
@@ -114,6 +119,13 @@ MapperResult Mapper::localizeScan(const Scan& input, const std::optional<Pose2D>
     if (odom) stretch_.add(odometry_so_far_, base, *odom);
     localized_.push_back(
         {scan.stamp, base.compose(scan.sensor_pose), base, res.registration.score});
+    if (map_when_placed_ && res.relocalized) {
+      // Resuming: the next scan is mapped, predicted from this one's pose.
+      relocalizer_.reset();
+      map_when_placed_ = false;
+      localization_ = LocalizationState::Off;
+      res.message += "; mapping resumes here";
+    }
   } else {
     ++scans_since_placed_;
   }

@@ -496,8 +496,10 @@ std::unique_ptr<Mapper> loadMapperState(const std::string& path) {
 }
 
 void resumeMapping(Mapper& mapper, const std::optional<Pose2D>& start) {
-  const std::optional<Pose2D> at = start ? start : mapper.lastPose();
-  if (at) mapper.resumeAt(*at);
+  if (start)
+    mapper.resumeAt(*start);
+  else
+    mapper.resumeByRelocalization();
 }
 
 std::vector<std::string> optionDifferences(const MapperOptions& saved,

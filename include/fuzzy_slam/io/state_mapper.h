@@ -42,10 +42,10 @@ void saveMapperState(const std::string& path, Mapper& mapper);
 std::unique_ptr<Mapper> mapperFromState(const StateFile& file);
 std::unique_ptr<Mapper> loadMapperState(const std::string& path);
 
-// A loaded mapper goes on with a new log from `start`, or (none given) from
-// the saved last pose (Mapper::resumeAt). The one place where a start pose is
-// decided: an unknown one is the global relocalization's to find (issue 21
-// item 2).
+// A loaded mapper goes on with a new log from `start` (Mapper::resumeAt), or,
+// none given, from where the global search places its first scans in the
+// saved map (Mapper::resumeByRelocalization). The one place where a start
+// pose is decided.
 void resumeMapping(Mapper& mapper, const std::optional<Pose2D>& start);
 
 // The parameters `requested` sets otherwise than the state's `saved`
