@@ -209,3 +209,56 @@ TEST(Localization, WithoutAMapItSaysLost) {
   EXPECT_EQ(r.status, MapperResult::Status::RegistrationFailed);
   EXPECT_TRUE(m.map().empty());
 }
+
+TEST(Localization, ResumedMappingFromAnUnknownPoseGoesOnFromWhereTheScansArePlaced) {
+  // Issue 21 item 2: the first room mapped; a new drive starts somewhere in
+  // it, its pose not given, and goes on into the second room. Its first scans
+  // are placed by the global search, then they are mapped from there.
+  const World w = twoRooms();
+  const std::vector<Pose2D> full = drive();
+  const std::vector<Pose2D> route(full.begin(), full.begin() + 90);  // to x = 3 m
+  Mapper m = mapped(w, route);
+  auto knownInSecondRoom = [&]() {
+    const double res = m.map().resolution();
+    size_t n = 0;
+    for (double x = 6.0; x < 9.8; x += res)
+      for (double y = -2.3; y < 2.3; y += res) {
+        const Pose2D c = inMap(route, Pose2D(x, y, 0));
+        n += m.map().known(m.map().cellIndex(c.x), m.map().cellIndex(c.y));
+      }
+    return n;
+  };
+  const size_t known_before = knownInSecondRoom();
+  const size_t mapped_before = m.trajectory().size();
+  m.resumeByRelocalization();
+  EXPECT_TRUE(m.localizing());
+  std::vector<Pose2D> second{Pose2D(0.5, -0.8, 0.4)};
+  for (int i = 0; i < 25; ++i) second.push_back(second.back().compose(Pose2D(0.02, 0, -0.016)));
+  for (int i = 0; i < 150; ++i) second.push_back(second.back().compose(Pose2D(0.05, 0, 0)));
+  std::optional<size_t> placed;
+  double worst = 0.0;
+  for (size_t i = 0; i < second.size(); ++i) {
+    const MapperResult r =
+        m.addScan(scanAt(w, second[i], 700 + static_cast<int>(i)), second[0].between(second[i]));
+    if (r.relocalized) {
+      ASSERT_FALSE(placed);
+      placed = i;
+      EXPECT_NE(r.message.find("mapping resumes"), std::string::npos) << r.message;
+    }
+    if (placed) {
+      const Pose2D t = inMap(route, second[i]);
+      worst = std::max(worst, std::hypot(r.base_pose.x - t.x, r.base_pose.y - t.y));
+    }
+    if (placed && i > *placed) {
+      EXPECT_EQ(r.status, MapperResult::Status::Registered) << "scan " << i << ": " << r.message;
+      EXPECT_EQ(r.localization, LocalizationState::Off);
+    }
+  }
+  ASSERT_TRUE(placed);
+  EXPECT_LE(*placed, 5u);
+  EXPECT_FALSE(m.localizing());
+  EXPECT_LT(worst, 0.05);
+  // Every scan after the placed one mapped, and the second room with them.
+  EXPECT_EQ(m.trajectory().size(), mapped_before + second.size() - *placed - 1);
+  EXPECT_GT(knownInSecondRoom(), known_before + 1000);
+}
