@@ -506,6 +506,8 @@ std::vector<std::string> optionDifferences(const MapperOptions& saved,
                                            const MapperOptions& requested) {
   std::vector<std::string> out;
   for (const MapperParameter& p : mapperParameters()) {
+    // The mode is the run's choice (map on, or localize in the saved map).
+    if (p.name == "mapper/mode") continue;
     const std::string a = paramText(p, saved), b = paramText(p, requested);
     if (a != b) out.push_back(p.name + ": " + a + " (state) vs " + b + " (requested)");
   }

@@ -50,7 +50,8 @@ void resumeMapping(Mapper& mapper, const std::optional<Pose2D>& start);
 
 // The parameters `requested` sets otherwise than the state's `saved`
 // ("name: VALUE (state) vs VALUE (requested)"), for the message that the
-// state's options win: they shaped the saved map and submaps.
+// state's options win: they shaped the saved map and submaps. Not mapper/mode:
+// the run chooses it (mapping on, or localization in the saved map).
 std::vector<std::string> optionDifferences(const MapperOptions& saved,
                                            const MapperOptions& requested);
 
