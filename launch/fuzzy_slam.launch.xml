@@ -1,5 +1,5 @@
 <!-- The fuzzy_slam nodelet with its parameters, shared by urg04lx.launch,
-     scan_topic.launch and bag.launch (which set the input side). Loaded into
+     scan_topic.launch, bag.launch and localization.launch (which set the input side). Loaded into
      its own nodelet manager, or as the standalone fuzzy_slam_node. -->
 <launch>
   <arg name="input_mode" default="topic"/>           <!-- topic | driver -->
@@ -18,6 +18,8 @@
   <arg name="sensor_profile" default="auto"/>        <!-- auto (from the scans) | urg04lx | utm30lx | sick_lms | custom -->
   <arg name="motion_model" default="odometry"/>      <!-- odometry | cmd_vel | constant_velocity | none -->
   <arg name="map_update_interval" default="2.0"/>
+  <arg name="mode" default="mapping"/>               <!-- mapping | localization (needs state_file) -->
+  <arg name="state_file" default=""/>                <!-- a saved state (~save_state) -->
   <arg name="params_file" default=""/>               <!-- optional YAML with more parameters -->
   <arg name="standalone" default="false"/>           <!-- true: fuzzy_slam_node, no manager -->
   <arg name="manager" default="fuzzy_slam_manager"/>
@@ -40,6 +42,8 @@
     <param name="map_update_interval" value="$(arg map_update_interval)"/>
     <param name="sensor/profile" value="$(arg sensor_profile)"/>
     <param name="mapper/motion_model" value="$(arg motion_model)"/>
+    <param name="mapper/mode" value="$(arg mode)"/>
+    <param if="$(eval arg('state_file') != '')" name="state_file" value="$(arg state_file)"/>
     <rosparam if="$(eval arg('params_file') != '')" command="load" file="$(arg params_file)"/>
   </group>
 

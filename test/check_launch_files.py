@@ -1,9 +1,10 @@
 #!/usr/bin/python3
-"""rostest checker: the three launch files start cleanly. `roslaunch --nodes` lists the
+"""rostest checker: the launch files start cleanly. `roslaunch --nodes` lists the
 expected nodes for each, and a short run of each maps something and stops with exit code 0:
 scan_topic.launch fed by the simulated robot, urg04lx.launch (driver mode) against the
 virtual URG-04LX of scripts/urg_emulator.py on TCP, bag.launch on a bag made by
-log_to_rosbag from MRPT's own SENA data set (a Debian dependency). bag.launch turns on
+log_to_rosbag from MRPT's own SENA data set (a Debian dependency), localization.launch on a
+state mapped offline from that data set (it serves the saved map). bag.launch turns on
 /use_sim_time, so it runs last."""
 
 import os
@@ -80,6 +81,14 @@ class LaunchFiles(unittest.TestCase):
                          ["/fuzzy_slam", "/fuzzy_slam_manager", "/rviz"])
         self.assertEqual(sorted(self.list_nodes("bag.launch", "bag:=/tmp/none.bag")),
                          ["/fuzzy_slam", "/fuzzy_slam_manager", "/player"])
+        self.assertEqual(sorted(self.list_nodes("localization.launch", "state_file:=/tmp/x.fzs")),
+                         ["/fuzzy_slam", "/fuzzy_slam_manager"])
+        # state_file is required: roslaunch refuses the file without it.
+        r = subprocess.run(["roslaunch", "--nodes", "fuzzy_slam", "localization.launch"],
+                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                           universal_newlines=True, timeout=60)
+        self.assertNotEqual(r.returncode, 0, r.stdout)
+        self.assertIn("state_file", r.stdout)
 
     def test_2_scan_topic_launch_maps_a_scan_topic(self):
         source = SimScanSource()
@@ -101,6 +110,21 @@ class LaunchFiles(unittest.TestCase):
         finally:
             emulator.terminate()
             emulator.wait(timeout=30)
+
+    def test_3b_localization_launch_serves_the_saved_map(self):
+        # A state mapped offline from MRPT's SENA log; the launch file serves its map at
+        # start (before any scan: localization publishes the saved map once, latched).
+        state = os.path.join(self.tmp, "sena.fzs")
+        if not os.path.exists(MRPT_RAWLOG):
+            self.skipTest("MRPT data set absent: %s (Debian package mrpt-common)" % MRPT_RAWLOG)
+        r = subprocess.run([find_executable("fuzzy_slam_offline"), "--input", MRPT_RAWLOG,
+                            "--output", os.path.join(self.tmp, "sena"), "--sensor", "sick_lms",
+                            "--max-scans", "150", "--quiet", "--save-state", state],
+                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                           universal_newlines=True, timeout=300)
+        self.assertEqual(r.returncode, 0, r.stdout)
+        out = self.short_run("localization.launch", ["state_file:=" + state])
+        self.assertNotIn("[ERROR]", out)
 
     def test_4_bag_launch_plays_a_bag(self):
         if not os.path.exists(MRPT_RAWLOG):

@@ -93,10 +93,16 @@ def wait_for(predicate, timeout, what, period=0.05):
 
 class SimScanSource:
     def __init__(self, speedup=1.0, seed=1, laser_frame="laser", publish_odom=True,
-                 publish_cmd_vel=False, scan_every=1, world="corridor_loop"):
+                 publish_cmd_vel=False, scan_every=1, world="corridor_loop", start_after=0.0):
         params = SimParams(world=world, seed=seed, speedup=speedup)
         params.route.laps = 3.0  # keep driving for the whole test
         self.sim = Simulation(params)
+        if start_after > 0.0:
+            # The robot placed `start_after` s of driving along the route, its odometry
+            # starting there at zero: a robot switched on somewhere in a known building.
+            for _ in range(int(round(start_after / self.sim.dt))):
+                self.sim.tick()
+            self.sim.odometry.pose = (0.0, 0.0, 0.0)
         self.speedup = speedup
         self.laser_frame = laser_frame
         self.angles = beam_angles(self.sim.spec)

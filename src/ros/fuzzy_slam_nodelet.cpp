@@ -48,6 +48,8 @@ void FuzzySlamNodelet::onInit() {
     NODELET_FATAL("fuzzy_slam: invalid parameters: %s", e.what());
     throw std::invalid_argument(std::string("fuzzy_slam: invalid parameters: ") + e.what());
   }
+  // The mode asked for: a loaded state brings its own options (mode included).
+  localization_mode_ = options_.mapper.mode == MapperMode::Localization;
   mapper_ = std::make_unique<Mapper>(options_.mapper);
 
   tf_ = std::make_unique<TfBridge>(
@@ -56,7 +58,18 @@ void FuzzySlamNodelet::onInit() {
   if (!options_.laser_pose_from_tf)
     tf_->publishStaticLaserMount(options_.laser_frame, options_.laser_pose);
 
-  if (!options_.state_file.empty()) {
+  if (localization_mode_) {
+    // Localization needs its map: no state, no start (never a mapping fallback).
+    std::lock_guard<std::mutex> lock(mapper_mutex_);
+    try {
+      NODELET_INFO("fuzzy_slam: %s", loadState(options_.state_file, std::nullopt).c_str());
+    } catch (const std::exception& e) {
+      const std::string what =
+          "fuzzy_slam: mapper/mode localization: ~state_file not loaded: " + std::string(e.what());
+      NODELET_FATAL("%s", what.c_str());
+      throw std::invalid_argument(what);
+    }
+  } else if (!options_.state_file.empty()) {
     // Continue the saved map when there is one; a file that is there but
     // cannot be read is an error (the map starts empty, the file is kept).
     std::lock_guard<std::mutex> lock(mapper_mutex_);
@@ -109,6 +122,8 @@ void FuzzySlamNodelet::onInit() {
   diagnostics_->add("scan input", this, &FuzzySlamNodelet::diagnoseInput);
   diagnostics_->add("mapping", this, &FuzzySlamNodelet::diagnoseMapping);
   diagnostics_->add("tracking quality", this, &FuzzySlamNodelet::diagnoseQuality);
+  if (localization_mode_)
+    diagnostics_->add("localization", this, &FuzzySlamNodelet::diagnoseLocalization);
   if (options_.input_mode == InputMode::Driver)
     diagnostics_->add("hokuyo driver", this, &FuzzySlamNodelet::diagnoseDriver);
   // The ROS 1 updater publishes only when update() is called: once a second,
@@ -138,7 +153,8 @@ void FuzzySlamNodelet::onInit() {
     std::lock_guard<std::mutex> lock(stats_mutex_);
     stats_.window_start = ros::WallTime::now();
   }
-  NODELET_INFO("fuzzy_slam: %s mode, frames %s -> %s -> %s, motion model %s",
+  NODELET_INFO("fuzzy_slam: %s, %s mode, frames %s -> %s -> %s, motion model %s",
+               localization_mode_ ? "localization" : "mapping",
                toString(options_.input_mode).c_str(), options_.map_frame.c_str(),
                options_.odom_frame.empty() ? "(no odometry)" : options_.odom_frame.c_str(),
                options_.base_frame.c_str(), toString(options_.mapper.motion_model).c_str());
@@ -305,9 +321,10 @@ bool FuzzySlamNodelet::probeSensor(PendingScan in) {
   const double span = pending_.back().scan.stamp - pending_.front().scan.stamp;
   if (pending_.size() < io::kSensorProbeScans && span < io::kSensorProbeSeconds) {
     if (pending_.size() == 1)
-      NODELET_INFO("fuzzy_slam: holding the first scans (up to %zu or %.0f s) to identify the "
-                   "sensor; they are mapped after",
-                   io::kSensorProbeScans, io::kSensorProbeSeconds);
+      NODELET_INFO(
+          "fuzzy_slam: holding the first scans (up to %zu or %.0f s) to identify the "
+          "sensor; they are mapped after",
+          io::kSensorProbeScans, io::kSensorProbeSeconds);
     return false;
   }
   std::vector<Scan> probe;
@@ -358,9 +375,12 @@ bool FuzzySlamNodelet::mapScan(PendingScan in) {
 
   const MapperResult r = mapper_->addScan(scan, odom);
   // Placed by odometry alone while the tracking is failing: a pose all the same.
-  const bool placed = r.status == MapperResult::Status::Registered ||
-                      r.status == MapperResult::Status::Initialized ||
-                      r.status == MapperResult::Status::DeadReckoned;
+  // Localizing, a pose only while localized (none while the global search runs).
+  const bool placed = (r.status == MapperResult::Status::Registered ||
+                       r.status == MapperResult::Status::Initialized ||
+                       r.status == MapperResult::Status::DeadReckoned) &&
+                      (!localization_mode_ || r.localization == LocalizationState::Localized);
+  if (localization_mode_) noteLocalization(r);
   // A warning when the verdict is worse than the one last said, at most every
   // kWarnPeriod: degraded then failing a second later is said twice.
   const QualityReport recent = mapper_->quality().recent();
@@ -414,19 +434,61 @@ bool FuzzySlamNodelet::mapScan(PendingScan in) {
 
 void FuzzySlamNodelet::resetMapping(const std::string& why) {
   // Caller holds mapper_mutex_. The sensor stays as decided.
-  mapper_->reset();
   pending_.clear();
+  if (localization_mode_) {
+    // The saved map stays; the pose is unknown again.
+    mapper_->startLocalization();
+    forgetRun();
+    NODELET_INFO("fuzzy_slam: localization restarted (%s): the map kept, relocalizing",
+                 why.c_str());
+    return;
+  }
+  mapper_->reset();
   forgetRun();
   NODELET_INFO("fuzzy_slam: map and trajectory cleared (%s)", why.c_str());
+}
+
+void FuzzySlamNodelet::noteLocalization(const MapperResult& r) {
+  // Caller holds mapper_mutex_. Logs each change of state once.
+  const LocalizationState now = r.localization;
+  const std::string& reason = mapper_->localizationReason();
+  if (r.relocalized) {
+    NODELET_INFO("fuzzy_slam: relocalized at (%.3f, %.3f, %.1f deg): %s", r.base_pose.x,
+                 r.base_pose.y, r.base_pose.theta * 180 / M_PI, reason.c_str());
+  } else if (now != localization_said_ && localization_said_ == LocalizationState::Localized) {
+    NODELET_WARN("fuzzy_slam: %s: %s%s", toString(now).c_str(), reason.c_str(),
+                 tf_->hasEstimate() ? "; the last good transform stays on tf" : "");
+  }
+  localization_said_ = now;
+  std::lock_guard<std::mutex> lock(stats_mutex_);
+  stats_.localization = now;
+  stats_.localization_reason = reason;
+  if (r.relocalized) {
+    ++stats_.relocalizations;
+    stats_.relocalized_at = r.base_pose;
+  }
+  stats_.global_search_bounds =
+      now == LocalizationState::Localized && !r.relocalized ? 0 : r.registration.evaluations;
+}
+
+const std::vector<TrajectoryEntry>& FuzzySlamNodelet::path() const {
+  return mapper_->localizing() ? mapper_->localizedPath() : mapper_->trajectory();
 }
 
 std::string FuzzySlamNodelet::loadState(const std::string& path,
                                         const std::optional<Pose2D>& start) {
   // Caller holds mapper_mutex_. Decoded whole into a fresh mapper first.
   std::unique_ptr<Mapper> loaded = io::loadMapperState(path);
-  io::resumeMapping(*loaded, start);
+  // Localization: the loaded map frozen, the pose unknown (relocalizer.h);
+  // the mode is the parameters', whatever mode the state was saved in.
+  if (localization_mode_)
+    loaded->startLocalization();
+  else
+    io::resumeMapping(*loaded, start);
+  MapperOptions requested = options_.mapper;
+  requested.mode = loaded->options().mode;
   // The saved map was shaped by the state's options: they win over the parameters.
-  for (const std::string& d : io::optionDifferences(loaded->options(), options_.mapper))
+  for (const std::string& d : io::optionDifferences(loaded->options(), requested))
     NODELET_WARN("fuzzy_slam: %s: the state's option is used: %s", path.c_str(), d.c_str());
   options_.mapper = sensor_setup_.options = loaded->options();
   if (options_.mapper.loop_closure.enabled && !graph_pub_)
@@ -435,19 +497,25 @@ std::string FuzzySlamNodelet::loadState(const std::string& path,
   state_loaded_ = true;
   forgetRun();
   optimizations_seen_ = mapper_->submapGraph().optimizations();
+  const std::string counts =
+      "loaded " + path + ": " + std::to_string(mapper_->trajectory().size()) + " poses, " +
+      std::to_string(mapper_->submapGraph().submaps().size()) + " submaps, " +
+      std::to_string(mapper_->submapGraph().poseGraph().loopEdgeCount()) + " loop edges";
+  if (localization_mode_)
+    return counts + "; localizing in it, the pose unknown: the global search places the robot" +
+           (start ? " (initial_pose not used)" : "");
   const Pose2D at = mapper_->lastPose() ? *mapper_->lastPose() : Pose2D();
   char buf[160];
   std::snprintf(buf, sizeof(buf), "; the next scan registered from (%.3f, %.3f, %.1f deg)",
                 start ? start->x : at.x, start ? start->y : at.y,
                 (start ? start->theta : at.theta) * 180 / M_PI);
-  return "loaded " + path + ": " + std::to_string(mapper_->trajectory().size()) + " poses, " +
-         std::to_string(mapper_->submapGraph().submaps().size()) + " submaps, " +
-         std::to_string(mapper_->submapGraph().poseGraph().loopEdgeCount()) + " loop edges" + buf;
+  return counts + buf;
 }
 
 void FuzzySlamNodelet::forgetRun() {
   // Caller holds mapper_mutex_.
   quality_shown_ = QualityVerdict::Good;
+  localization_said_ = mapper_->localizationState();
   last_stamp_.reset();
   map_dirty_ = true;
   map_published_ = false;
@@ -457,6 +525,8 @@ void FuzzySlamNodelet::forgetRun() {
   {
     std::lock_guard<std::mutex> lock(stats_mutex_);
     stats_.consecutive_failures = 0;
+    stats_.localization = mapper_->localizationState();
+    stats_.localization_reason = mapper_->localizationReason();
   }
 }
 
@@ -466,7 +536,7 @@ void FuzzySlamNodelet::publishPose(const MapperResult& r, const ros::Time& stamp
   pose_pub_.publish(
       toPoseWithCovariance(r.base_pose, r.registration.cov, options_.map_frame, stamp));
   if (path_pub_.getNumSubscribers() > 0)
-    path_pub_.publish(toPath(mapper_->trajectory(), options_.map_frame, stamp));
+    path_pub_.publish(toPath(path(), options_.map_frame, stamp));
 }
 
 void FuzzySlamNodelet::publishTransform(const ros::WallTimerEvent&) {
@@ -494,7 +564,7 @@ void FuzzySlamNodelet::publishMaps(bool force) {
     map_sent_at_ = ros::WallTime::now();
     map_metadata_pub_.publish(map.info);
     if (path_pub_.getNumSubscribers() > 0)
-      path_pub_.publish(toPath(mapper_->trajectory(), options_.map_frame, stamp));
+      path_pub_.publish(toPath(path(), options_.map_frame, stamp));
   }
   // The fuzzy layers cost as much again each: only for someone listening,
   // and also when that someone arrived after the map stopped changing.
@@ -672,7 +742,8 @@ void FuzzySlamNodelet::diagnoseMapping(diagnostic_updater::DiagnosticStatusWrapp
   else if (processed > 0 && stats_.failed * 2 > processed)
     stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "most scans fail to register");
   else
-    stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "mapping");
+    stat.summary(diagnostic_msgs::DiagnosticStatus::OK,
+                 localization_mode_ ? "localizing" : "mapping");
   stat.add("scans placed", stats_.registered);
   stat.add("scans not placed", stats_.failed);
   stat.add("consecutive scans not placed", stats_.consecutive_failures);
@@ -704,6 +775,28 @@ void FuzzySlamNodelet::diagnoseQuality(diagnostic_updater::DiagnosticStatusWrapp
   stat.add("scans placed by odometry alone", stats_.dead_reckoned);
   stat.add("worst verdict of the run", toString(stats_.quality_worst.verdict));
   stat.add("worst window", stats_.quality_worst.reason);
+}
+
+void FuzzySlamNodelet::diagnoseLocalization(diagnostic_updater::DiagnosticStatusWrapper& stat) {
+  std::lock_guard<std::mutex> lock(stats_mutex_);
+  const unsigned char level = stats_.localization == LocalizationState::Localized
+                                  ? diagnostic_msgs::DiagnosticStatus::OK
+                              : stats_.localization == LocalizationState::Relocalizing
+                                  ? diagnostic_msgs::DiagnosticStatus::WARN
+                                  : diagnostic_msgs::DiagnosticStatus::ERROR;
+  const bool stale = stats_.localization != LocalizationState::Localized && tf_->hasEstimate();
+  stat.summary(level, toString(stats_.localization) + ": " + stats_.localization_reason +
+                          (stale ? " (the last good transform stays on tf)" : ""));
+  stat.add("state", toString(stats_.localization));
+  stat.add("reason", stats_.localization_reason);
+  stat.add("relocalizations", stats_.relocalizations);
+  stat.add("last relocalized x (m)", stats_.relocalized_at.x);
+  stat.add("last relocalized y (m)", stats_.relocalized_at.y);
+  stat.add("last relocalized yaw (rad)", stats_.relocalized_at.theta);
+  stat.add("global search bounds last scan", stats_.global_search_bounds);
+  stat.add("transform", stats_.localization == LocalizationState::Localized ? "current"
+                        : stale ? "last good (not updated)"
+                                : "none yet");
 }
 
 void FuzzySlamNodelet::diagnoseDriver(diagnostic_updater::DiagnosticStatusWrapper& stat) {

@@ -95,6 +95,11 @@ void validate(const RosOptions& o) {
             "mapper/motion_model odometry needs odom_frame; set odom_frame or choose "
             "mapper/motion_model "
             "cmd_vel, constant_velocity or none");
+  // Localization has no map of its own: a missing state is an error, not a new map.
+  if (o.mapper.mode == MapperMode::Localization)
+    require(!o.state_file.empty(),
+            "mapper/mode localization needs parameter state_file (a map saved with ~save_state "
+            "or fuzzy_slam_offline --save-state)");
   validate(o.mapper);
 }
 

@@ -75,6 +75,11 @@ void TfBridge::setEstimate(const Pose2D& map_to_base, const std::optional<Pose2D
   correction_ = odom_to_base ? map_to_base.compose(odom_to_base->inverse()) : map_to_base;
 }
 
+bool TfBridge::hasEstimate() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return correction_.has_value();
+}
+
 void TfBridge::clearEstimate() {
   std::lock_guard<std::mutex> lock(mutex_);
   correction_.reset();

@@ -68,7 +68,14 @@ class FuzzySlamNodelet : public nodelet::Nodelet {
   bool mapScan(PendingScan scan);
   // True when the scan should be mapped; resets on a backwards time jump.
   bool checkTime(double stamp);
+  // Mapping: the map and trajectory cleared. Localization: the saved map
+  // kept, the pose unknown again (Mapper::startLocalization).
   void resetMapping(const std::string& why);
+  // Localization: the state after a scan into the log and the diagnostics.
+  void noteLocalization(const MapperResult& r);
+  // The poses published on `trajectory`: the mapped trajectory, or the
+  // localized path (caller holds mapper_mutex_).
+  const std::vector<TrajectoryEntry>& path() const;
   // What the nodelet tracks of the mapper's run (published maps, tf, the
   // stamps checked): forgotten when the mapper is reset or replaced.
   void forgetRun();
@@ -93,6 +100,8 @@ class FuzzySlamNodelet : public nodelet::Nodelet {
   void diagnoseMapping(diagnostic_updater::DiagnosticStatusWrapper& stat);
   void diagnoseDriver(diagnostic_updater::DiagnosticStatusWrapper& stat);
   void diagnoseQuality(diagnostic_updater::DiagnosticStatusWrapper& stat);
+  // Localization mode: OK localized, WARN relocalizing, ERROR lost, with the reason.
+  void diagnoseLocalization(diagnostic_updater::DiagnosticStatusWrapper& stat);
   // Scan stamps that stand still (issue 18 item 5): an ERROR, logged and on
   // /diagnostics, naming the cause and what to do; cleared by a stamp that
   // advances.
@@ -114,6 +123,10 @@ class FuzzySlamNodelet : public nodelet::Nodelet {
   // The mapper came from a state file: the sensor probe keeps it (its
   // options are the state's).
   bool state_loaded_ = false;
+  // mapper/mode localization as the parameters asked (a loaded state's
+  // options carry the mode it was saved in), and the state last logged.
+  bool localization_mode_ = false;
+  LocalizationState localization_said_ = LocalizationState::Off;
   ros::WallTimer tf_timer_, map_timer_, diagnostics_timer_;
 
   // The mapper and everything derived from it; scans, services and the map
@@ -170,6 +183,14 @@ class FuzzySlamNodelet : public nodelet::Nodelet {
     QualityReport quality, quality_worst;
     size_t dead_reckoned = 0;
     bool dead_reckoning = false;
+    // Localization mode: the state and its reason after the last scan, the
+    // times the global search placed the robot and where it last did, and
+    // the bounds the last scan's global search computed.
+    LocalizationState localization = LocalizationState::Off;
+    std::string localization_reason;
+    size_t relocalizations = 0;
+    Pose2D relocalized_at;
+    int global_search_bounds = 0;
   } stats_;
 };
 

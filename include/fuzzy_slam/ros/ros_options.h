@@ -65,8 +65,9 @@ struct RosOptions {
   double cmd_vel_timeout = 0.5;
   // Default directory/prefix of save_map when the request's path is empty.
   std::string map_file_prefix = "fuzzy_map";
-  // A state file (issue 21) loaded at start when it exists, and the default
-  // path of save_state / load_state.
+  // A state file (issue 21) loaded at start when it exists (required, and
+  // required to load, with mapper/mode localization), and the default path
+  // of save_state / load_state.
   std::string state_file;
 
   // The mapper's own parameters, by the names of mapperParameters()

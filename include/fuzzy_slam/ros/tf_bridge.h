@@ -45,6 +45,8 @@ class TfBridge {
   // the base at the same scan (nullopt without odometry).
   void setEstimate(const Pose2D& map_to_base, const std::optional<Pose2D>& odom_to_base);
   void clearEstimate();
+  // An estimate is set (and broadcast by broadcast()).
+  bool hasEstimate();
   // Broadcast the current correction stamped `now + ahead`; nothing before
   // the first estimate.
   void broadcast(const ros::Time& now, const ros::Duration& ahead);
