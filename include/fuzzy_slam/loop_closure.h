@@ -196,6 +196,10 @@ class LoopDetector {
   RegistrationOptions fine_;  // the mapper's own registration, for refinement
 };
 
+// Why a polished match fails the loop thresholds (min_overlap, then
+// min_score), or empty when it passes them.
+std::string loopThresholdFailure(double overlap, double score, const LoopClosureOptions& o);
+
 // Information matrix of a loop edge from a registration covariance (x, y,
 // theta, row-major), with the standard deviations floored as in the options.
 Eigen::Matrix3d loopInformation(const double cov[9], const LoopClosureOptions& o);

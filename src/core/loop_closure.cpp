@@ -322,14 +322,8 @@ LoopMatch LoopDetector::match(const std::vector<WeightedPoint>& points, const Fu
     m.reason = best.failure;
     return m;
   }
-  if (m.overlap < options_.min_overlap) {
-    m.reason = "overlap " + std::to_string(m.overlap) + " below min_overlap";
-    return m;
-  }
-  if (m.score < options_.min_score) {
-    m.reason = "score " + std::to_string(m.score) + " below min_score";
-    return m;
-  }
+  m.reason = loopThresholdFailure(m.overlap, m.score, options_);
+  if (!m.reason.empty()) return m;
   // 4. Ambiguity over the whole window: the best pose away from the first.
   //    Each level bounds the finer ones, so an optimum below the ratio on a
   //    coarse level leaves none above it finer down; one above it is refined.
@@ -386,6 +380,12 @@ LoopMatch LoopDetector::match(const std::vector<WeightedPoint>& points, const Fu
   return m;
 }
 
+std::string loopThresholdFailure(double overlap, double score, const LoopClosureOptions& o) {
+  if (overlap < o.min_overlap) return "overlap " + std::to_string(overlap) + " below min_overlap";
+  if (score < o.min_score) return "score " + std::to_string(score) + " below min_score";
+  return {};
+}
+
 LoopMatch LoopDetector::track(const std::vector<WeightedPoint>& points, const FuzzyGrid& reference,
                               const Pose2D& predicted, uint64_t seed) const {
   return track(points, reference, predicted, seed, fixedWindow());
@@ -412,14 +412,9 @@ LoopMatch LoopDetector::track(const std::vector<WeightedPoint>& points, const Fu
   m.pose = r.pose;
   m.score = r.score;
   std::copy(r.cov, r.cov + 9, m.cov);
-  if (m.overlap < options_.min_overlap) {
-    m.reason = "tracked: overlap " + std::to_string(m.overlap) + " below min_overlap";
-  } else if (m.score < options_.min_score) {
-    m.reason = "tracked: score " + std::to_string(m.score) + " below min_score";
-  } else {
-    m.accepted = true;
-    m.reason = "accepted (tracked)";
-  }
+  const std::string failure = loopThresholdFailure(m.overlap, m.score, options_);
+  m.accepted = failure.empty();
+  m.reason = m.accepted ? "accepted (tracked)" : "tracked: " + failure;
   return m;
 }
 

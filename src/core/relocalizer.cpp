@@ -259,14 +259,8 @@ GlobalMatch Relocalizer::search(const std::vector<WeightedPoint>& points, uint64
   m.pose = r.pose;
   m.score = r.score;
   m.overlap = r.overlap;
-  if (m.overlap < loops_.min_overlap) {
-    m.reason = "overlap " + std::to_string(m.overlap) + " below min_overlap";
-    return m;
-  }
-  if (m.score < loops_.min_score) {
-    m.reason = "score " + std::to_string(m.score) + " below min_score";
-    return m;
-  }
+  m.reason = loopThresholdFailure(m.overlap, m.score, loops_);
+  if (!m.reason.empty()) return m;
   // 3. Ambiguity over the whole map: the best pose away from the first
   //    scoring at least ambiguity_ratio of it (a corridor, a repeated room).
   m.best_grid_score = pyramid_->score(0, pts, m.pose);

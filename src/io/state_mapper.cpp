@@ -495,8 +495,10 @@ std::unique_ptr<Mapper> loadMapperState(const std::string& path) {
   return mapperFromState(readStateFile(path));
 }
 
-void resumeMapping(Mapper& mapper, const std::optional<Pose2D>& start) {
-  if (start)
+void startFromState(Mapper& mapper, MapperMode mode, const std::optional<Pose2D>& start) {
+  if (mode == MapperMode::Localization)
+    mapper.startLocalization();
+  else if (start)
     mapper.resumeAt(*start);
   else
     mapper.resumeByRelocalization();

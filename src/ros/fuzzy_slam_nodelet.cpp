@@ -479,16 +479,11 @@ std::string FuzzySlamNodelet::loadState(const std::string& path,
                                         const std::optional<Pose2D>& start) {
   // Caller holds mapper_mutex_. Decoded whole into a fresh mapper first.
   std::unique_ptr<Mapper> loaded = io::loadMapperState(path);
-  // Localization: the loaded map frozen, the pose unknown (relocalizer.h);
-  // the mode is the parameters', whatever mode the state was saved in.
-  if (localization_mode_)
-    loaded->startLocalization();
-  else
-    io::resumeMapping(*loaded, start);
-  MapperOptions requested = options_.mapper;
-  requested.mode = loaded->options().mode;
+  // The mode is the parameters', whatever mode the state was saved in.
+  io::startFromState(*loaded, localization_mode_ ? MapperMode::Localization : MapperMode::Mapping,
+                     start);
   // The saved map was shaped by the state's options: they win over the parameters.
-  for (const std::string& d : io::optionDifferences(loaded->options(), requested))
+  for (const std::string& d : io::optionDifferences(loaded->options(), options_.mapper))
     NODELET_WARN("fuzzy_slam: %s: the state's option is used: %s", path.c_str(), d.c_str());
   options_.mapper = sensor_setup_.options = loaded->options();
   if (options_.mapper.loop_closure.enabled && !graph_pub_)
@@ -504,11 +499,10 @@ std::string FuzzySlamNodelet::loadState(const std::string& path,
   if (localization_mode_)
     return counts + "; localizing in it, the pose unknown: the global search places the robot" +
            (start ? " (initial_pose not used)" : "");
-  const Pose2D at = mapper_->lastPose() ? *mapper_->lastPose() : Pose2D();
+  if (!start) return counts + "; mapping on once the global search places the next scans in it";
   char buf[160];
   std::snprintf(buf, sizeof(buf), "; the next scan registered from (%.3f, %.3f, %.1f deg)",
-                start ? start->x : at.x, start ? start->y : at.y,
-                (start ? start->theta : at.theta) * 180 / M_PI);
+                start->x, start->y, start->theta * 180 / M_PI);
   return counts + buf;
 }
 

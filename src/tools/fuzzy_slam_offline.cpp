@@ -77,7 +77,8 @@ const char* kUsage =
     "  --save-state FILE    write the whole mapping state at the end (to continue later)\n"
     "  --load-state FILE    continue mapping from a saved state: its options win over the\n"
     "                       command line's where they differ (they shaped the saved map);\n"
-    "                       the log's first scan is registered from the saved last pose\n"
+    "                       the log's first scans are placed in the saved map by the\n"
+    "                       global search (with mapper/mode=localization: localize in it)\n"
     "  --initial-pose X,Y,THETA  ... or from this base pose (m, m, rad; map frame)\n"
     "  --continue-log       ... or the log continues the saved run's own (its odometry and\n"
     "                       time go on: the second part of the same log)\n"
@@ -265,13 +266,10 @@ int main(int argc, char** argv) {
     for (const std::string& d : io::optionDifferences(loaded->options(), setup.options))
       std::cerr << "fuzzy_slam_offline: " << args.load_state
                 << ": the state's option is used: " << d << "\n";
-    const bool localize = setup.options.mode == MapperMode::Localization;
+    const MapperMode mode = setup.options.mode;  // the run's choice, not the state's
     setup.options = loaded->options();
-    // Localization: the loaded map frozen, the pose unknown (relocalizer.h).
-    if (localize)
-      loaded->startLocalization();
-    else if (!args.continue_log)
-      io::resumeMapping(*loaded, args.initial_pose);
+    if (mode == MapperMode::Localization || !args.continue_log)
+      io::startFromState(*loaded, mode, args.initial_pose);
   }
   const MapperOptions& options = setup.options;
   std::unique_ptr<Mapper> owned = loaded ? std::move(loaded) : std::make_unique<Mapper>(options);

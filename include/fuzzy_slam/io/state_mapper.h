@@ -42,11 +42,12 @@ void saveMapperState(const std::string& path, Mapper& mapper);
 std::unique_ptr<Mapper> mapperFromState(const StateFile& file);
 std::unique_ptr<Mapper> loadMapperState(const std::string& path);
 
-// A loaded mapper goes on with a new log from `start` (Mapper::resumeAt), or,
-// none given, from where the global search places its first scans in the
-// saved map (Mapper::resumeByRelocalization). The one place where a start
-// pose is decided.
-void resumeMapping(Mapper& mapper, const std::optional<Pose2D>& start);
+// A loaded mapper goes on with a new log in the run's `mode`: localization
+// in the frozen map, the pose unknown (Mapper::startLocalization; `start` not
+// used); mapping from `start` (Mapper::resumeAt) or, none given, from where
+// the global search places its first scans in the saved map
+// (Mapper::resumeByRelocalization). The one place where a start is decided.
+void startFromState(Mapper& mapper, MapperMode mode, const std::optional<Pose2D>& start);
 
 // The parameters `requested` sets otherwise than the state's `saved`
 // ("name: VALUE (state) vs VALUE (requested)"), for the message that the

@@ -79,8 +79,8 @@ class FuzzySlamNodelet : public nodelet::Nodelet {
   // What the nodelet tracks of the mapper's run (published maps, tf, the
   // stamps checked): forgotten when the mapper is reset or replaced.
   void forgetRun();
-  // Takes the state in `path` in place of the mapper (issue 21), the next
-  // scan registered from `start` or the saved last pose. Returns the
+  // Takes the state in `path` in place of the mapper (issue 21), going on
+  // as io::startFromState decides (`start` or the global search). Returns the
   // message; throws io::StateFileError, leaving the mapper as it was.
   std::string loadState(const std::string& path, const std::optional<Pose2D>& start);
 
