@@ -111,7 +111,7 @@ TEST(StateFile, CorruptSectionIsRefusedByItsChecksum) {
   EXPECT_EQ(refusal(path), path + ": section 'values' is corrupt (CRC mismatch)");
 }
 
-TEST(StateFile, NewerOrForeignFileIsRefused) {
+TEST(StateFile, NewerOlderOrForeignFileIsRefused) {
   ScratchDir dir;
   const std::string path = dir.file("state.fzs");
   writeStateFile(path, sample());
@@ -123,6 +123,15 @@ TEST(StateFile, NewerOrForeignFileIsRefused) {
             std::string::npos)
       << newer;
   EXPECT_NE(newer.find("newer fuzzy_slam"), std::string::npos) << newer;
+  // Version 1 held the map cell by cell: refused, saying so.
+  bytes[8] = static_cast<uint8_t>(kOldestStateFormatVersion - 1);
+  writeBytes(path, bytes, bytes.size());
+  const std::string older = refusal(path);
+  EXPECT_NE(older.find("state format version " + std::to_string(kOldestStateFormatVersion - 1) +
+                       ", this build reads " + std::to_string(kOldestStateFormatVersion) + " to "),
+            std::string::npos)
+      << older;
+  EXPECT_NE(older.find("older fuzzy_slam"), std::string::npos) << older;
   // A map_server image and an empty file are not state files.
   const std::string pgm = dir.write("map.pgm", "P5\n# map\n2 2\n255\n\xff\xff\x00\xcd");
   EXPECT_EQ(refusal(pgm), pgm + ": not a fuzzy_slam state file (no FZSLAMST mark at its start)");

@@ -1,7 +1,9 @@
 // The mapper's state file (io/state_mapper.h): a run saved halfway, loaded
 // into a fresh mapper and continued gives the uninterrupted run's trajectory
-// and map exactly; a file that is truncated, corrupt, newer or whose sections
-// disagree is refused with a message, and nothing is loaded.
+// and map exactly (with loop closure and without: the map drawn again from the
+// kept scans is the saved one); a file that is truncated, corrupt, older,
+// newer or whose sections disagree is refused with a message, and nothing is
+// loaded.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -28,16 +30,17 @@ struct Drive {
   std::vector<Scan> scans;
   std::vector<Pose2D> odom, truth;
 };
-Drive officeDrive(int laps) {
+// `millimetres`: ranges in whole millimetres, as logs have them (the kept
+// scans give them back exactly); otherwise as the simulation makes them.
+Drive officeDrive(int laps, bool millimetres = true) {
   const std::vector<Pose2D> route = officeLaps(laps);
   const World w = officeWorld();
   Drive d;
   Pose2D odom;
   for (size_t k = 0; k < route.size(); ++k) {
     if (k > 0) odom = odom.compose(route[k - 1].between(route[k]).compose(Pose2D(0.003, 0, 0.003)));
-    // In millimetres, as logs have them: the kept scans give them back exactly.
-    d.scans.push_back(inMillimetres(
-        makeScan(w, route[k], LaserSpec(), 0.005, static_cast<uint32_t>(k), 0.1 * k)));
+    const Scan scan = makeScan(w, route[k], LaserSpec(), 0.005, static_cast<uint32_t>(k), 0.1 * k);
+    d.scans.push_back(millimetres ? inMillimetres(scan) : scan);
     d.odom.push_back(odom);
     d.truth.push_back(route[k]);
   }
@@ -74,8 +77,9 @@ void expectSameMap(const FuzzyGrid& a, const FuzzyGrid& b) {
       const auto ca = a.cell(ix, iy), cb = b.cell(ix, iy);
       if (!cb || ca->occ_peak != cb->occ_peak || ca->space_peak != cb->space_peak ||
           ca->occ_evidence != cb->occ_evidence || ca->space_evidence != cb->space_evidence ||
-          ca->occ_mean != cb->occ_mean || ca->hit_w != cb->hit_w || ca->hits != cb->hits ||
-          ca->passes != cb->passes)
+          ca->occ_count != cb->occ_count || ca->occ_mean != cb->occ_mean ||
+          ca->hit_w != cb->hit_w || ca->hit_x != cb->hit_x || ca->hit_y != cb->hit_y ||
+          ca->hits != cb->hits || ca->passes != cb->passes)
         ++differ;
     }
   });
@@ -147,11 +151,35 @@ TEST(StateMapper, SavedHalfwayAndContinuedIsTheUninterruptedRun) {
   EXPECT_LT(std::hypot(end.x - truth.x, end.y - truth.y), 0.1);
 }
 
-TEST(StateMapper, WithoutLoopClosureTheMapItselfIsSaved) {
+TEST(StateMapper, WithoutLoopClosureTheMapIsDrawnFromTheKeptScans) {
   const Drive d = officeDrive(1);
   MapperOptions o;
   o.seed = 5;
   SavedHalfway s(o, d);
+  // The file keeps the integrated scans, not the grid, and the map drawn
+  // from them on load is the saved one, every field of every cell.
+  const io::StateFile file = io::readStateFile(s.path);
+  EXPECT_TRUE(file.has("scans"));
+  EXPECT_FALSE(file.has("map"));
+  ASSERT_GT(s.whole.scansIntegrated(), 20u);
+  EXPECT_EQ(s.resumed->keptScans().size(), s.whole.scansIntegrated());
+  expectSameRun(s.whole, *s.resumed);
+  // And both go on alike.
+  feed(s.whole, d, s.half, d.scans.size());
+  feed(*s.resumed, d, s.half, d.scans.size());
+  expectSameRun(s.whole, *s.resumed);
+}
+
+TEST(StateMapper, WithoutLoopClosureScansNotInMillimetresAreDrawnAgainOnSave) {
+  // Ranges the kept scans round to the millimetre: the live map is not quite
+  // their drawing, so the save draws it from them (as the load does) and
+  // both runs go on alike.
+  const Drive d = officeDrive(1, false);
+  ASSERT_FALSE(CompactScan(d.scans[0], Pose2D()).exact());
+  MapperOptions o;
+  o.seed = 5;
+  SavedHalfway s(o, d);
+  expectSameRun(s.whole, *s.resumed);
   feed(s.whole, d, s.half, d.scans.size());
   feed(*s.resumed, d, s.half, d.scans.size());
   expectSameRun(s.whole, *s.resumed);
@@ -203,6 +231,14 @@ TEST(StateMapper, DamagedOrNewerFilesAreRefusedWithAMessage) {
   newer[8] = static_cast<uint8_t>(io::kStateFormatVersion + 1);
   writeBytes(bad, newer, newer.size());
   EXPECT_NE(loadRefusal(bad).find("newer fuzzy_slam"), std::string::npos) << loadRefusal(bad);
+
+  // Version 1 (the map cell by cell without loop closure) is refused.
+  std::vector<uint8_t> older = bytes;
+  older[8] = 1;
+  writeBytes(bad, older, older.size());
+  EXPECT_NE(loadRefusal(bad).find(bad + ": state format version 1, this build reads 2"),
+            std::string::npos)
+      << loadRefusal(bad);
 }
 
 TEST(StateMapper, SectionsThatDisagreeAreRefusedNamingWhat) {
@@ -245,6 +281,22 @@ TEST(StateMapper, SectionsThatDisagreeAreRefusedNamingWhat) {
   // Submaps anchored at nodes a shorter graph does not have.
   why = replaced("pose_graph", sectionOf(shorter, "pose_graph"));
   EXPECT_NE(why.find("sections disagree: submap"), std::string::npos) << why;
+  // Without loop closure: kept scans of another run's length.
+  MapperOptions off;
+  off.seed = 5;
+  Mapper m_off(off), shorter_off(off);
+  feed(m_off, d, 0, 60);
+  feed(shorter_off, d, 0, 30);
+  std::vector<StateSection> sections = io::mapperSections(m_off);
+  for (StateSection& x : sections)
+    if (x.name == "scans") x = sectionOf(shorter_off, "scans");
+  io::writeStateFile(bad, sections);
+  why = loadRefusal(bad);
+  EXPECT_NE(
+      why.find(bad + ": sections disagree: " + std::to_string(m_off.scansIntegrated()) +
+               " scans integrated but " + std::to_string(shorter_off.scansIntegrated()) + " kept"),
+      std::string::npos)
+      << why;
   // A section missing altogether.
   std::vector<StateSection> s = io::mapperSections(m);
   s.erase(s.begin() + 4);

@@ -10,6 +10,9 @@
 #include <cstdint>
 #include <vector>
 
+#include "fuzzy_slam/fuzzy_grid.h"
+#include "fuzzy_slam/local_fuzzy_map.h"
+#include "fuzzy_slam/local_map_builder.h"
 #include "fuzzy_slam/pose2d.h"
 #include "fuzzy_slam/scan.h"
 
@@ -25,6 +28,9 @@ class CompactScan {
   // limits and the ranges; no stamp, mount or sweep timing.
   void decode(Scan& out) const;
   const Pose2D& laserPose() const { return laser_pose_; }
+  // Whether decode() gives every valid reading back to the bit (a log in
+  // millimetres or centimetres): a map drawn from it is the one drawn live.
+  bool exact() const { return exact_; }
   size_t memoryBytes() const { return sizeof(*this) + ranges_.capacity() * sizeof(uint16_t); }
 
   // What it keeps, for a state file; the constructor from it throws
@@ -51,7 +57,19 @@ class CompactScan {
   Pose2D laser_pose_;
   double angle_min_, angle_increment_, range_min_, range_max_;
   int mm_per_step_;
+  bool exact_ = true;
   std::vector<uint16_t> ranges_;
 };
+
+// Drawing a map again from kept scans, the one way for the submaps and for the
+// mapper without loop closure: `scan`'s local map (eqs. 5-6) with its laser
+// at `laser` (its kept pose, or that moved with its submap). `decoded` is
+// scratch space.
+void buildLocalMap(const CompactScan& scan, const Pose2D& laser, const LocalMapBuilder& builder,
+                   Scan& decoded, LocalFuzzyMap& out);
+// `scans` integrated into `grid` in order, each at its kept pose (eq. 7): the
+// grid that integrating the same scans live made.
+void drawScans(const std::vector<CompactScan>& scans, const LocalMapBuilder& builder,
+               FuzzyGrid& grid, Scan& decoded, LocalFuzzyMap& local);
 
 }  // namespace fuzzy_slam

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "fuzzy_slam/compact_scan.h"
 #include "fuzzy_slam/confidence_model.h"
 #include "fuzzy_slam/fuzzy_grid.h"
 #include "fuzzy_slam/local_map_builder.h"
@@ -181,8 +182,10 @@ struct MapperState {
   MapperTracking tracking;
   std::vector<TrajectoryEntry> trajectory;
   SubmapGraph::State graph;  // loop closure on: the map is drawn from its submaps
-  FuzzyGrid map;             // loop closure off: the map itself
-  FuzzyGrid previous;        // reference previous_scan: the last scan's map
+  // Loop closure off: every integrated scan, its laser pose in the map frame
+  // (the map is drawn from them, as they were integrated).
+  std::vector<CompactScan> scans;
+  FuzzyGrid previous;  // reference previous_scan: the last scan's map
 };
 
 class Mapper {
@@ -223,12 +226,21 @@ class Mapper {
   uint64_t mapVersion() const { return map_version_; }
   // Submaps, pose graph and loops (empty when loop_closure.enabled is false).
   const SubmapGraph& submapGraph() const { return graph_; }
+  // Without loop closure: every integrated scan at its laser pose (map
+  // frame), in order, what a state file keeps to draw the map again (with
+  // loop closure the submaps keep them); and the memory they take.
+  const std::vector<CompactScan>& keptScans() const { return kept_scans_; }
+  size_t keptScansBytes() const;
   const FuzzyGrid& previousScanMap() const { return previous_; }
 
   // Saving and resuming (issue 21). settle() draws the map whole from the
   // submaps, and the open submap's grid from its kept scans: what restore()
   // draws, so that this mapper and one restored from its state continue
-  // alike (call it before the state is taken).
+  // alike (call it before the state is taken). Without loop closure the
+  // map is drawn again from the kept scans only when one of them does not
+  // give its readings back exactly (CompactScan::exact: ranges that are not
+  // whole millimetres); otherwise the live map already is what restore()
+  // draws from them.
   void settle();
   MapperTracking tracking() const;
   // Takes a saved state (into a mapper built with the options it was saved
@@ -302,6 +314,8 @@ class Mapper {
   // Draw what is stale of the map around the laser at `laser` (what its
   // registration and integration read and write).
   void renderNear(const Pose2D& laser);
+  // Loop closure off: the map drawn from the kept scans alone, in order.
+  void drawKeptScans();
   // addScan in localization (mapper_localization.cpp).
   MapperResult localizeScan(const Scan& input, const std::optional<Pose2D>& odom);
   // The tracking state starts afresh (a new localization, a relocalized pose).
@@ -336,7 +350,9 @@ class Mapper {
   uint64_t scan_count_ = 0;
   uint64_t map_version_ = 0;
   SubmapGraph graph_;
-  bool finished_ = false;  // finish() ran and no scan came since
+  std::vector<CompactScan> kept_scans_;  // loop closure off (keptScans)
+  bool map_is_kept_scans_ = true;        // ... and grid_ is them drawn in order
+  bool finished_ = false;                // finish() ran and no scan came since
   // Localization (startLocalization): the global search over the frozen map.
   std::unique_ptr<Relocalizer> relocalizer_;
   bool map_when_placed_ = false;  // resumeByRelocalization: mapping once placed

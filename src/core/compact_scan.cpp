@@ -39,6 +39,7 @@ CompactScan::CompactScan(const Scan& scan, const Pose2D& laser_pose)
       }
     }
     ranges_[k] = best;
+    if (best == kInvalid || metres(best) != scan.ranges[k]) exact_ = false;
   }
 }
 
@@ -66,6 +67,20 @@ void CompactScan::decode(Scan& out) const {
     out.ranges[k] = c == kNoReturn  ? std::numeric_limits<float>::infinity()
                     : c == kInvalid ? std::numeric_limits<float>::quiet_NaN()
                                     : metres(c);
+  }
+}
+
+void buildLocalMap(const CompactScan& scan, const Pose2D& laser, const LocalMapBuilder& builder,
+                   Scan& decoded, LocalFuzzyMap& out) {
+  scan.decode(decoded);
+  builder.build(decoded, laser, out);
+}
+
+void drawScans(const std::vector<CompactScan>& scans, const LocalMapBuilder& builder,
+               FuzzyGrid& grid, Scan& decoded, LocalFuzzyMap& local) {
+  for (const CompactScan& cs : scans) {
+    buildLocalMap(cs, cs.laserPose(), builder, decoded, local);
+    grid.integrate(local);
   }
 }
 

@@ -69,6 +69,8 @@ void Mapper::reset() {
   scan_count_ = 0;
   last_stamp_.reset();
   graph_.clear();
+  kept_scans_.clear();
+  map_is_kept_scans_ = true;
   finished_ = false;
   ++map_version_;
   relocalizer_.reset();  // it reads the map cleared above
@@ -134,10 +136,29 @@ void Mapper::renderNear(const Pose2D& laser) {
 }
 
 void Mapper::settle() {
-  if (!options_.loop_closure.enabled || graph_.submaps().empty()) return;
+  if (!options_.loop_closure.enabled) {
+    if (map_is_kept_scans_) return;
+    drawKeptScans();
+    ++map_version_;
+    return;
+  }
+  if (graph_.submaps().empty()) return;
   graph_.render(grid_);
   graph_.redrawOpenGrid();
   ++map_version_;
+}
+
+void Mapper::drawKeptScans() {
+  grid_.clear();
+  Scan decoded;
+  drawScans(kept_scans_, builder_, grid_, decoded, scratch_);
+  map_is_kept_scans_ = true;
+}
+
+size_t Mapper::keptScansBytes() const {
+  size_t n = (kept_scans_.capacity() - kept_scans_.size()) * sizeof(CompactScan);
+  for (const CompactScan& cs : kept_scans_) n += cs.memoryBytes();
+  return n;
 }
 
 MapperTracking Mapper::tracking() const {
@@ -170,13 +191,15 @@ void Mapper::restore(MapperState s) {
     if (s.graph.entry_submap.size() != s.trajectory.size())
       fail("the trajectory has " + std::to_string(s.trajectory.size()) +
            " entries but the submaps' path " + std::to_string(s.graph.entry_submap.size()));
-    if (!s.map.empty()) fail("a map of its own with loop closure on (drawn from the submaps)");
+    if (!s.scans.empty()) fail("scans of its own with loop closure on (the submaps keep them)");
   } else if (!s.graph.submaps.empty() || s.graph.graph.nodes().size() > 0) {
     fail("submaps with loop closure off");
+  } else if (s.scans.size() != s.tracking.integrated) {
+    fail(std::to_string(s.tracking.integrated) + " scans integrated but " +
+         std::to_string(s.scans.size()) + " kept");
   }
-  if (s.map.resolution() != options_.local_map.resolution ||
-      s.previous.resolution() != options_.local_map.resolution)
-    fail("a map of another resolution than local_map/resolution");
+  if (s.previous.resolution() != options_.local_map.resolution)
+    fail("a previous scan's map of another resolution than local_map/resolution");
   if (s.tracking.integrated > s.trajectory.size())
     fail(std::to_string(s.tracking.integrated) + " scans integrated but a trajectory of " +
          std::to_string(s.trajectory.size()));
@@ -210,7 +233,8 @@ void Mapper::restore(MapperState s) {
     graph_.restore(std::move(s.graph), grid_);
   } else {
     graph_.clear();
-    grid_ = std::move(s.map);
+    kept_scans_ = std::move(s.scans);
+    drawKeptScans();
   }
   map_version_ = t.map_version + 1;
   // Localizing: the global search reads the map just restored.
@@ -531,7 +555,12 @@ void Mapper::integrate(const Scan& scan, const std::vector<WeightedPoint>& point
                        const MapperResult& res) {
   builder_.build(scan, res.laser_pose, scratch_);
   grid_.integrate(scratch_);
-  if (options_.loop_closure.enabled) graph_.addScan(scan, res.laser_pose, scratch_, points);
+  if (options_.loop_closure.enabled) {
+    graph_.addScan(scan, res.laser_pose, scratch_, points);
+  } else {
+    kept_scans_.emplace_back(scan, res.laser_pose);
+    if (!kept_scans_.back().exact()) map_is_kept_scans_ = false;
+  }
   last_update_pose_ = res.base_pose;
   if (options_.map_update_range_fraction > 0)
     update_distance_ = options_.map_update_range_fraction * medianRange(scan);

@@ -481,8 +481,8 @@ size_t SubmapGraph::renderRegion(FuzzyGrid& map, const TileRange* region) {
   };
   for (const auto& [i, k] : todo) {
     const Submap& s = submaps_[i];
-    s.scans[k].decode(scan_);
-    builder_.build(scan_, s.rendered_correction.compose(s.scans[k].laserPose()), local_);
+    buildLocalMap(s.scans[k], s.rendered_correction.compose(s.scans[k].laserPose()), builder_,
+                  scan_, local_);
     map.integrate(local_, write);
   }
   if (region) parts_.emplace_back(region->box(map.resolution()), marks_);
@@ -559,11 +559,7 @@ void SubmapGraph::restore(State s, FuzzyGrid& map) {
 void SubmapGraph::drawSubmap(size_t k, FuzzyGrid& grid) {
   grid.clear();
   // The scans at their poses as integrated (grid frame).
-  for (const CompactScan& cs : submaps_[k].scans) {
-    cs.decode(scan_);
-    builder_.build(scan_, cs.laserPose(), local_);
-    grid.integrate(local_);
-  }
+  drawScans(submaps_[k].scans, builder_, grid, scan_, local_);
 }
 
 void SubmapGraph::redrawOpenGrid() {

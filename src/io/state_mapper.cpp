@@ -231,6 +231,25 @@ PoseGraph readPoseGraph(const StateFile& file) {
   return g;
 }
 
+// --- a kept scan (CompactScan::Stored)
+void put(StateWriter& w, const CompactScan& cs) {
+  const CompactScan::Stored st = cs.stored();
+  put(w, st.laser_pose);
+  w.f64(st.angle_min), w.f64(st.angle_increment), w.f64(st.range_min), w.f64(st.range_max);
+  w.u8(static_cast<uint8_t>(st.mm_per_step));
+  w.u16s(st.ranges);
+}
+constexpr size_t kScanBytes = 24 + 32 + 1 + 8;  // the least a kept scan takes
+CompactScan getScan(StateReader& r) {
+  CompactScan::Stored st;
+  st.laser_pose = getPose(r);
+  st.angle_min = r.f64(), st.angle_increment = r.f64();
+  st.range_min = r.f64(), st.range_max = r.f64();
+  st.mm_per_step = r.u8();
+  st.ranges = r.u16s();
+  return CompactScan(std::move(st));
+}
+
 // --- submaps
 StateSection submapsSection(const SubmapGraph& graph) {
   StateWriter w;
@@ -241,13 +260,7 @@ StateSection submapsSection(const SubmapGraph& graph) {
     put(w, s.correction);
     put(w, s.rendered_correction);
     w.u64(s.scans.size());
-    for (const CompactScan& cs : s.scans) {
-      const CompactScan::Stored st = cs.stored();
-      put(w, st.laser_pose);
-      w.f64(st.angle_min), w.f64(st.angle_increment), w.f64(st.range_min), w.f64(st.range_max);
-      w.u8(static_cast<uint8_t>(st.mm_per_step));
-      w.u16s(st.ranges);
-    }
+    for (const CompactScan& cs : s.scans) put(w, cs);
     for (const Box& b : s.footprints) put(w, b);
     put(w, s.extent);
     w.u8(s.layer.empty() ? 0 : 1);  // drawn again from the scans on load
@@ -267,17 +280,9 @@ std::vector<Submap> readSubmaps(const StateFile& file, std::vector<size_t>& laye
     s.origin = getPose(r);
     s.correction = getPose(r);
     s.rendered_correction = getPose(r);
-    const size_t scans = r.count(65);
+    const size_t scans = r.count(kScanBytes);
     s.scans.reserve(scans);
-    for (size_t i = 0; i < scans; ++i) {
-      CompactScan::Stored st;
-      st.laser_pose = getPose(r);
-      st.angle_min = r.f64(), st.angle_increment = r.f64();
-      st.range_min = r.f64(), st.range_max = r.f64();
-      st.mm_per_step = r.u8();
-      st.ranges = r.u16s();
-      s.scans.emplace_back(std::move(st));
-    }
+    for (size_t i = 0; i < scans; ++i) s.scans.push_back(getScan(r));
     s.footprints.resize(scans);
     for (Box& b : s.footprints) b = getBox(r);
     s.extent = getBox(r);
@@ -385,6 +390,24 @@ void readPath(const StateFile& file, SubmapGraph::State& s) {
   r.expectEnd();
 }
 
+// --- the kept scans (loop closure off)
+StateSection scansSection(const std::vector<CompactScan>& scans) {
+  StateWriter w;
+  w.u64(scans.size());
+  for (const CompactScan& cs : scans) put(w, cs);
+  return {"scans", w.take()};
+}
+
+std::vector<CompactScan> readScans(const StateFile& file) {
+  StateReader r(file, "scans");
+  std::vector<CompactScan> out;
+  const size_t n = r.count(kScanBytes);
+  out.reserve(n);
+  for (size_t i = 0; i < n; ++i) out.push_back(getScan(r));
+  r.expectEnd();
+  return out;
+}
+
 // --- a fuzzy grid, cell by cell (every field of FuzzyGrid::Cell)
 constexpr int kTileCells = FuzzyGrid::kTileSize * FuzzyGrid::kTileSize;
 constexpr size_t kCellBytes = 9 * 4 + 2;
@@ -439,9 +462,9 @@ std::vector<StateSection> mapperSections(const Mapper& mapper) {
   out.push_back(submapsSection(graph));
   out.push_back(loopsSection(graph));
   out.push_back(pathSection(graph));
-  // With loop closure the map is drawn from the submaps on load.
-  const FuzzyGrid none;
-  out.push_back(gridSection("map", mapper.options().loop_closure.enabled ? none : mapper.map()));
+  // The map is drawn on load from the kept scans: the submaps' (loop
+  // closure) or these.
+  out.push_back(scansSection(mapper.keptScans()));
   out.push_back(gridSection("previous", mapper.previousScanMap()));
   return out;
 }
@@ -458,8 +481,7 @@ std::unique_ptr<Mapper> mapperFromState(const StateFile& file) {
     MapperState s{MapperTracking(),
                   {},
                   SubmapGraph::State(),
-                  FuzzyGrid(options.local_map.resolution, options.unknown_level,
-                            hitPositionsFor(options.registration)),
+                  {},
                   FuzzyGrid(options.local_map.resolution, options.unknown_level,
                             hitPositionsFor(options.registration))};
     section = "tracking";
@@ -474,8 +496,8 @@ std::unique_ptr<Mapper> mapperFromState(const StateFile& file) {
     s.graph.loop_log = readLoops(file);
     section = "path";
     readPath(file, s.graph);
-    section = "map";
-    readGrid(file, "map", s.map);
+    section = "scans";
+    s.scans = readScans(file);
     section = "previous";
     readGrid(file, "previous", s.previous);
     section.clear();

@@ -416,7 +416,8 @@ int main(int argc, char** argv) {
   summary.global_map_memory_mb = mapper.map().memoryBytes() / (1024.0 * 1024.0);
   summary.map_memory_mb =
       summary.global_map_memory_mb +
-      (options.loop_closure.enabled ? graph.memoryBytes() / (1024.0 * 1024.0) : 0.0);
+      (options.loop_closure.enabled ? graph.memoryBytes() : mapper.keptScansBytes()) /
+          (1024.0 * 1024.0);
   summary.loop_closure = options.loop_closure.enabled;
   summary.submaps = graph.submaps().size();
   summary.loop_candidates = graph.loopCandidates().size();

@@ -31,8 +31,9 @@ struct RunSummary {
   // optimization and map rebuild; not the output files) / scans given to the mapper.
   double cpu_ms_per_scan = 0.0;
   double total_seconds = 0.0;
-  double peak_memory_mb = 0.0;        // getrusage max RSS
-  double map_memory_mb = 0.0;         // the global map and every submap's grid
+  double peak_memory_mb = 0.0;  // getrusage max RSS
+  // The global map and what draws it again: the submaps (loop closure) or the kept scans.
+  double map_memory_mb = 0.0;
   double global_map_memory_mb = 0.0;  // the global map alone
   // Loop closure (zeros when off).
   bool loop_closure = false;

@@ -12,7 +12,7 @@
 // against what is left before anything is allocated, so a corrupt file ends in
 // an error, never in a runaway allocation. A file is read and checked whole
 // (magic, version, CRCs, end mark) before a caller decodes any section, so a
-// truncated, foreign or newer file is refused and nothing is half-loaded.
+// truncated, foreign, older or newer file is refused and nothing is half-loaded.
 #pragma once
 
 #include <cstdint>
@@ -23,7 +23,11 @@
 namespace fuzzy_slam {
 namespace io {
 
-constexpr uint32_t kStateFormatVersion = 1;
+// Version 2: without loop closure the map is kept as its integrated scans
+// (section "scans"), no longer cell by cell (section "map" of version 1).
+// Older versions are refused, naming the version.
+constexpr uint32_t kStateFormatVersion = 2;
+constexpr uint32_t kOldestStateFormatVersion = 2;
 
 // Errors name the file and what is wrong with it.
 class StateFileError : public std::runtime_error {
@@ -49,8 +53,8 @@ struct StateFile {
 // end: an interrupted save leaves the previous file intact. Throws
 // StateFileError when the folder cannot be written.
 void writeStateFile(const std::string& path, const std::vector<StateSection>& sections);
-// Throws StateFileError: not a state file, a newer format version than this
-// build reads, truncated (at which section), a checksum mismatch (in which).
+// Throws StateFileError: not a state file, a format version this build does
+// not read (older or newer), truncated (at which section), a checksum mismatch (in which).
 StateFile readStateFile(const std::string& path);
 
 // Appends little-endian values to a section's bytes.

@@ -10,9 +10,11 @@
 //   loops       the loop candidate log
 //   path        per trajectory entry its submap and grid-frame base pose,
 //               the open submap's hit points, counters
-//   map         the map itself, loop closure off only (on: drawn from the
-//               submaps on load)
+//   scans       loop closure off: every integrated scan (CompactScan) at its
+//               map-frame laser pose (on: the submaps keep them)
 //   previous    the last scan's map (registration/reference previous_scan)
+// The map itself is not stored: on load it is drawn from the kept scans, the
+// submaps' at the graph's poses or these in order, as mapping drew it.
 // A file is decoded whole into a fresh Mapper, which the caller then takes:
 // a file whose sections disagree (an edge naming a node that does not
 // exist, a trajectory longer than the submaps' path) is refused, naming
