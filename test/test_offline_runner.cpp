@@ -204,7 +204,8 @@ TEST(OfflineRunner, SyntheticCarmenLogEndToEnd) {
   EXPECT_GE(rows, 3u);
   EXPECT_EQ(next, truth.size());
 
-  // summary.json: the map memory is the global map's plus every submap's grid.
+  // summary.json: the map memory is the global map's plus what draws it again
+  // (the kept scans; with loop closure the submaps).
   auto summaryNumber = [](const std::string& run, const std::string& key) {
     std::ifstream in(run + "/summary.json");
     std::stringstream s;
@@ -214,7 +215,7 @@ TEST(OfflineRunner, SyntheticCarmenLogEndToEnd) {
     return at == std::string::npos ? -1.0 : std::atof(text.c_str() + at + field.size());
   };
   EXPECT_GT(summaryNumber(out, "global_map_memory_mb"), 0.0);
-  EXPECT_DOUBLE_EQ(summaryNumber(out, "global_map_memory_mb"), summaryNumber(out, "map_memory_mb"));
+  EXPECT_LT(summaryNumber(out, "global_map_memory_mb"), summaryNumber(out, "map_memory_mb"));
   EXPECT_GT(summaryNumber(lc, "global_map_memory_mb"), 0.0);
   EXPECT_LT(summaryNumber(lc, "global_map_memory_mb"), summaryNumber(lc, "map_memory_mb"));
 }
