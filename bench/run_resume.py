@@ -5,7 +5,8 @@ mapped and saved (--save-state), a fresh run loads the state and maps the second
 pose (--initial-pose: the saved last pose moved by the log's odometry to the second half's first
 scan; the saved odometry anchors and tracking forgotten); and as a new log from an unknown pose
 (--load-state alone: its first scans placed by the global search in the saved map). Final ATE of
-the whole trajectory against the uninterrupted run's (target within 10 %), the state file's size against the map images of the first half (target at most 2x), peak
+the whole trajectory against the uninterrupted run's (target within 10 %), the state file's size against the map images of the first half (target at most 2x), with
+loop closure and without (the default: the first half mapped and saved again with loop closure off), peak
 RSS (/usr/bin/time -v) of every run. Writes the section "## Resume (bench/run_resume.sh)" of
 bench/RESULTS.md."""
 import argparse
@@ -63,6 +64,11 @@ def main():
                                                  args=base['args'] + ['--max-scans', str(half),
                                                                       '--save-state', state]),
                                   seed, a.out, timed=True)
+        # Loop closure off (the default): the first half's state against its PNGs.
+        state_off = os.path.join(a.out, 'state_off_seed%d.fzs' % seed)
+        off_out, off = run_one(a.binary, {'input': log, 'name': 'first_half_loop_closure_off',
+                                          'args': ['--max-scans', str(half), '--save-state', state_off]},
+                               seed, a.out, timed=True)
         resumed = {}
         pose = ','.join('%.9f' % v for v in known_pose(half_out, full_out))
         for name, extra in (('resumed_same_log', ['--continue-log']),
@@ -76,9 +82,13 @@ def main():
         images = sum(os.path.getsize(os.path.join(half_out, f))
                      for f in ('occupied.png', 'space.png', 'combined.png'))
         pgm = os.path.getsize(os.path.join(half_out, 'map.pgm'))
+        images_off = sum(os.path.getsize(os.path.join(off_out, f))
+                         for f in ('occupied.png', 'space.png', 'combined.png'))
         full_ate = ate(full_out, ref)
         row = {'seed': seed, 'half': half, 'scans': full['scans_read'], 'full_ate': full_ate,
                'state_bytes': os.path.getsize(state), 'png_bytes': images, 'pgm_bytes': pgm,
+               'state_off_bytes': os.path.getsize(state_off), 'png_off_bytes': images_off,
+               'rss_off': off['time_v']['max_rss_mb'],
                'rss': {'full': full['time_v']['max_rss_mb'], 'first_half': first['time_v']['max_rss_mb']},
                'wall': {'full': full['time_v']['wall_s'], 'first_half': first['time_v']['wall_s']}}
         for name, (out, s) in resumed.items():
@@ -89,9 +99,10 @@ def main():
         row['full_loops'] = full['loops_accepted']
         rows.append(row)
         print('seed %d: full ATE %.4f m, same log %.4f m, known pose %.4f m, unknown pose %.4f m; '
-              'state %.2f MB, PNGs %.2f MB' % (seed, full_ate, row['resumed_same_log'],
-                                                row['resumed_known_pose'], row['resumed_unknown_pose'],
-                                                row['state_bytes'] / 1e6, images / 1e6))
+              'state %.2f MB, PNGs %.2f MB; loop closure off: state %.2f MB, PNGs %.2f MB' % (
+                  seed, full_ate, row['resumed_same_log'], row['resumed_known_pose'],
+                  row['resumed_unknown_pose'], row['state_bytes'] / 1e6, images / 1e6,
+                  row['state_off_bytes'] / 1e6, images_off / 1e6))
 
     mb = 1024.0 * 1024.0
     lines = [a.section, '',
@@ -108,19 +119,26 @@ def main():
              'saved tracking state goes on. ATE (RMSE, m) of the whole trajectory (both halves) against '
              '`intel.gt.tum`; target: within 10 % of the uninterrupted run. State file against the '
              'first half\'s three fuzzy layer PNGs (occupied, space, combined; `--save-map` writes the '
-             'same) and its map.pgm; target: at most 2x the PNGs. Peak RSS: `/usr/bin/time -v`.', '',
+             'same) and its map.pgm; target: at most 2x the PNGs. *Loop closure off*: the first half mapped and '
+             'saved again without loop closure (the default; the state keeps the integrated scans, the map is '
+             'drawn from them on load), its state file against its PNGs, and the peak RSS of that run. Peak '
+             'RSS: `/usr/bin/time -v`.', '',
              '| seed | scans (half) | ATE full | ATE same log (ratio) | ATE known pose (ratio) '
              '| ATE unknown pose (ratio) | loops full / same / known / unknown '
-             '| state file MB | PNGs MB (ratio) | map.pgm MB | peak RSS MB full / first / same / known / unknown '
+             '| state file MB | PNGs MB (ratio) | map.pgm MB | loop closure off: state file MB, PNGs MB (ratio), '
+             'peak RSS MB | peak RSS MB full / first / same / known / unknown '
              '| wall s full / first / same / known / unknown |',
-             '|---|---|---|---|---|---|---|---|---|---|---|---|']
+             '|---|---|---|---|---|---|---|---|---|---|---|---|---|']
     for r in rows:
         names = ('resumed_same_log', 'resumed_known_pose', 'resumed_unknown_pose')
-        lines.append('| %d | %d (%d) | %.4f | %s | %s / %s | %.2f | %.2f (%.2fx) | %.2f | %s | %s |' % (
+        lines.append('| %d | %d (%d) | %.4f | %s | %s / %s | %.2f | %.2f (%.2fx) | %.2f | %.2f, %.2f (%.2fx), %.0f '
+                     '| %s | %s |' % (
             r['seed'], r['scans'], r['half'], r['full_ate'],
             ' | '.join('%.4f (%.3f)' % (r[n], r[n] / r['full_ate']) for n in names),
             r['full_loops'], ' / '.join('%d' % r[n + '_loops'] for n in names),
             r['state_bytes'] / mb, r['png_bytes'] / mb, r['state_bytes'] / r['png_bytes'], r['pgm_bytes'] / mb,
+            r['state_off_bytes'] / mb, r['png_off_bytes'] / mb, r['state_off_bytes'] / r['png_off_bytes'],
+            r['rss_off'],
             ' / '.join('%.0f' % r['rss'][n] for n in ('full', 'first_half') + names),
             ' / '.join('%.1f' % r['wall'][n] for n in ('full', 'first_half') + names)))
     replace_section(a.results, a.section, '\n'.join(lines) + '\n')
