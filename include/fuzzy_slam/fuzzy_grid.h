@@ -141,7 +141,15 @@ class FuzzyGrid {
 
   // Write cell (ix, iy) as `c` (a grid made from another representation of
   // one, e.g. a MatchingLayer).
-  void setCell(int ix, int iy, const Cell& c);
+  void setCell(int ix, int iy, const Cell& c) {
+    Tile* t = tileFor(ix, iy, true);
+    const int k = cellOf(ix, iy);
+    t->occ_peak[k] = c.occ_peak, t->space_peak[k] = c.space_peak;
+    t->occ_evidence[k] = c.occ_evidence, t->space_evidence[k] = c.space_evidence;
+    t->occ_count[k] = c.occ_count, t->occ_mean[k] = c.occ_mean;
+    t->hit_count[k] = c.hits, t->pass_count[k] = c.passes;
+    if (keep_hits_ && (c.hit_w > 0.f || t->hits)) setHit(*t, k, c);
+  }
 
   // Occupied and space confidence of a cell (0 where unseen).
   float occupied(int ix, int iy) const;
@@ -258,7 +266,14 @@ class FuzzyGrid {
   };
   template <typename Write>
   void integrateInto(const LocalFuzzyMap& local, Write& write);
-  Tile* tileFor(int ix, int iy, bool create);
+  // The tile holding cell (ix, iy), made when absent and `create`.
+  Tile* tileFor(int ix, int iy, bool create) {
+    const int64_t key = tileKey(ix >> kTileBits, iy >> kTileBits);
+    if (last_tile_ && key == last_key_) return last_tile_;
+    return tileForSlow(ix, iy, create);
+  }
+  Tile* tileForSlow(int ix, int iy, bool create);
+  void setHit(Tile& t, int k, const Cell& c);
   const Tile* tileFor(int ix, int iy) const {
     const int64_t key = tileKey(ix >> kTileBits, iy >> kTileBits);
     if (last_tile_ && key == last_key_) return last_tile_;

@@ -229,8 +229,11 @@ class SubmapGraph {
   size_t marks_ = 0;
   std::vector<std::pair<Box, size_t>> parts_;
   uint64_t version_ = 0;
-  // Scratch space of the loop matches and the rendering.
+  // Scratch space of the loop matches and the rendering; target_ holds the
+  // layer of submap target_holder_ (SIZE_MAX: none), expanded once for the
+  // candidates in a row that match against it.
   FuzzyGrid target_;
+  size_t target_holder_ = SIZE_MAX;
   LocalFuzzyMap local_;
   Scan scan_;
 };

@@ -30,10 +30,9 @@ int FuzzyGrid::cellIndex(double coord) const {
   return static_cast<int>(std::floor(coord / resolution_));
 }
 
-FuzzyGrid::Tile* FuzzyGrid::tileFor(int ix, int iy, bool create) {
+FuzzyGrid::Tile* FuzzyGrid::tileForSlow(int ix, int iy, bool create) {
   const int tx = floorDiv(ix, kTileBits), ty = floorDiv(iy, kTileBits);
   const int64_t key = tileKey(tx, ty);
-  if (last_tile_ && key == last_key_) return last_tile_;
   auto it = tiles_.find(key);
   if (it == tiles_.end()) {
     if (!create) return nullptr;
@@ -81,17 +80,9 @@ void FuzzyGrid::addHit(const Point2D& q, float w) {
   t->hits->y[k] += w * static_cast<float>(q.y - iy * resolution_);
 }
 
-void FuzzyGrid::setCell(int ix, int iy, const Cell& c) {
-  Tile* t = tileFor(ix, iy, true);
-  const int k = cellOf(ix, iy);
-  t->occ_peak[k] = c.occ_peak, t->space_peak[k] = c.space_peak;
-  t->occ_evidence[k] = c.occ_evidence, t->space_evidence[k] = c.space_evidence;
-  t->occ_count[k] = c.occ_count, t->occ_mean[k] = c.occ_mean;
-  t->hit_count[k] = c.hits, t->pass_count[k] = c.passes;
-  if (keep_hits_ && (c.hit_w > 0.f || t->hits)) {
-    if (!t->hits) t->hits = std::make_unique<Tile::HitSums>();
-    t->hits->w[k] = c.hit_w, t->hits->x[k] = c.hit_x, t->hits->y[k] = c.hit_y;
-  }
+void FuzzyGrid::setHit(Tile& t, int k, const Cell& c) {
+  if (!t.hits) t.hits = std::make_unique<Tile::HitSums>();
+  t.hits->w[k] = c.hit_w, t.hits->x[k] = c.hit_x, t.hits->y[k] = c.hit_y;
 }
 
 float FuzzyGrid::occupied(int ix, int iy) const {

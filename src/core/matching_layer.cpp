@@ -8,19 +8,26 @@
 namespace fuzzy_slam {
 
 uint8_t MatchingLayer::encode(float v) {
-  return static_cast<uint8_t>(1 +
-                              std::lround(254.0 * std::clamp(static_cast<double>(v), 0.0, 1.0)));
+  // Rounded half up: 254 v + 0.5 is exact in double, so this is lround's.
+  const double x = 254.0 * std::clamp(static_cast<double>(v), 0.0, 1.0);
+  return static_cast<uint8_t>(1 + static_cast<int>(x + 0.5));
 }
 
 MatchingLayer::MatchingLayer(const FuzzyGrid& grid, Layer layer) {
   constexpr int S = FuzzyGrid::kTileSize;
   std::map<std::pair<int, int>, size_t> index;  // (ty, tx) -> tile
+  // forEachCell visits a tile's cells together: one lookup a tile, not a cell.
+  int last_tx = 0, last_ty = 0;
+  Tile* last = nullptr;
   grid.forEachCell(layer, [&](int ix, int iy, float v, bool known) {
     if (!known) return;
     const int tx = ix >> FuzzyGrid::kTileBits, ty = iy >> FuzzyGrid::kTileBits;
-    auto [it, added] = index.emplace(std::make_pair(ty, tx), tiles_.size());
-    if (added) tiles_.push_back(Tile{tx, ty, {}});
-    tiles_[it->second].code[(iy & (S - 1)) * S + (ix & (S - 1))] = encode(v);
+    if (!last || tx != last_tx || ty != last_ty) {
+      auto [it, added] = index.emplace(std::make_pair(ty, tx), tiles_.size());
+      if (added) tiles_.push_back(Tile{tx, ty, {}});
+      last = &tiles_[it->second], last_tx = tx, last_ty = ty;
+    }
+    last->code[(iy & (S - 1)) * S + (ix & (S - 1))] = encode(v);
     ++seen_;
   });
   std::vector<Tile> sorted;

@@ -21,6 +21,7 @@ SubmapGraph::SubmapGraph(const LoopClosureOptions& options, const RegistrationOp
       target_(builder.options().resolution, unknown_level) {}
 
 void SubmapGraph::clear() {
+  target_holder_ = SIZE_MAX;
   submaps_.clear();
   graph_.clear();
   loop_log_.clear();
@@ -166,7 +167,7 @@ bool SubmapGraph::detectLoops(size_t query, double stamp) {
                 options_.track_neighbours)
           tracked = true;
     const uint64_t seed = seed_ * 1000003ULL + query * 1009ULL + j * 7ULL;
-    t.layer.expand(target_);
+    if (target_holder_ != j) t.layer.expand(target_), target_holder_ = j;
     c.match = tracked ? detector.track(open_points_, target_, c.predicted, seed, target.window)
                       : detector.match(open_points_, target_, c.predicted, seed, target.window);
     c.accepted = c.match.accepted;
@@ -192,6 +193,7 @@ bool SubmapGraph::detectLoops(size_t query, double stamp) {
 }
 
 void SubmapGraph::keepLayer(size_t query) {
+  if (target_holder_ == query) target_holder_ = SIZE_MAX;  // its layer is made again
   Submap& q = submaps_[query];
   q.layer_holder = query;
   MatchingLayer layer(open_grid_, fine_.match_layer);
@@ -530,6 +532,7 @@ void SubmapGraph::check(const State& s) {
 
 void SubmapGraph::restore(State s, FuzzyGrid& map) {
   check(s);
+  target_holder_ = SIZE_MAX;
   submaps_ = std::move(s.submaps);
   graph_ = std::move(s.graph);
   loop_log_ = std::move(s.loop_log);
