@@ -100,18 +100,92 @@ TEST(Relocalizer, AScanOfAnotherBuildingIsNotPlaced) {
   Relocalizer r(m.map(), RelocalizationOptions(), m.options().loop_closure,
                 m.options().registration, m.options().odometry_error, DriftBound{0.25, 0.2});
   const World other = otherBuilding();
-  int placed = 0, optima = 0;
-  for (int i = 0; i < 40; ++i) {
-    const Pose2D truth(-5.0 + 0.4 * i, 0.2 * std::sin(0.3 * i), 0.1 * i);
-    const Relocalization x =
-        r.add(m.builder().hitPoints(scanAt(other, truth, i)), Pose2D(), truth, 5 + i);
-    placed += x.placed;
-    optima += x.match.accepted;
-  }
+  auto drive = [&](Relocalizer& reloc, int& placed, int& optima, int& lost) {
+    for (int i = 0; i < 40; ++i) {
+      const Pose2D truth(-5.0 + 0.4 * i, 0.2 * std::sin(0.3 * i), 0.1 * i);
+      const Relocalization x =
+          reloc.add(m.builder().hitPoints(scanAt(other, truth, i)), Pose2D(), truth, 5 + i);
+      placed += x.placed;
+      optima += x.match.accepted;
+      lost += x.lost;
+    }
+  };
+  int placed = 0, optima = 0, lost = 0;
+  drive(r, placed, optima, lost);
   EXPECT_EQ(placed, 0);
   // Some scans of the corridor do find an unambiguous optimum in the rooms'
   // walls: the next scans' agreement is what refuses them.
   EXPECT_GT(optima, 0);
+  EXPECT_GT(lost, 0);
+  // The same with each search spread over several scans, every scan
+  // computing at most its budget.
+  RelocalizationOptions spread;
+  spread.bounds_per_scan = 3000;
+  spread.lost_bounds_per_scan = 1000;
+  Relocalizer s(m.map(), spread, m.options().loop_closure, m.options().registration,
+                m.options().odometry_error, DriftBound{0.25, 0.2});
+  placed = 0;
+  size_t most = 0;
+  for (int i = 0; i < 40; ++i) {
+    const Pose2D truth(-5.0 + 0.4 * i, 0.2 * std::sin(0.3 * i), 0.1 * i);
+    const Relocalization x =
+        s.add(m.builder().hitPoints(scanAt(other, truth, i)), Pose2D(), truth, 5 + i);
+    placed += x.placed;
+    most = std::max(most, x.bounds);
+  }
+  EXPECT_EQ(placed, 0);
+  EXPECT_LE(most, 3003u);
+}
+
+TEST(Relocalizer, ASearchSpreadOverScansPlacesTheRobotWhereTheWholeSearchDoes) {
+  // relocalization/bounds_per_scan: one global search over about 8 scans,
+  // its optimum moved by the odometry to the scan that verifies it.
+  const World w = twoRooms();
+  const auto route = drive();
+  Mapper m = mapped(w, route);
+  std::vector<Pose2D> second{Pose2D(8.0, -0.5, 2.8)};
+  for (int i = 0; i < 80; ++i) second.push_back(second.back().compose(Pose2D(0.04, 0, 0.01)));
+  auto make = [&](int bounds_per_scan) {
+    RelocalizationOptions ro;
+    ro.bounds_per_scan = bounds_per_scan;
+    return Relocalizer(m.map(), ro, m.options().loop_closure, m.options().registration,
+                       m.options().odometry_error, DriftBound{0.25, 0.2});
+  };
+  Relocalizer whole = make(0);
+  const GlobalMatch g = whole.search(m.builder().hitPoints(scanAt(w, second[0], 100)), 100);
+  ASSERT_TRUE(g.accepted) << g.reason;
+  const int per_scan = static_cast<int>(g.bounds / 8) + 1;
+  struct Placed {
+    size_t scan = 0;
+    Pose2D pose;
+    size_t most_bounds = 0;
+  };
+  auto relocalize = [&](Relocalizer& r) {
+    std::optional<Placed> out;
+    size_t most = 0;
+    for (size_t i = 0; i < second.size() && !out; ++i) {
+      const Relocalization x = r.add(m.builder().hitPoints(scanAt(w, second[i], 100 + int(i))),
+                                     Pose2D(), second[0].between(second[i]), 100 + i);
+      most = std::max(most, x.bounds);
+      if (x.placed) out = Placed{i, x.laser_pose, most};
+    }
+    return out;
+  };
+  const auto at_once = relocalize(whole);
+  Relocalizer spread = make(per_scan);
+  const auto spread_out = relocalize(spread);
+  ASSERT_TRUE(at_once);
+  ASSERT_TRUE(spread_out);
+  EXPECT_EQ(at_once->scan, 2u);  // the search's scan and two agreeing
+  EXPECT_GE(spread_out->scan, 7u);
+  EXPECT_LE(spread_out->scan, 12u);
+  EXPECT_LE(spread_out->most_bounds, static_cast<size_t>(per_scan) + 3);
+  const Pose2D t = inMap(route, second[spread_out->scan]);
+  EXPECT_LT(std::hypot(spread_out->pose.x - t.x, spread_out->pose.y - t.y), 0.05);
+  EXPECT_LT(std::abs(normalizeAngleDiff(spread_out->pose.theta - t.theta)), 1.0 * M_PI / 180);
+  // A search in progress holds its open nodes; once placed, the search's
+  // levels are freed.
+  EXPECT_EQ(spread.memoryBytes(), 0u);
 }
 
 TEST(Localization, PlacesTheRobotFromAnUnknownPoseWithinAFewScans) {

@@ -8,11 +8,15 @@
 // its node's translations, twice as tight as MatchPyramid's decimated
 // blocks; Decisions: relocalization search, in bench/RESULTS.md), the
 // leaves scored as registration scores (MatchPyramid level 0). The optimum
-// is polished by the mapper's
-// registration and judged by the loop detector's checks (loop_closure.h:
-// score, overlap, no second optimum far from it scoring nearly as well); a
+// is polished by the mapper's registration and judged by the loop
+// detector's checks (loop_closure.h: score, overlap, no second optimum far
+// from it scoring nearly as well, searched on from the same open nodes); a
 // pose is given only when several scans in a row find poses that agree with
 // the odometry between them, so that one lucky scan does not place the robot.
+// A search computes a bounded number of bounds per scan and goes on with the
+// next scans (its scan's optimum carried by the odometry), so that a scan's
+// CPU stays bounded while relocalizing or lost (Decisions: relocalization
+// search).
 #pragma once
 
 #include <cstdint>
@@ -46,6 +50,14 @@ struct RelocalizationOptions {
   // it gives up (lost).
   int pyramid_levels = 6;
   int max_bounds = 2000000;
+  // The most bounds a global search computes per scan (0: no limit): it
+  // goes on with the next scans, its optimum moved by the odometry since
+  // (without odometry it runs on its scan alone). lost_bounds_per_scan once
+  // a search found nothing like the scan (no optimum, or one refused for
+  // other reasons than ambiguity): the robot is likely outside the map, and
+  // is searched for in the background until a search finds an optimum.
+  int bounds_per_scan = 500000;
+  int lost_bounds_per_scan = 20000;
   // Points of the scan searched with (a uniform subsample).
   int max_points = 60;
   // With no optimum to verify, the global search runs on every this-many-th
@@ -65,15 +77,18 @@ struct GlobalMatch {
   double second_score = 0.0;     // best grid score far from `pose` (ambiguity)
   double best_grid_score = 0.0;  // the grid score at `pose`, second_score's reference
   Pose2D second_pose;
-  size_t bounds = 0;  // region scores computed (its cost)
+  size_t bounds = 0;  // region scores computed (its cost, over all its scans)
 };
 
 // The relocalizer's verdict on a scan.
 struct Relocalization {
   // Placed: `laser_pose` is where the robot is. Otherwise `agreeing` scans
-  // in a row agree so far (0: none; the robot is lost for now).
+  // in a row agree so far (0: none), and `lost` when the last finished
+  // global search found no acceptable pose.
   bool placed = false;
   int agreeing = 0;
+  bool lost = false;
+  size_t bounds = 0;  // region bounds computed on this scan (its cost)
   std::string reason;
   Pose2D laser_pose;
   GlobalMatch match;  // this scan's global search
@@ -81,59 +96,64 @@ struct Relocalization {
 
 class Relocalizer {
  public:
-  // `map` must outlive the relocalizer and stay unchanged (a frozen map):
-  // its pyramid is built once. `loops`: the thresholds of the loop checks
-  // (min_score, min_overlap, ambiguity_*); `fine`: the mapper's registration
-  // (polish); `odometry`: the agreement's drift allowance.
+  // `map` must outlive the relocalizer and stay unchanged (a frozen map).
+  // The search's levels are built by the first search and freed by reset()
+  // (the robot placed or a new relocalization), so a tracked robot does not
+  // hold them. `loops`: the thresholds of the loop checks (min_score,
+  // min_overlap, ambiguity_*); `fine`: the mapper's registration (polish);
+  // `odometry`: the agreement's drift allowance.
   Relocalizer(const FuzzyGrid& map, const RelocalizationOptions& options,
               const LoopClosureOptions& loops, const RegistrationOptions& fine,
               const OdometryErrorModel& odometry, const DriftBound& unmeasured);
+  ~Relocalizer();
 
-  // The global search for one scan's points (sensor frame), no prediction.
-  GlobalMatch search(const std::vector<WeightedPoint>& points, uint64_t seed) const;
+  // The whole global search for one scan's points (sensor frame), no
+  // prediction, in this call.
+  GlobalMatch search(const std::vector<WeightedPoint>& points, uint64_t seed);
 
   // One scan of a relocalization: its points, the laser's mounting on the
-  // base and the base's odometry (nullopt: not measured). Placed once
-  // agreeing_scans in a row agree with a global optimum.
+  // base and the base's odometry (nullopt: not measured). A global search
+  // computes at most bounds_per_scan bounds a scan and goes on with the
+  // next scans; its optimum, moved by the odometry since the searched scan,
+  // is what they verify. Placed once agreeing_scans in a row agree with it.
   Relocalization add(const std::vector<WeightedPoint>& points, const Pose2D& sensor_pose,
                      const std::optional<Pose2D>& odom, uint64_t seed);
-  // Forget the scans so far (a new relocalization).
+  // Forget the scans so far and the search in progress (a new
+  // relocalization), and free the search's levels.
   void reset();
 
   const RelocalizationOptions& options() const { return options_; }
+  // The search's levels and open nodes held now.
   size_t memoryBytes() const;
 
  private:
-  // Per pyramid level, whether a cell's translations hold a free cell of the
-  // map (the laser stands where the map saw free space: eq. 7 below u).
-  struct FreeLevel {
-    int i0 = 0, j0 = 0, width = 0, height = 0;
-    std::vector<uint8_t> cells;
-    bool at(int i, int j) const {
-      i -= i0, j -= j0;
-      return i >= 0 && j >= 0 && i < width && j < height &&
-             cells[static_cast<size_t>(j) * width + i];
-    }
-  };
-  // Per level k >= 1, every cell a of the grid (offset by origin_) holding
-  // the largest layer value over cells [a, a + 2^k + 1] in x and y (ceil(255 v)):
-  // what a bilinear read of a point moved by a translation in [0, 2^k) cells
-  // can read (bounds_[0] is empty: leaves are scored).
-  struct BoundLevel {
-    std::vector<uint8_t> cells;
-  };
-  int origin_i_ = 0, origin_j_ = 0, width_ = 0, height_ = 0;
-  std::vector<BoundLevel> bounds_;
-  friend struct RelocalizerSearch;
-  void buildBounds(int top);
+  struct Levels;  // the branch and bound's levels over the map (relocalizer.cpp)
+  struct Search;  // one global search, resumable
+  const Levels& levels();
+  std::unique_ptr<Search> start(const std::vector<WeightedPoint>& points, uint64_t seed);
+  // This scan found where the hypothesis, moved by the odometry since its
+  // scan, puts it: agreeing scans counted, placed, or the hypothesis dropped.
+  Relocalization verify(const std::vector<WeightedPoint>& points, const Pose2D& sensor_pose,
+                        const std::optional<Pose2D>& odom, uint64_t seed);
+
   // The pose the last global optimum gives the base, moved along by the
-  // scans that agreed with it since; how many agreed; the odometry's motion
-  // since the last of them.
+  // scans that agreed with it since; the odometry at its scan; how many
+  // agreed; the odometry's motion since its scan.
   std::optional<Pose2D> hypothesis_;
+  std::optional<Pose2D> hypothesis_odom_;
   int agreeing_ = 0;
   MotionSince motion_;
-  size_t scans_ = 0;  // since reset(): which scans the global search runs on
+  size_t scans_ = 0;  // since reset(): which scans a global search starts on
   std::optional<Pose2D> last_odom_;
+  // The search in progress: its scan's odometry and laser mounting, the
+  // motion since, and whether the last finished one found no pose (lost).
+  std::unique_ptr<Search> search_;
+  std::optional<Pose2D> search_odom_;
+  Pose2D search_sensor_;
+  MotionSince search_motion_;
+  size_t search_scan_ = 0;
+  bool lost_ = false;
+  bool outside_ = false;  // the last finished search found nothing like its scan
 
   const FuzzyGrid& map_;
   RelocalizationOptions options_;
@@ -142,8 +162,8 @@ class Relocalizer {
   OdometryErrorModel odometry_;
   DriftBound unmeasured_;
   int min_ix_ = 0, min_iy_ = 0, max_ix_ = -1, max_iy_ = -1;  // the map's cells
-  std::unique_ptr<MatchPyramid> pyramid_;                    // level 0 only: the leaves' scores
-  std::vector<FreeLevel> free_;                              // free_[k]: level k
+  bool has_map_ = false;
+  std::unique_ptr<Levels> levels_;
 };
 
 }  // namespace fuzzy_slam

@@ -94,7 +94,7 @@ MapperResult Mapper::localizeScan(const Scan& input, const std::optional<Pose2D>
     res.registration.pose = r.match.pose;
     res.registration.score = r.match.score;
     res.registration.overlap = r.match.overlap;
-    res.registration.evaluations = static_cast<int>(r.match.bounds);
+    res.registration.evaluations = static_cast<int>(r.bounds);
     localization_reason_ = r.reason;
     if (r.placed) {
       restartTracking();
@@ -107,7 +107,7 @@ MapperResult Mapper::localizeScan(const Scan& input, const std::optional<Pose2D>
     } else {
       res.registration.failure = r.reason;
       res.status = MapperResult::Status::RegistrationFailed;
-      localization_ = r.agreeing > 0 ? LocalizationState::Relocalizing : LocalizationState::Lost;
+      localization_ = r.lost ? LocalizationState::Lost : LocalizationState::Relocalizing;
       res.message = toString(localization_) + ": " + r.reason;
     }
   }

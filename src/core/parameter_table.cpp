@@ -478,7 +478,15 @@ std::vector<Parameter<RelocalizationOptions>> buildRelocalization() {
   t.integer("relocalization/pyramid_levels", closed(1, 12), &O::pyramid_levels,
             "Branch and bound: pyramid levels above the grid");
   t.integer("relocalization/max_bounds", atLeast(1), &O::max_bounds,
-            "Most region bounds one scan's global search computes before it gives up (lost)");
+            "Most region bounds one global search computes before it gives up (lost)");
+  t.integer("relocalization/bounds_per_scan", atLeast(0), &O::bounds_per_scan,
+            "Most region bounds a global search computes per scan (0: no limit); it goes on "
+            "with the next scans, its optimum moved by the odometry since (without odometry "
+            "it runs on its scan alone)");
+  t.integer("relocalization/lost_bounds_per_scan", atLeast(0), &O::lost_bounds_per_scan,
+            "... once a search found nothing like the scan in the map (no optimum, or one "
+            "refused for other reasons than ambiguity): the robot searched for in the "
+            "background");
   t.integer("relocalization/max_points", atLeast(10), &O::max_points,
             "Scan points the global search uses (a uniform subsample)");
   t.integer("relocalization/search_every", atLeast(1), &O::search_every,
