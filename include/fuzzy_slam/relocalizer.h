@@ -56,7 +56,7 @@ struct RelocalizationOptions {
   // a search found nothing like the scan (no optimum, or one refused for
   // other reasons than ambiguity): the robot is likely outside the map, and
   // is searched for in the background until a search finds an optimum.
-  int bounds_per_scan = 500000;
+  int bounds_per_scan = 1000000;
   int lost_bounds_per_scan = 20000;
   // Points of the scan searched with (a uniform subsample).
   int max_points = 60;
