@@ -38,9 +38,9 @@ enum class MapperMode { Mapping, Localization };
 
 // Where localization stands after a scan: Off (mapping); Localized (tracked
 // in the map); Relocalizing (no pose yet: the global search has not placed
-// the robot, some scans in a row agree so far or none was searched); Lost
-// (the last scan's global search found no acceptable pose, e.g. a map of
-// another building).
+// the robot, some scans in a row agree so far or a first search is under
+// way); Lost (the last finished global search found no acceptable pose, e.g.
+// a map of another building, while the next one is under way).
 enum class LocalizationState { Off, Localized, Relocalizing, Lost };
 std::string toString(LocalizationState s);  // "off", "localized", "relocalizing", "lost"
 
