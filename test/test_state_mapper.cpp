@@ -208,6 +208,35 @@ TEST(StateMapper, ANewLogStartsAtTheGivenPose) {
   EXPECT_LT(worst, 0.05) << "m from the uninterrupted run";
 }
 
+TEST(StateMapper, TheRunChoosesTheModeAndTheGlobalSearchTheStateTheRest) {
+  // relocalization/* and mapper/mode do not shape the saved map: a run's own
+  // values are used (and not reported as overridden); what shaped the map
+  // stays the state's.
+  const Drive d = officeDrive(1);
+  ScratchDir dir;
+  const std::string path = dir.file("state.fzs");
+  const MapperOptions saved = loopOptions();
+  Mapper m(saved);
+  feed(m, d, 0, 40);
+  io::saveMapperState(path, m);
+  MapperOptions run = saved;
+  run.relocalization.bounds_per_scan = saved.relocalization.bounds_per_scan / 4;
+  run.relocalization.lost_bounds_per_scan = saved.relocalization.lost_bounds_per_scan * 2;
+  run.mode = MapperMode::Localization;
+  run.registration.window_xy = saved.registration.window_xy * 2;
+  const std::unique_ptr<Mapper> loaded = io::loadMapperState(path, &run);
+  EXPECT_EQ(loaded->options().relocalization.bounds_per_scan, run.relocalization.bounds_per_scan);
+  EXPECT_EQ(loaded->options().relocalization.lost_bounds_per_scan,
+            run.relocalization.lost_bounds_per_scan);
+  EXPECT_EQ(loaded->options().registration.window_xy, saved.registration.window_xy);
+  const std::vector<std::string> differ = io::optionDifferences(loaded->options(), run);
+  ASSERT_EQ(differ.size(), 1u);
+  EXPECT_EQ(differ[0].rfind("registration/window_xy: ", 0), 0u) << differ[0];
+  // Without the run's options the state's own are used.
+  EXPECT_EQ(io::loadMapperState(path)->options().relocalization.bounds_per_scan,
+            saved.relocalization.bounds_per_scan);
+}
+
 TEST(StateMapper, DamagedOrNewerFilesAreRefusedWithAMessage) {
   const Drive d = officeDrive(1);
   ScratchDir dir;

@@ -474,8 +474,9 @@ void saveMapperState(const std::string& path, Mapper& mapper) {
   writeStateFile(path, mapperSections(mapper));
 }
 
-std::unique_ptr<Mapper> mapperFromState(const StateFile& file) {
-  const MapperOptions options = optionsFromState(file);  // names the file itself
+std::unique_ptr<Mapper> mapperFromState(const StateFile& file, const MapperOptions* run) {
+  MapperOptions options = optionsFromState(file);         // names the file itself
+  if (run) options.relocalization = run->relocalization;  // the run's (runChooses)
   std::string section;
   try {
     MapperState s{MapperTracking(),
@@ -513,8 +514,12 @@ std::unique_ptr<Mapper> mapperFromState(const StateFile& file) {
   }
 }
 
-std::unique_ptr<Mapper> loadMapperState(const std::string& path) {
-  return mapperFromState(readStateFile(path));
+std::unique_ptr<Mapper> loadMapperState(const std::string& path, const MapperOptions* run) {
+  return mapperFromState(readStateFile(path), run);
+}
+
+bool runChooses(const std::string& parameter) {
+  return parameter == "mapper/mode" || parameter.rfind("relocalization/", 0) == 0;
 }
 
 void startFromState(Mapper& mapper, MapperMode mode, const std::optional<Pose2D>& start) {
@@ -530,8 +535,7 @@ std::vector<std::string> optionDifferences(const MapperOptions& saved,
                                            const MapperOptions& requested) {
   std::vector<std::string> out;
   for (const MapperParameter& p : mapperParameters()) {
-    // The mode is the run's choice (map on, or localize in the saved map).
-    if (p.name == "mapper/mode") continue;
+    if (runChooses(p.name)) continue;
     const std::string a = paramText(p, saved), b = paramText(p, requested);
     if (a != b) out.push_back(p.name + ": " + a + " (state) vs " + b + " (requested)");
   }

@@ -478,7 +478,7 @@ const std::vector<TrajectoryEntry>& FuzzySlamNodelet::path() const {
 std::string FuzzySlamNodelet::loadState(const std::string& path,
                                         const std::optional<Pose2D>& start) {
   // Caller holds mapper_mutex_. Decoded whole into a fresh mapper first.
-  std::unique_ptr<Mapper> loaded = io::loadMapperState(path);
+  std::unique_ptr<Mapper> loaded = io::loadMapperState(path, &options_.mapper);
   // The mode is the parameters', whatever mode the state was saved in.
   io::startFromState(*loaded, localization_mode_ ? MapperMode::Localization : MapperMode::Mapping,
                      start);

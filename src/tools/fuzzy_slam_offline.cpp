@@ -257,12 +257,13 @@ int main(int argc, char** argv) {
   std::unique_ptr<Mapper> loaded;
   if (!args.load_state.empty()) {
     try {
-      loaded = io::loadMapperState(args.load_state);
+      loaded = io::loadMapperState(args.load_state, &setup.options);
     } catch (const io::StateFileError& e) {
       std::cerr << "fuzzy_slam_offline: " << e.what() << "\n";
       return kExitInput;
     }
-    // The saved submaps and map were shaped by the state's options: they win.
+    // The saved submaps and map were shaped by the state's options: they win,
+    // but for those the run chooses (io::runChooses).
     for (const std::string& d : io::optionDifferences(loaded->options(), setup.options))
       std::cerr << "fuzzy_slam_offline: " << args.load_state
                 << ": the state's option is used: " << d << "\n";

@@ -38,11 +38,19 @@ std::vector<StateSection> mapperSections(const Mapper& mapper);
 // `path`. Throws StateFileError.
 void saveMapperState(const std::string& path, Mapper& mapper);
 
-// A mapper with the file's options and state. Throws StateFileError naming
-// the file: the container's refusals (truncated, corrupt, foreign, newer),
-// a section that does not decode, or sections that disagree.
-std::unique_ptr<Mapper> mapperFromState(const StateFile& file);
-std::unique_ptr<Mapper> loadMapperState(const std::string& path);
+// A mapper with the file's options and state; given the run's options,
+// with the parameters the run chooses (runChooses) taken from them. Throws
+// StateFileError naming the file: the container's refusals (truncated,
+// corrupt, foreign, newer), a section that does not decode, or sections that
+// disagree.
+std::unique_ptr<Mapper> mapperFromState(const StateFile& file, const MapperOptions* run = nullptr);
+std::unique_ptr<Mapper> loadMapperState(const std::string& path,
+                                        const MapperOptions* run = nullptr);
+
+// The parameters a run chooses over a loaded state's, since they do not shape
+// the saved map: mapper/mode (map on, or localize in it) and relocalization/*
+// (how the global search places the robot in it).
+bool runChooses(const std::string& parameter);
 
 // A loaded mapper goes on with a new log in the run's `mode`: localization
 // in the frozen map, the pose unknown (Mapper::startLocalization; `start` not
@@ -53,8 +61,8 @@ void startFromState(Mapper& mapper, MapperMode mode, const std::optional<Pose2D>
 
 // The parameters `requested` sets otherwise than the state's `saved`
 // ("name: VALUE (state) vs VALUE (requested)"), for the message that the
-// state's options win: they shaped the saved map and submaps. Not mapper/mode:
-// the run chooses it (mapping on, or localization in the saved map).
+// state's options win: they shaped the saved map and submaps. Not those the
+// run chooses (runChooses).
 std::vector<std::string> optionDifferences(const MapperOptions& saved,
                                            const MapperOptions& requested);
 
