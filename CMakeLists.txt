@@ -26,8 +26,9 @@ find_package(mrpt-hwdrivers REQUIRED)
 find_package(mrpt-graphslam REQUIRED)
 find_package(Threads REQUIRED)
 
-# The save_map service type (srv/SaveMap.srv): a path in, errors back out.
-add_service_files(FILES SaveMap.srv SaveState.srv LoadState.srv)
+# The service types (srv/): save_map, save_state and load_state of the nodelet,
+# teleport of the simulated robot (scripts/sim_ros_node.py).
+add_service_files(FILES SaveMap.srv SaveState.srv LoadState.srv Teleport.srv)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 
 catkin_package(

@@ -11,6 +11,9 @@ Publishes
   ~route_finished (std_msgs/Bool, latched)  true once the route is driven
 Service ~unplug (std_srvs/SetBool): true pulls the sensor's cable (TCP port closed, pty hung
   up) while the robot drives on; false plugs it in again (same port / link, fresh device).
+Service ~teleport (fuzzy_slam/Teleport: x y in ~truth_frame): the kidnapped robot, set down
+  at the route point nearest (x, y), heading along the route, driving on; the odometry
+  does not see the jump (Simulation.teleport). Answers with the pose set down at.
 Writes ~truth_tum (exact laser poses at every sweep) and ~odom_tum (odometry laser poses).
 
 Private parameters: tcp_port (10940; -1 = no TCP), tcp_host, pty_link ("" = no pty),
@@ -30,7 +33,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 import rospy  # noqa: E402
 import tf2_ros  # noqa: E402
-from geometry_msgs.msg import TransformStamped  # noqa: E402
+from geometry_msgs.msg import Pose2D, TransformStamped  # noqa: E402
 from nav_msgs.msg import Odometry  # noqa: E402
 from std_msgs.msg import Bool  # noqa: E402
 from std_srvs.srv import SetBool, SetBoolResponse  # noqa: E402
@@ -38,6 +41,8 @@ from std_srvs.srv import SetBool, SetBoolResponse  # noqa: E402
 from fuzzy_slam_sim.cli import SweepRecorder, start_emulator  # noqa: E402
 from fuzzy_slam_sim.simulation import SimParams, Simulation, SimulationRun  # noqa: E402
 from fuzzy_slam_sim.tum import TumWriter  # noqa: E402
+
+from fuzzy_slam.srv import Teleport, TeleportResponse  # noqa: E402
 
 
 def _quaternion(yaw):
@@ -101,6 +106,7 @@ class SimNode:
             self.static_tf.sendTransform(_transform(rospy.Time.now(), self.frames.base,
                                                     self.frames.laser, params.laser_mount))
         rospy.Service("~unplug", SetBool, self.on_unplug)
+        rospy.Service("~teleport", Teleport, self.on_teleport)
         rospy.loginfo("fuzzy_slam_sim: virtual URG-04LX ready (%s); route %.1f m, speedup %g",
                       where, self.sim.route.length, self.speedup)
 
@@ -112,6 +118,15 @@ class SimNode:
         except OSError as e:
             return SetBoolResponse(False, "cannot plug the virtual URG in again: %s" % e)
         return SetBoolResponse(True, "unplugged" if req.data else "plugged in")
+
+    def on_teleport(self, req):
+        """~teleport x y: the robot carried to the route point nearest (x, y) unseen by
+        its wheels."""
+        x, y, yaw = self.sim.teleport(req.x, req.y)
+        rospy.loginfo("fuzzy_slam_sim: teleported to (%.2f, %.2f, %.0f deg)", x, y,
+                      math.degrees(yaw))
+        return TeleportResponse(True, "set down at the route point nearest (%.2f, %.2f)"
+                                % (req.x, req.y), Pose2D(x, y, yaw))
 
     def on_tick(self, stamp, state):
         t = rospy.Time.from_sec(stamp)

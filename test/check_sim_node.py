@@ -12,6 +12,8 @@ import rostest
 import tf2_ros
 from nav_msgs.msg import Odometry
 
+from fuzzy_slam.srv import Teleport
+
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "scripts"))
 from fuzzy_slam_sim.tum import read_tum  # noqa: E402
 
@@ -73,6 +75,32 @@ class SimNodeTest(unittest.TestCase):
         self.assertAlmostEqual(rows[0][1], 0.145, places=5)
         self.assertTrue(all(b[0] > a[0] for a, b in zip(rows, rows[1:])))
         self.assertLess(abs(rows[-1][0] - time.time()), 5.0)
+
+    def test_teleport_moves_the_truth_and_not_the_odometry(self):
+        odom, truth = [], []
+        rospy.Subscriber("odom", Odometry, odom.append, queue_size=1000)
+        rospy.Subscriber("ground_truth", Odometry, truth.append, queue_size=1000)
+        rospy.wait_for_service("fuzzy_slam_sim/teleport", timeout=30)
+        deadline = time.time() + 30
+        while time.time() < deadline and (len(truth) < 10 or len(odom) < 10):
+            time.sleep(0.05)
+        r = rospy.ServiceProxy("fuzzy_slam_sim/teleport", Teleport)(-2.0, 4.5)
+        self.assertTrue(r.success, r.message)
+        # Set down on the west leg (x = -2), driven southwards.
+        self.assertAlmostEqual(r.pose.x, -2.0, places=6)
+        self.assertAlmostEqual(r.pose.y, 4.5, delta=0.011)
+        self.assertAlmostEqual(r.pose.theta, -math.pi / 2, places=6)
+        jump = rospy.Time.now()
+        time.sleep(1.0)
+        later = [m for m in list(truth) if m.header.stamp > jump]
+        self.assertTrue(later)
+        self.assertAlmostEqual(later[0].pose.pose.position.x, -2.0, places=6)
+        self.assertLess(abs(later[0].pose.pose.position.y - 4.5), 0.5)
+        # The odometry goes on from where it was: no step bigger than a tick's motion.
+        steps = [math.hypot(b.pose.pose.position.x - a.pose.pose.position.x,
+                            b.pose.pose.position.y - a.pose.pose.position.y)
+                 for a, b in zip(odom, odom[1:])]
+        self.assertLess(max(steps), 0.05)
 
 
 if __name__ == "__main__":

@@ -231,6 +231,21 @@ class RobotTest(unittest.TestCase):
             self.assertGreaterEqual(err, lo)
             self.assertLessEqual(err, hi)
 
+    def test_teleport_moves_the_truth_and_not_the_odometry(self):
+        sim = Simulation(SimParams())
+        for _ in range(500):  # 10 s: a few metres along the south leg (y = 0, heading +x)
+            before = sim.tick()
+        placed = sim.teleport(4.3, 6.8)  # onto the north leg, driven westwards (-x)
+        np.testing.assert_allclose(placed, (4.3, 7.0, math.pi), atol=0.011)
+        after = sim.tick()
+        self.assertAlmostEqual(after.true_pose[1], 7.0, places=6)
+        self.assertLess(after.true_pose[0], placed[0])  # driving on from there
+        step = math.hypot(after.odom_pose[0] - before.odom_pose[0],
+                          after.odom_pose[1] - before.odom_pose[1])
+        self.assertLess(step, 0.02)  # one tick's motion (0.4 m/s * 20 ms), not the jump
+        self.assertAlmostEqual(after.odom_pose[2], before.odom_pose[2], places=2)
+        self.assertLess(abs(after.true_velocity[1]), 0.5)  # no turn rate from the jump
+
     def test_same_seed_same_run(self):
         a, b = Simulation(SimParams(seed=7)), Simulation(SimParams(seed=7))
         for _ in range(300):

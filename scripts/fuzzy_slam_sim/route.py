@@ -94,6 +94,14 @@ class Route:
                 return piece.pose(min(s - s0, piece.length))
         return self._pieces[0][1].pose(0.0)
 
+    def nearest(self, x, y, near_s):
+        """The arc length of the route point nearest (x, y) within the lap holding near_s
+        (1 cm steps)."""
+        lap0 = math.floor(min(max(near_s, 0.0), self.length) / self.lap_length) * self.lap_length
+        candidates = np.arange(lap0, min(lap0 + self.lap_length, self.length), 0.01)
+        d2 = [(px - x) ** 2 + (py - y) ** 2 for px, py, _ in map(self.pose_at, candidates)]
+        return float(candidates[int(np.argmin(d2))])
+
     def on_arc(self, s):
         for s0, piece in reversed(self._pieces):
             if s >= s0:

@@ -66,19 +66,30 @@ class Simulation:
         self.dt = 1.0 / params.physics_hz
         self.ticks_per_scan = max(1, int(round(params.physics_hz / params.scan_hz)))
         self.tick_count = 0
+        self._lock = threading.Lock()  # tick() and teleport() come from different threads
 
     @property
     def finished(self):
         return self.driver.finished
 
     def tick(self) -> TickState:
-        prev = self.true_pose
-        self.true_pose = self.driver.step(self.dt)
-        self.odometry.update(prev, self.true_pose, self.dt)
-        self.tick_count += 1
-        return TickState(self.tick_count * self.dt, self.true_pose, self.odometry.pose,
-                         (self.driver.v, _wrap(self.true_pose[2] - prev[2]) / self.dt),
-                         (self.odometry.v, self.odometry.w))
+        with self._lock:
+            prev = self.true_pose
+            self.true_pose = self.driver.step(self.dt)
+            self.odometry.update(prev, self.true_pose, self.dt)
+            self.tick_count += 1
+            return TickState(self.tick_count * self.dt, self.true_pose, self.odometry.pose,
+                             (self.driver.v, _wrap(self.true_pose[2] - prev[2]) / self.dt),
+                             (self.odometry.v, self.odometry.w))
+
+    def teleport(self, x, y):
+        """The kidnapped robot: set down at the route point nearest (x, y) (world frame) in
+        the lap it is driving, heading along the route, and driving on from there. The wheels
+        do not turn during the jump, so the odometry does not see it. Returns the new pose."""
+        with self._lock:
+            self.driver.s = self.route.nearest(x, y, self.driver.s)
+            self.true_pose = self.route.pose_at(self.driver.s)
+            return self.true_pose
 
     @property
     def sweep_due(self):
