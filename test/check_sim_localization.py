@@ -4,7 +4,11 @@ for a lap and saves the state (~save_state). Phase 2 starts fuzzy_slam_node in
 mapper/mode localization on that file with the robot elsewhere on the route and its
 odometry starting at zero there: the diagnostics say relocalizing before any scan, then
 localized; tf map -> base_link matches the simulator's truth (in the saved map's frame);
-/map is the saved map, sent once; ~load_state takes it again and relocalizes. Without a usable ~state_file the mode refuses to start."""
+/map is the saved map, sent once; ~load_state takes it again and relocalizes. Without a usable ~state_file the mode refuses to start.
+Phase 3, the kidnapped robot: localized, then carried elsewhere (Simulation.teleport, the
+odometry unaware): within MAX_SCANS_TO_NOTICE scans the poses stop and the `localization`
+diagnostics leave OK (`mapping` stays OK: the map is frozen), tf keeps the last good
+map -> odom while not localized, then localized again and tf against the truth as in phase 2."""
 
 import math
 import os
@@ -37,6 +41,15 @@ START_AFTER = 30.0  # phase 2: the robot starts this far along the route (s of d
 # Accuracy of the localized pose against the truth (the mapped map's own error included).
 MAX_XY_ERROR = 0.15  # m
 MAX_YAW_ERROR = math.radians(3.0)
+# Phase 3, the kidnapped robot: tracked on the east leg, carried to the west leg (world frame,
+# 12 m away, heading south instead of north); its odometry does not see it.
+KIDNAP_TO = (-2.0, 4.5)
+# Scans after the jump by which the tracking must have noticed it (no pose published): the
+# global check of the tracked pose runs at most every relocalization/check_every (20) scans.
+MAX_SCANS_TO_NOTICE = 20
+# map -> odom while not localized against the last good one (a tracking correction or two).
+HELD_XY = 0.02  # m
+HELD_YAW = math.radians(0.5)
 
 
 def compose(a, b):
@@ -65,7 +78,7 @@ class SimLocalization(unittest.TestCase):
         cls.poses = []
         cls.maps = []
         rospy.Subscriber("/pose", PoseWithCovarianceStamped, cls._pose_cb, queue_size=50)
-        cls.tf_buffer = tf2_ros.Buffer()
+        cls.tf_buffer = tf2_ros.Buffer(rospy.Duration(120))  # phase 3 looks a while back
         cls.tf_listener = tf2_ros.TransformListener(cls.tf_buffer)
         cls.diagnostics = Diagnostics()
         cls.map_to_world = None  # the saved map's frame in the simulator's world
@@ -97,6 +110,34 @@ class SimLocalization(unittest.TestCase):
         text = log.read()
         log.close()
         return text
+
+    def tf_pose(self, parent, child, stamp):
+        """tf parent -> child at stamp (x, y, yaw), None when tf has none."""
+        try:
+            t = self.tf_buffer.lookup_transform(parent, child, stamp, rospy.Duration(2))
+        except tf2_ros.TransformException:
+            return None
+        return (t.transform.translation.x, t.transform.translation.y,
+                yaw_of(t.transform.rotation))
+
+    def assert_tracks_the_truth(self, source, what, after_ns=0):
+        """tf map -> base_link at the stamps of 20 recent scans (later than after_ns)
+        within MAX_XY_ERROR / MAX_YAW_ERROR of the simulator's truth in the map's frame."""
+        errors = []
+        recent = [e for e in sorted(source.truth.copy().items()) if e[0] > after_ns][-25:-5]
+        for stamp_ns, truth in recent:
+            tf_pose = self.tf_pose("map", "base_link", rospy.Time(0, stamp_ns))
+            if tf_pose is None:
+                continue
+            d = relative(compose(self.map_to_world, truth), tf_pose)
+            errors.append((math.hypot(d[0], d[1]), abs(d[2])))
+        self.assertGreaterEqual(len(errors), 10, "map -> base_link at the scans' stamps")
+        worst_xy = max(e[0] for e in errors)
+        worst_yaw = max(e[1] for e in errors)
+        rospy.loginfo("%s: worst %.3f m, %.2f deg over %d scans", what, worst_xy,
+                      math.degrees(worst_yaw), len(errors))
+        self.assertLess(worst_xy, MAX_XY_ERROR)
+        self.assertLess(worst_yaw, MAX_YAW_ERROR)
 
     def test_1_map_a_lap_and_save(self):
         node, log = self.start_node("mapping")
@@ -159,25 +200,7 @@ class SimLocalization(unittest.TestCase):
             self.assertEqual(self.diagnostics.status["localization"][0], DiagnosticStatus.OK)
             # Compare a few seconds of tracking: tf map -> base_link at scans' stamps.
             source.wait_scans(30)
-            errors = []
-            for stamp_ns, truth in sorted(source.truth.items())[-25:-5]:
-                stamp = rospy.Time(0, stamp_ns)
-                try:
-                    t = self.tf_buffer.lookup_transform("map", "base_link", stamp,
-                                                        rospy.Duration(2))
-                except tf2_ros.TransformException:
-                    continue
-                tf_pose = (t.transform.translation.x, t.transform.translation.y,
-                           yaw_of(t.transform.rotation))
-                d = relative(compose(self.map_to_world, truth), tf_pose)
-                errors.append((math.hypot(d[0], d[1]), abs(d[2])))
-            self.assertGreaterEqual(len(errors), 10, "map -> base_link at the scans' stamps")
-            worst_xy = max(e[0] for e in errors)
-            worst_yaw = max(e[1] for e in errors)
-            rospy.loginfo("localized: worst %.3f m, %.2f deg over %d scans", worst_xy,
-                          math.degrees(worst_yaw), len(errors))
-            self.assertLess(worst_xy, MAX_XY_ERROR)
-            self.assertLess(worst_yaw, MAX_YAW_ERROR)
+            self.assert_tracks_the_truth(source, "localized")
             self.assertGreaterEqual(self.diagnostics.number("localization", "relocalizations"), 1)
             # /map: the saved map, latched, sent once (it does not change).
             with self.lock:
@@ -191,6 +214,109 @@ class SimLocalization(unittest.TestCase):
             self.diagnostics.wait_number("localization", "relocalizations", lambda n: n >= 2, 120)
             wait_for(lambda: self.diagnostics.value("localization", "state") == "localized",
                      60, "localized again")
+        finally:
+            if source:
+                source.stop()
+            text = self.stop_node(node, log)
+        self.assertNotIn("[FATAL]", text)
+
+    def test_4_relocalizes_after_a_kidnapping(self):
+        self.assertIsNotNone(self.map_to_world, "phase 1 did not save a map")
+        with self.lock:
+            self.poses[:] = []
+        self.tf_buffer.clear()
+        self.diagnostics.clear()  # phase 2's node said localized
+        node, log = self.start_node("kidnapping", "_mapper/mode:=localization",
+                                    "_state_file:=" + self.state)
+        source = None
+        try:
+            wait_for(lambda: self.diagnostics.value("localization", "state") is not None, 60,
+                     "the localization diagnostics")
+            source = SimScanSource(speedup=SPEEDUP, seed=3, start_after=START_AFTER)
+            wait_for(lambda: self.diagnostics.value("localization", "state") == "localized",
+                     120, "localized")
+            source.wait_scans(30)
+            self.assert_tracks_the_truth(source, "before the kidnapping")
+            relocalizations = self.diagnostics.number("localization", "relocalizations")
+            seen = self.diagnostics.seen("localization")
+            seen_mapping = self.diagnostics.seen("mapping")
+            with self.lock:
+                posed_before = len(self.poses)
+            jump_ns = source.last_tick[0].to_nsec()
+            placed = source.teleport(*KIDNAP_TO)
+            rospy.loginfo("kidnapped at %.3f to (%.2f, %.2f, %.0f deg)", jump_ns * 1e-9,
+                          placed[0], placed[1], math.degrees(placed[2]))
+            # The global search places the robot again.
+            self.diagnostics.wait_number("localization", "relocalizations",
+                                         lambda n: n >= relocalizations + 1, 120)
+            wait_for(lambda: self.diagnostics.value("localization", "state") == "localized",
+                     60, "localized again")
+            source.wait_scans(30)
+            # The scans after the jump: first (wrongly) tracked ones, then the ones not
+            # localized (no pose), then the relocalized ones.
+            with self.lock:
+                posed = {p.header.stamp.to_nsec() for p in self.poses[posed_before:]}
+            scans = sorted(ns for ns in source.truth.copy() if ns > jump_ns)
+            unposed = [i for i, ns in enumerate(scans) if ns not in posed]
+            after = self.diagnostics.since("localization", seen)
+            rle = []
+            for i, ns in enumerate(scans):
+                c = "P" if ns in posed else "u"
+                if rle and rle[-1][0] == c:
+                    rle[-1][1] += 1
+                else:
+                    rle.append([c, 1])
+            rospy.loginfo("after the jump, scans posed (P) and not (u): %s", rle)
+            mapping = self.diagnostics.since("mapping", seen_mapping)
+            rospy.loginfo("after the jump: %s scans tracked, %d not localized, posed again "
+                          "from scan %s; localization diagnostics %s; mapping %s",
+                          unposed[0] if unposed else "all", len(unposed),
+                          unposed[-1] + 1 if unposed else "-", after, mapping)
+            self.assertTrue(unposed, "a pose for every scan after the jump")
+            self.assertLessEqual(unposed[0], MAX_SCANS_TO_NOTICE)
+            # No false pose once noticed: every pose from then on is the truth.
+            with self.lock:
+                late = [p for p in self.poses[posed_before:]
+                        if p.header.stamp.to_nsec() in source.truth and
+                        p.header.stamp.to_nsec() >= scans[MAX_SCANS_TO_NOTICE]]
+            self.assertGreater(len(late), 10)
+            off = [relative(compose(self.map_to_world, source.truth[p.header.stamp.to_nsec()]),
+                            pose_of(p)) for p in late]
+            worst_xy = max(math.hypot(d[0], d[1]) for d in off)
+            worst_yaw = max(abs(d[2]) for d in off)
+            rospy.loginfo("poses from scan %d after the jump on: worst %.3f m, %.2f deg over %d",
+                          MAX_SCANS_TO_NOTICE, worst_xy, math.degrees(worst_yaw), len(late))
+            self.assertLess(worst_xy, MAX_XY_ERROR)
+            self.assertLess(worst_yaw, MAX_YAW_ERROR)
+            # The diagnostics left OK (WARN relocalizing or ERROR lost, the last good
+            # transform kept on tf) and came back to OK.
+            left = [(lv, m) for lv, m in after if lv != DiagnosticStatus.OK]
+            self.assertTrue(left, "the localization diagnostics never left OK: %s" % after)
+            for level, message in left:
+                self.assertIn((level, message.split(":")[0]),
+                              ((DiagnosticStatus.WARN, "relocalizing"),
+                               (DiagnosticStatus.ERROR, "lost")))
+                self.assertIn("the last good transform stays on tf", message)
+            self.assertEqual(after[-1][0], DiagnosticStatus.OK)
+            # `mapping` does not repeat it: in localization mode it says the map is frozen.
+            self.assertTrue(mapping)
+            for level, message in mapping:
+                self.assertEqual(level, DiagnosticStatus.OK, message)
+                self.assertIn("map frozen", message)
+            # While not localized, map -> odom stays the last good one: where the scans before
+            # the jump put it (up to a last correction), not moved by the lost tracking.
+            good = self.tf_pose("map", "odom", rospy.Time(0, jump_ns))
+            held = [self.tf_pose("map", "odom", rospy.Time(0, scans[i])) for i in unposed]
+            self.assertNotIn(None, held)
+            moved = max(math.hypot(h[0] - good[0], h[1] - good[1]) for h in held)
+            turned = max(abs(relative(good, h)[2]) for h in held)
+            rospy.loginfo("map -> odom while not localized: %.4f m, %.3f deg from the last good",
+                          moved, math.degrees(turned))
+            self.assertLess(moved, HELD_XY)
+            self.assertLess(turned, HELD_YAW)
+            # Relocalized: the truth again, from the first pose after the gap on.
+            self.assert_tracks_the_truth(source, "relocalized after the kidnapping",
+                                         after_ns=scans[unposed[-1]])
         finally:
             if source:
                 source.stop()

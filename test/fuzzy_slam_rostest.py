@@ -170,6 +170,11 @@ class SimScanSource:
             next_wake += period
             time.sleep(max(0.0, next_wake - time.time()))
 
+    def teleport(self, x, y):
+        """The kidnapped robot (Simulation.teleport): carried to the route point nearest
+        (x, y), its odometry not seeing the jump. Returns the new true base pose."""
+        return self.sim.teleport(x, y)
+
     def fresh_scan(self):
         """A scan seen from where the robot is now, stamped like the odometry just sent (for
         checkers that inject scans while the stream is stopped)."""
@@ -193,6 +198,7 @@ class Diagnostics:
         self.node_name = node_name
         self.lock = threading.Lock()
         self.status = {}
+        self.history = {}  # task -> every (level, message) received, in order
         self.updates = 0  # diagnostics messages of this node received
         rospy.Subscriber("/diagnostics", DiagnosticArray, self._cb, queue_size=10)
 
@@ -203,8 +209,10 @@ class Diagnostics:
             for s in msg.status:
                 prefix = self.node_name + ": "
                 if s.name.startswith(prefix):
-                    self.status[s.name[len(prefix):]] = (s.level, s.message,
-                                                         {kv.key: kv.value for kv in s.values})
+                    task = s.name[len(prefix):]
+                    self.status[task] = (s.level, s.message,
+                                         {kv.key: kv.value for kv in s.values})
+                    self.history.setdefault(task, []).append((s.level, s.message))
 
     def wait_fresh(self, updates=2, timeout=30.0):
         """Wait for `updates` new diagnostics messages (the updater runs at 1 Hz), so that the
@@ -212,6 +220,22 @@ class Diagnostics:
         with self.lock:
             target = self.updates + updates
         wait_for(lambda: self.updates >= target, timeout, "%d fresh diagnostics" % updates)
+
+    def clear(self):
+        """Forget what was received (a node of the same name started again)."""
+        with self.lock:
+            self.status.clear()
+            self.history.clear()
+
+    def seen(self, task):
+        """How many statuses of `task` were received so far (an index into history)."""
+        with self.lock:
+            return len(self.history.get(task, []))
+
+    def since(self, task, index):
+        """The (level, message) statuses of `task` received after the first `index`."""
+        with self.lock:
+            return list(self.history.get(task, [])[index:])
 
     def value(self, task, key):
         with self.lock:

@@ -1,5 +1,6 @@
 // Relocalizer and the mapper's localization mode: a robot in a mapped
-// synthetic world placed from an unknown pose, a kidnapped one found again,
+// synthetic world placed from an unknown pose, a kidnapped one found again (also in a
+// place that looks like the one it was tracked in),
 // a scan of another world placed nowhere, and the frozen map left as it was.
 #include <gtest/gtest.h>
 
@@ -30,6 +31,27 @@ World twoRooms() {
   w.addBox(7.0, 1.0, 8.0, 1.6);
   w.addBox(8.5, -2.0, 9.0, -0.8);
   w.segments.push_back({6.0, -2.5, 6.8, -1.6});
+  return w;
+}
+
+// A hall whose walls look the same turned half round about its centre, the
+// furniture all in its east half: a look-alike place for the walls alone.
+World symmetricHall() {
+  World w;
+  w.addBox(-4, -2, 4, 2);
+  w.addBox(1.5, -1.9, 2.5, -1.6);
+  w.addBox(3.0, 0.8, 3.6, 1.4);
+  w.addBox(2.8, -1.0, 3.3, -0.6);
+  w.segments.push_back({1.0, 2.0, 2.0, 1.4});
+  w.addBox(0.3, 1.4, 0.9, 1.9);
+  w.addBox(0.6, -1.9, 1.2, -1.3);
+  w.addBox(3.4, -1.8, 3.9, -1.3);
+  w.addBox(2.2, 1.5, 2.8, 1.9);
+  w.addBox(1.6, 0.6, 2.0, 1.0);
+  w.addBox(3.5, -0.3, 3.9, 0.3);
+  w.segments.push_back({1.8, -1.2, 2.4, -0.7});
+  w.addBox(0.2, 0.9, 0.6, 1.2);
+  w.addBox(0.2, -1.2, 0.5, -0.8);
   return w;
 }
 
@@ -142,6 +164,34 @@ TEST(Localization, PlacesTheRobotFromAnUnknownPoseWithinAFewScans) {
   EXPECT_LT(worst, 0.05);
 }
 
+namespace {
+// A localization along `truth`, the robot carried at scan `kidnap` (the
+// wheels say it drove 4 cm on): where it left Localized after the kidnapping,
+// where it was localized again (each pose from there checked against the
+// truth), and how far the last scan's pose is from the truth (m).
+struct Kidnapping {
+  std::optional<size_t> lost, found;
+  double last_off = 0.0;
+};
+Kidnapping localizeKidnapped(Mapper& m, const World& w, const std::vector<Pose2D>& route,
+                             const std::vector<Pose2D>& truth, size_t kidnap, int first_seed) {
+  Kidnapping k;
+  Pose2D odom;
+  for (size_t i = 0; i < truth.size(); ++i) {
+    if (i > 0 && i != kidnap) odom = odom.compose(truth[i - 1].between(truth[i]));
+    if (i == kidnap) odom = odom.compose(Pose2D(0.04, 0, 0));
+    const MapperResult r = m.addScan(scanAt(w, truth[i], first_seed + static_cast<int>(i)), odom);
+    if (i + 1 == kidnap) EXPECT_EQ(r.localization, LocalizationState::Localized) << r.message;
+    if (i >= kidnap && !k.lost && r.localization != LocalizationState::Localized) k.lost = i;
+    if (k.lost && !k.found && r.localization == LocalizationState::Localized) k.found = i;
+    const Pose2D t = inMap(route, truth[i]);
+    k.last_off = std::hypot(r.base_pose.x - t.x, r.base_pose.y - t.y);
+    if (k.found) EXPECT_LT(k.last_off, 0.05) << "scan " << i;
+  }
+  return k;
+}
+}  // namespace
+
 TEST(Localization, AKidnappedRobotIsFoundAgain) {
   const World w = twoRooms();
   const auto route = drive();
@@ -154,24 +204,50 @@ TEST(Localization, AKidnappedRobotIsFoundAgain) {
   const size_t kidnap = truth.size();
   truth.push_back(Pose2D(8.2, 0.2, -2.0));
   for (int i = 0; i < 60; ++i) truth.push_back(truth.back().compose(Pose2D(0.03, 0, 0.01)));
-  Pose2D odom;
-  std::optional<size_t> lost, found;
-  for (size_t i = 0; i < truth.size(); ++i) {
-    if (i > 0 && i != kidnap) odom = odom.compose(truth[i - 1].between(truth[i]));
-    if (i == kidnap) odom = odom.compose(Pose2D(0.04, 0, 0));  // what the wheels say
-    const MapperResult r = m.addScan(scanAt(w, truth[i], 300 + static_cast<int>(i)), odom);
-    if (i + 1 == kidnap) ASSERT_EQ(r.localization, LocalizationState::Localized) << r.message;
-    if (i >= kidnap && !lost && r.localization != LocalizationState::Localized) lost = i;
-    if (lost && !found && r.localization == LocalizationState::Localized) found = i;
-    if (found) {
-      const Pose2D t = inMap(route, truth[i]);
-      EXPECT_LT(std::hypot(r.base_pose.x - t.x, r.base_pose.y - t.y), 0.05) << "scan " << i;
+  const Kidnapping k = localizeKidnapped(m, w, route, truth, kidnap, 300);
+  ASSERT_TRUE(k.lost);
+  EXPECT_LE(*k.lost - kidnap, m.options().max_consecutive_failures);
+  ASSERT_TRUE(k.found);
+  EXPECT_LE(*k.found - *k.lost, 10u);
+}
+
+TEST(Localization, AKidnappedRobotInALookAlikePlaceIsFoundAgain) {
+  // Carried to the pose turned half round about the hall's centre: its scans
+  // register where the tracking was (only the furniture disagrees). The global
+  // check of the weakly registered scans (relocalization/check_every) finds
+  // it; without it the tracking follows the look-alike place.
+  const World w = symmetricHall();
+  std::vector<Pose2D> route{Pose2D(-3.0, 0, 0)};
+  auto go = [&](int n, double v, double turn) {
+    for (int i = 0; i < n; ++i) route.push_back(route.back().compose(Pose2D(v, 0, turn)));
+  };
+  go(120, 0.05, 0.0);
+  go(30, 0.0, 0.105);
+  go(120, 0.05, 0.0);
+  // Localized in the furnished half, then carried into the bare one.
+  std::vector<Pose2D> truth{Pose2D(0.5, 0.3, 0.0)};
+  for (int i = 0; i < 30; ++i) truth.push_back(truth.back().compose(Pose2D(0.04, 0, 0.0)));
+  const size_t kidnap = truth.size();
+  const Pose2D next = truth.back().compose(Pose2D(0.04, 0, 0));
+  truth.push_back(Pose2D(-next.x, -next.y, next.theta + M_PI));
+  for (int i = 0; i < 40; ++i) truth.push_back(truth.back().compose(Pose2D(0.03, 0, 0.0)));
+  for (const int check_every : {20, 0}) {
+    SCOPED_TRACE("check_every " + std::to_string(check_every));
+    MapperOptions o;
+    o.relocalization.check_every = check_every;
+    Mapper m = mapped(w, route, o);
+    m.startLocalization();
+    const Kidnapping k = localizeKidnapped(m, w, route, truth, kidnap, 900);
+    if (check_every > 0) {
+      ASSERT_TRUE(k.lost);
+      EXPECT_LE(*k.lost - kidnap, static_cast<size_t>(check_every));
+      ASSERT_TRUE(k.found);
+      EXPECT_LE(*k.found - *k.lost, 10u);
+    } else {
+      EXPECT_FALSE(k.lost);
+      EXPECT_GT(k.last_off, 1.0);  // tracked in the look-alike place, metres off
     }
   }
-  ASSERT_TRUE(lost);
-  EXPECT_LE(*lost - kidnap, m.options().max_consecutive_failures);
-  ASSERT_TRUE(found);
-  EXPECT_LE(*found - *lost, 10u);
 }
 
 TEST(Localization, TheFrozenMapDoesNotChange) {

@@ -112,8 +112,10 @@ struct MapperOptions {
   OccupancyRule occupancy;
   // Localization: the map frozen, every scan located in it, the robot placed
   // by the global search (relocalizer.h) at the start and after being lost:
-  // max_consecutive_failures scans in a row not registered, or the quality
-  // verdict failing (a kidnapped robot). Needs reference global_map.
+  // max_consecutive_failures scans in a row not registered, the quality
+  // verdict failing, or the global search placing a weakly registered scan
+  // elsewhere (RelocalizationOptions::check_every): a kidnapped robot. Needs
+  // reference global_map.
   MapperMode mode = MapperMode::Mapping;
   RelocalizationOptions relocalization;
 };
@@ -304,6 +306,10 @@ class Mapper {
   void renderNear(const Pose2D& laser);
   // addScan in localization (mapper_localization.cpp).
   MapperResult localizeScan(const Scan& input, const std::optional<Pose2D>& odom);
+  // Localized: why a scan registered at `laser` with `score` is elsewhere in
+  // the map (RelocalizationOptions::check_every), or empty.
+  std::string trackedElsewhere(const std::vector<WeightedPoint>& points, const Pose2D& laser,
+                               double score, uint64_t seed);
   // The tracking state starts afresh (a new localization, a relocalized pose).
   void restartTracking();
 
@@ -343,6 +349,8 @@ class Mapper {
   LocalizationState localization_ = LocalizationState::Off;
   std::string localization_reason_;
   size_t unregistered_in_a_row_ = 0;
+  double tracking_score_ = 0.0;  // the tracking's usual score (trackedElsewhere)
+  size_t scans_since_check_ = 0;
   std::vector<TrajectoryEntry> localized_;
 };
 

@@ -51,6 +51,13 @@ struct RelocalizationOptions {
   // With no optimum to verify, the global search runs on every this-many-th
   // scan (its cost spread over them).
   int search_every = 1;
+  // While localized, a scan that registers scoring below the loop checks'
+  // ambiguity_ratio times the tracking's usual score (an average over about
+  // this many scans) is checked by the global search, at most once in this
+  // many scans: an accepted optimum away from the tracked pose (beyond
+  // ambiguity_distance / _angle) means the tracking follows a look-alike
+  // place (a kidnapped robot in a symmetric building): relocalize. 0: off.
+  int check_every = 20;
 };
 // Throws std::invalid_argument naming the bad relocalization/* parameter.
 void validate(const RelocalizationOptions& o);

@@ -2,6 +2,8 @@
 // tracked in it by the mapper's own registration, the robot placed by the
 // relocalizer's global search at the start and whenever tracking is lost.
 #include <chrono>
+#include <cmath>
+#include <cstdio>
 
 #include "fuzzy_slam/mapper.h"
 #include "fuzzy_slam/scan_deskew.h"
@@ -77,13 +79,20 @@ MapperResult Mapper::localizeScan(const Scan& input, const std::optional<Pose2D>
         res.status == MapperResult::Status::Registered ? 0 : unregistered_in_a_row_ + 1;
     const QualityReport recent = quality_.recent();
     const bool failing = recent.verdict == QualityVerdict::Failing;
-    if (failing || (options_.max_consecutive_failures > 0 &&
-                    unregistered_in_a_row_ >= options_.max_consecutive_failures)) {
+    const bool unregistered = options_.max_consecutive_failures > 0 &&
+                              unregistered_in_a_row_ >= options_.max_consecutive_failures;
+    const std::string elsewhere =
+        failing || unregistered || res.status != MapperResult::Status::Registered
+            ? std::string()
+            : trackedElsewhere(points, base.compose(scan.sensor_pose), res.registration.score,
+                               options_.seed + index);
+    if (failing || unregistered || !elsewhere.empty()) {
       // A kidnapped robot, or one the map no longer explains: search globally.
       localization_ = LocalizationState::Relocalizing;
       localization_reason_ =
-          failing ? "tracking failing (" + recent.reason + ")"
-                  : std::to_string(unregistered_in_a_row_) + " scans in a row not registered";
+          failing        ? "tracking failing (" + recent.reason + ")"
+          : unregistered ? std::to_string(unregistered_in_a_row_) + " scans in a row not registered"
+                         : elsewhere;
       res.message = "lost: " + localization_reason_ + "; relocalizing";
       relocalizer_->reset();
       placed = false;
@@ -98,6 +107,8 @@ MapperResult Mapper::localizeScan(const Scan& input, const std::optional<Pose2D>
     localization_reason_ = r.reason;
     if (r.placed) {
       restartTracking();
+      tracking_score_ = r.match.score;
+      scans_since_check_ = 0;
       base = r.laser_pose.compose(scan.sensor_pose.inverse());
       res.registration.ok = true;
       res.status = MapperResult::Status::Registered;
@@ -132,6 +143,32 @@ MapperResult Mapper::localizeScan(const Scan& input, const std::optional<Pose2D>
   res.base_pose = base;
   res.laser_pose = base.compose(scan.sensor_pose);
   return done();
+}
+
+std::string Mapper::trackedElsewhere(const std::vector<WeightedPoint>& points, const Pose2D& laser,
+                                     double score, uint64_t seed) {
+  const int every = options_.relocalization.check_every;
+  if (every <= 0) return "";
+  const LoopClosureOptions& lc = options_.loop_closure;
+  const bool low = score < lc.ambiguity_ratio * tracking_score_;
+  ++scans_since_check_;
+  tracking_score_ += (score - tracking_score_) / every;
+  if (!low || scans_since_check_ < static_cast<size_t>(every)) return "";
+  // A look-alike place matches the walls, not what stands along them: the
+  // global search finds the scan's unambiguous optimum elsewhere.
+  scans_since_check_ = 0;
+  const GlobalMatch g = relocalizer_->search(points, seed);
+  const double away = std::hypot(g.pose.x - laser.x, g.pose.y - laser.y);
+  const double turned = std::fabs(normalizeAngleDiff(g.pose.theta - laser.theta));
+  if (!g.accepted || g.score <= score ||
+      (away <= lc.ambiguity_distance && turned <= lc.ambiguity_angle))
+    return "";
+  char buf[200];
+  std::snprintf(buf, sizeof(buf),
+                "the global search places the scan %.2f m / %.0f deg from the tracked pose "
+                "(score %.2f there, %.2f tracked)",
+                away, turned * 180 / M_PI, g.score, score);
+  return buf;
 }
 
 }  // namespace fuzzy_slam

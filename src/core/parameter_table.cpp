@@ -483,6 +483,11 @@ std::vector<Parameter<RelocalizationOptions>> buildRelocalization() {
             "Scan points the global search uses (a uniform subsample)");
   t.integer("relocalization/search_every", atLeast(1), &O::search_every,
             "With no optimum to verify, the global search runs on every this-many-th scan");
+  t.integer("relocalization/check_every", atLeast(0), &O::check_every,
+            "While localized, a scan scoring below loop_closure/ambiguity_ratio times the "
+            "tracking's usual score (averaged over about this many scans) is checked by the "
+            "global search, at most once in this many scans; an accepted optimum elsewhere: "
+            "relocalize (0: off)");
   return t.take();
 }
 

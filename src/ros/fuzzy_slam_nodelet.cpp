@@ -126,14 +126,10 @@ void FuzzySlamNodelet::onInit() {
     diagnostics_->add("localization", this, &FuzzySlamNodelet::diagnoseLocalization);
   if (options_.input_mode == InputMode::Driver)
     diagnostics_->add("hokuyo driver", this, &FuzzySlamNodelet::diagnoseDriver);
-  // The ROS 1 updater publishes only when update() is called: once a second,
-  // always from this one timer (the updater is not thread-safe).
-  diagnostics_timer_ =
-      nh.createWallTimer(ros::WallDuration(1.0), [this](const ros::WallTimerEvent&) {
-        // force_update: update() paces itself on ros::Time, which stalls after
-        // a jump back of simulated time.
-        diagnostics_->force_update();
-      });
+  // The ROS 1 updater publishes only when update() is called: once a second
+  // from this timer, and at once when localization is lost or regained.
+  diagnostics_timer_ = nh.createWallTimer(
+      ros::WallDuration(1.0), [this](const ros::WallTimerEvent&) { publishDiagnostics(); });
 
   if (options_.mapper.motion_model == MotionModel::CmdVel)
     cmd_vel_sub_ = nh.subscribe("cmd_vel", 10, &FuzzySlamNodelet::cmdVelCallback, this);
@@ -459,16 +455,23 @@ void FuzzySlamNodelet::noteLocalization(const MapperResult& r) {
     NODELET_WARN("fuzzy_slam: %s: %s%s", toString(now).c_str(), reason.c_str(),
                  tf_->hasEstimate() ? "; the last good transform stays on tf" : "");
   }
+  // Lost or regained: on /diagnostics now, not at the next second (a
+  // relocalization can take less than one).
+  const bool changed =
+      (now == LocalizationState::Localized) != (localization_said_ == LocalizationState::Localized);
   localization_said_ = now;
-  std::lock_guard<std::mutex> lock(stats_mutex_);
-  stats_.localization = now;
-  stats_.localization_reason = reason;
-  if (r.relocalized) {
-    ++stats_.relocalizations;
-    stats_.relocalized_at = r.base_pose;
+  {
+    std::lock_guard<std::mutex> lock(stats_mutex_);
+    stats_.localization = now;
+    stats_.localization_reason = reason;
+    if (r.relocalized) {
+      ++stats_.relocalizations;
+      stats_.relocalized_at = r.base_pose;
+    }
+    stats_.global_search_bounds =
+        now == LocalizationState::Localized && !r.relocalized ? 0 : r.registration.evaluations;
   }
-  stats_.global_search_bounds =
-      now == LocalizationState::Localized && !r.relocalized ? 0 : r.registration.evaluations;
+  if (changed) publishDiagnostics();
 }
 
 const std::vector<TrajectoryEntry>& FuzzySlamNodelet::path() const {
@@ -681,6 +684,13 @@ bool FuzzySlamNodelet::pause(std_srvs::SetBool::Request& req, std_srvs::SetBool:
 
 // ----------------------------------------------------------------- diagnostics
 
+void FuzzySlamNodelet::publishDiagnostics() {
+  // force_update: update() paces itself on ros::Time, which stalls after a
+  // jump back of simulated time.
+  std::lock_guard<std::mutex> lock(diagnostics_mutex_);
+  diagnostics_->force_update();
+}
+
 void FuzzySlamNodelet::diagnoseInput(diagnostic_updater::DiagnosticStatusWrapper& stat) {
   std::lock_guard<std::mutex> lock(stats_mutex_);
   const ros::WallTime now = ros::WallTime::now();
@@ -729,6 +739,11 @@ void FuzzySlamNodelet::diagnoseMapping(diagnostic_updater::DiagnosticStatusWrapp
                                 : MapperOptions().max_consecutive_failures;
   if (paused_)
     stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "paused");
+  else if (localization_mode_)
+    // Scans not placed there are the `localization` task's to report (lost,
+    // relocalizing), bad registrations `tracking quality`'s: said once each.
+    stat.summary(diagnostic_msgs::DiagnosticStatus::OK,
+                 "map frozen: localizing (the state on the localization task)");
   else if (stats_.consecutive_failures >= lost_after)
     // The estimate no longer meets the map (a long gap, a kidnapped robot).
     stat.summaryf(diagnostic_msgs::DiagnosticStatus::WARN,
@@ -736,8 +751,7 @@ void FuzzySlamNodelet::diagnoseMapping(diagnostic_updater::DiagnosticStatusWrapp
   else if (processed > 0 && stats_.failed * 2 > processed)
     stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "most scans fail to register");
   else
-    stat.summary(diagnostic_msgs::DiagnosticStatus::OK,
-                 localization_mode_ ? "localizing" : "mapping");
+    stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "mapping");
   stat.add("scans placed", stats_.registered);
   stat.add("scans not placed", stats_.failed);
   stat.add("consecutive scans not placed", stats_.consecutive_failures);

@@ -111,6 +111,10 @@ class FuzzySlamNodelet : public nodelet::Nodelet {
   std::unique_ptr<TfBridge> tf_;
   std::unique_ptr<HokuyoDriver> driver_;
   std::unique_ptr<diagnostic_updater::Updater> diagnostics_;
+  // The updater is not thread-safe: every publication goes through
+  // publishDiagnostics, which holds this.
+  std::mutex diagnostics_mutex_;
+  void publishDiagnostics();
 
   ros::Publisher scan_pub_, map_pub_, map_metadata_pub_, pose_pub_, path_pub_;
   ros::Publisher fuzzy_map_pub_, fuzzy_occupied_pub_, fuzzy_space_pub_;
