@@ -57,6 +57,7 @@ struct RelocalizationOptions {
   // many scans: an accepted optimum away from the tracked pose (beyond
   // ambiguity_distance / _angle) means the tracking follows a look-alike
   // place (a kidnapped robot in a symmetric building): relocalize. 0: off.
+  // Decisions: kidnapped robot check, in bench/RESULTS.md.
   int check_every = 20;
 };
 // Throws std::invalid_argument naming the bad relocalization/* parameter.
