@@ -143,6 +143,11 @@ class Relocalizer {
   // scan, puts it: agreeing scans counted, placed, or the hypothesis dropped.
   Relocalization verify(const std::vector<WeightedPoint>& points, const Pose2D& sensor_pose,
                         const std::optional<Pose2D>& odom, uint64_t seed);
+  // `out` with agreeing_ scans agreeing on the laser at `laser`: placed
+  // there (`placed_reason`) once agreeing_scans do, else "N of M scans agree"
+  // after `prefix`.
+  Relocalization& countAgreement(Relocalization& out, const Pose2D& laser,
+                                 const std::string& placed_reason, const std::string& prefix);
 
   // The pose the last global optimum gives the base, moved along by the
   // scans that agreed with it since; the odometry at its scan; how many

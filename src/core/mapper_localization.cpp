@@ -158,11 +158,11 @@ std::string Mapper::trackedElsewhere(const std::vector<WeightedPoint>& points, c
   // global search finds the scan's unambiguous optimum elsewhere.
   scans_since_check_ = 0;
   const GlobalMatch g = relocalizer_->search(points, seed);
-  const double away = std::hypot(g.pose.x - laser.x, g.pose.y - laser.y);
-  const double turned = std::fabs(normalizeAngleDiff(g.pose.theta - laser.theta));
+  const Pose2D moved = laser.between(g.pose);
   if (!g.accepted || g.score <= score ||
-      (away <= lc.ambiguity_distance && turned <= lc.ambiguity_angle))
+      within(moved, DriftBound{lc.ambiguity_distance, lc.ambiguity_angle}))
     return "";
+  const double away = moved.norm(), turned = std::fabs(moved.theta);
   char buf[200];
   std::snprintf(buf, sizeof(buf),
                 "the global search places the scan %.2f m / %.0f deg from the tracked pose "

@@ -434,17 +434,9 @@ Relocalization Relocalizer::verify(const std::vector<WeightedPoint>& points,
     hypothesis_ = base;
     hypothesis_odom_ = odom;
     motion_.clear();
-    out.agreeing = ++agreeing_;
-    if (agreeing_ >= options_.agreeing_scans) {
-      out.placed = true;
-      out.laser_pose = r.pose;
-      out.reason = "relocalized: " + std::to_string(agreeing_) + " scans agree";
-      reset();
-      return out;
-    }
-    out.reason = std::to_string(agreeing_) + " of " + std::to_string(options_.agreeing_scans) +
-                 " scans agree";
-    return out;
+    ++agreeing_;
+    return countAgreement(out, r.pose, "relocalized: " + std::to_string(agreeing_) + " scans agree",
+                          "");
   }
   char buf[200];
   std::snprintf(buf, sizeof(buf),
@@ -526,16 +518,22 @@ Relocalization Relocalizer::add(const std::vector<WeightedPoint>& points, const 
     if (!out.placed) out.match = found;
     return out;
   }
-  out.agreeing = 1;
+  return countAgreement(out, out.match.pose, "relocalized by one scan", "global optimum found; ");
+}
+
+Relocalization& Relocalizer::countAgreement(Relocalization& out, const Pose2D& laser,
+                                            const std::string& placed_reason,
+                                            const std::string& prefix) {
+  out.agreeing = agreeing_;
   if (agreeing_ >= options_.agreeing_scans) {
     out.placed = true;
-    out.laser_pose = out.match.pose;
-    out.reason = "relocalized by one scan";
+    out.laser_pose = laser;
+    out.reason = placed_reason;
     reset();
     return out;
   }
-  out.reason =
-      "global optimum found; 1 of " + std::to_string(options_.agreeing_scans) + " scans agree";
+  out.reason = prefix + std::to_string(agreeing_) + " of " +
+               std::to_string(options_.agreeing_scans) + " scans agree";
   return out;
 }
 
