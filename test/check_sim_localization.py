@@ -256,7 +256,9 @@ class SimLocalization(unittest.TestCase):
             # localized (no pose), then the relocalized ones.
             with self.lock:
                 posed = {p.header.stamp.to_nsec() for p in self.poses[posed_before:]}
-            scans = sorted(ns for ns in source.truth.copy() if ns > jump_ns)
+            # Up to the newest pose heard: a scan just sent may not have its pose yet.
+            newest = max(posed) if posed else jump_ns
+            scans = sorted(ns for ns in source.truth.copy() if jump_ns < ns <= newest)
             unposed = [i for i, ns in enumerate(scans) if ns not in posed]
             after = self.diagnostics.since("localization", seen)
             rle = []
