@@ -11,6 +11,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -95,6 +96,7 @@ int main(int argc, char** argv) {
     }
   }
   if (map_log.empty() || loc_log.empty() || out.empty()) usage("--map, --localize, --output");
+  std::filesystem::create_directories(out);  // before the minutes of mapping, not after
 
   // The sensor setup of log A, as the offline runner makes it.
   auto probe_reader = io::openLog(map_log);

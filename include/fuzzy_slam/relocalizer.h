@@ -57,7 +57,7 @@ struct RelocalizationOptions {
   // other reasons than ambiguity): the robot is likely outside the map, and
   // is searched for in the background until a search finds an optimum.
   int bounds_per_scan = 1000000;
-  int lost_bounds_per_scan = 20000;
+  int lost_bounds_per_scan = 3000;
   // Points of the scan searched with (a uniform subsample).
   int max_points = 60;
   // With no optimum to verify, the global search runs on every this-many-th

@@ -486,7 +486,7 @@ std::vector<Parameter<RelocalizationOptions>> buildRelocalization() {
   t.integer("relocalization/lost_bounds_per_scan", atLeast(0), &O::lost_bounds_per_scan,
             "... once a search found nothing like the scan in the map (no optimum, or one "
             "refused for other reasons than ambiguity): the robot searched for in the "
-            "background");
+            "background, at about a tracked scan's CPU");
   t.integer("relocalization/max_points", atLeast(10), &O::max_points,
             "Scan points the global search uses (a uniform subsample)");
   t.integer("relocalization/search_every", atLeast(1), &O::search_every,
