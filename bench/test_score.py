@@ -12,6 +12,7 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import check_loops  # noqa: E402
 import compare_deviations  # noqa: E402
+import error_structure  # noqa: E402
 import score  # noqa: E402
 
 
@@ -172,6 +173,36 @@ class CompareDeviationsTest(unittest.TestCase):
         r = compare_deviations.compare(ref, ref[::2], ref)
         self.assertEqual(r['n'], 50)
         self.assertLess(r['a'][0], 1e-12)
+
+
+class ErrorStructureTest(unittest.TestCase):
+    def test_a_stretch_along_one_axis_is_found_and_an_affine_fit_removes_it(self):
+        ref = loop_trajectory()
+        est = ref.copy()
+        est[:, 2] = 1.004 * ref[:, 2]  # 0.4 % longer along y
+        f = error_structure.shape_fits(est[:, 1:3], ref[:, 1:3])
+        ir, d = error_structure.aligned_error(est, ref, 0.02)
+        self.assertGreater(error_structure.rms(d), 0.005)  # the stretch shows in the ATE
+        self.assertLess(f['affine'], 1e-9)
+        self.assertAlmostEqual(f['stretch'][0], 1.004, places=9)
+        self.assertAlmostEqual(f['stretch'][1], 1.0, places=9)
+        self.assertLess(abs(f['axis_deg'] - 90.0), 1e-6)
+        self.assertGreater(f['similarity'], 0.5 * error_structure.rms(d))  # no scale explains it
+
+    def test_a_uniform_scale_is_the_similarity(self):
+        ref = loop_trajectory()
+        est = ref.copy()
+        est[:, 1:3] *= 0.998
+        f = error_structure.shape_fits(est[:, 1:3], ref[:, 1:3])
+        self.assertAlmostEqual(f['size'], 0.998, places=9)
+        self.assertLess(f['similarity'], 1e-9)
+
+    def test_a_slow_error_stays_in_the_smoothed_part(self):
+        t = np.arange(600)
+        slow = np.column_stack([0.02 * np.sin(2 * np.pi * t / 600), np.zeros(600)])
+        fast = np.column_stack([0.01 * (-1.0) ** t, np.zeros(600)])
+        s = error_structure.smooth(slow + fast, 61)
+        self.assertLess(error_structure.rms(s - slow), 0.002)
 
 
 if __name__ == '__main__':
