@@ -38,6 +38,9 @@ void satisfyPartner(const std::string& name, MapperOptions& o) {
   auto& c = o.registration.cuckoo;
   if (name == "cuckoo/nests") c.max_evaluations = std::max(c.max_evaluations, c.nests);
   if (name == "cuckoo/max_evaluations") c.nests = std::max(2, std::min(c.nests, c.max_evaluations));
+  auto& l = o.loop_closure;
+  if (name == "loop_closure/nests") l.evaluations = std::max(l.evaluations, l.nests);
+  if (name == "loop_closure/evaluations") l.nests = std::max(2, std::min(l.nests, l.evaluations));
   // free_thresh <= occupied_thresh < 1: the partner at the end of its range.
   if (name == "occupancy/occupied_thresh") o.occupancy.free_thresh = 0.0;
   if (name == "occupancy/free_thresh") o.occupancy.occupied_thresh = std::nextafter(1.0, 0.0);
@@ -196,6 +199,9 @@ TEST(ParameterTable, CheckedPairsNameBothParameters) {
   o.registration.cuckoo.nests = 50;  // a budget below one generation
   o.registration.cuckoo.max_evaluations = 40;
   both(o, "cuckoo/max_evaluations", "cuckoo/nests");
+  o = MapperOptions();
+  o.loop_closure.evaluations = 10;
+  both(o, "loop_closure/evaluations", "loop_closure/nests");
   o = MapperOptions();
   o.sensor.range_min = 6.0;
   both(o, "sensor/range_max", "sensor/range_min");

@@ -1,10 +1,9 @@
 // Loop detection: register a finished submap's points against an older
-// submap over a wide window (metres, tens of degrees, no good initial guess
-// needed) by an exact branch and bound over its poses on sliding-window
-// maxima of the older submap's registration layer (pose_branch_and_bound.h,
-// shared with the relocalizer), polished by the mapper's registration; then
-// accept the match only when its overlap score is high and no second
-// optimum far from it anywhere in the window scores nearly as well (long
+// submap with Cuckoo search over a wide window (metres, tens of degrees: the
+// global search Cuckoo search suits, no good initial guess needed), coarse to
+// fine on a max-pooled pyramid of the older submap's registration layer
+// (match_pyramid.h), then accept the match only when its overlap score is
+// high and no second optimum far from it scores nearly as well (long
 // corridors, repeated rooms). The window grows with the uncertainty the pose
 // graph has accumulated between the two submaps.
 #pragma once
@@ -48,14 +47,16 @@ struct LoopClosureOptions {
   double window_sigmas = 3.0;                   // times the chain's sigma
   double max_window_xy = 20.0;                  // m
   double max_window_theta = 30.0 * M_PI / 180;  // rad
-  // The wide search is exact (pose_branch_and_bound.h): a branch and bound
-  // over the window's translations at headings a step apart that moves the
-  // points' RMS range heading_step_cells cells (the polish finds the optimum
-  // between them), each of its phases (the optimum, the ambiguity check) at
-  // most max_bounds bounds before the candidate is refused (Decisions: loop
-  // search by branch and bound, in bench/RESULTS.md).
-  double heading_step_cells = 2.0;
-  int max_bounds = 200000;
+  // Coarse-to-fine: Cuckoo search on the coarsest pyramid level whose cells
+  // are at most window / coarse_cells_per_window wide (and at most
+  // max_pyramid_levels above the grid), the best optima refined level by
+  // level (Decisions: loop pyramid).
+  int max_pyramid_levels = 3;
+  double coarse_cells_per_window = 4.0;
+  int evaluations = 1500;  // Cuckoo budget on the coarse level
+  int nests = 20;
+  int refine_evaluations = 150;  // Cuckoo budget per finer level and optimum
+  int refined_optima = 3;        // coarse optima refined
   // Reference smoothing for the wide search (cells, sigma; 0: none), off
   // (Decisions: loop search smoothing).
   double smoothing_sigma_cells = 0.0;

@@ -1,9 +1,14 @@
 // Relocalizer: where a scan lies in the whole map when its pose is unknown
 // (the start of localization, a kidnapped robot, resuming a saved map). The
-// global search of the method, done exactly at the whole map and every
-// heading: the branch and bound of pose_branch_and_bound.h over the map's
-// free cells (Decisions: relocalization search, in bench/RESULTS.md), its
-// optimum polished by the mapper's registration and judged by the loop
+// global search of the method (Cuckoo search's strength is a wide window; at
+// the whole map and every heading it is done exactly instead): best-first
+// branch and bound over the map's translations at every heading, bounded by
+// sliding-window maxima of the registration layer at full resolution (as in
+// Cartographer's fast correlative matcher: each level's bound covers exactly
+// its node's translations, twice as tight as MatchPyramid's decimated
+// blocks; Decisions: relocalization search, in bench/RESULTS.md), the
+// leaves scored as registration scores (MatchPyramid level 0). The optimum
+// is polished by the mapper's registration and judged by the loop
 // detector's checks (loop_closure.h: score, overlap, no second optimum far
 // from it scoring nearly as well, searched on from the same open nodes); a
 // pose is given only when several scans in a row find poses that agree with
@@ -26,7 +31,6 @@
 #include "fuzzy_slam/match_pyramid.h"
 #include "fuzzy_slam/odometry_error.h"
 #include "fuzzy_slam/pose2d.h"
-#include "fuzzy_slam/pose_branch_and_bound.h"
 #include "fuzzy_slam/scan_registration.h"
 
 namespace fuzzy_slam {
@@ -70,6 +74,19 @@ struct RelocalizationOptions {
 };
 // Throws std::invalid_argument naming the bad relocalization/* parameter.
 void validate(const RelocalizationOptions& o);
+
+// One scan's global search.
+struct GlobalMatch {
+  bool accepted = false;
+  std::string reason;            // why not accepted, "accepted" otherwise
+  Pose2D pose;                   // the laser in the map frame
+  double score = 0.0;            // the polished registration's score
+  double overlap = 0.0;          // fraction of points on known cells there
+  double second_score = 0.0;     // best grid score far from `pose` (ambiguity)
+  double best_grid_score = 0.0;  // the grid score at `pose`, second_score's reference
+  Pose2D second_pose;
+  size_t bounds = 0;  // region scores computed (its cost, over all its scans)
+};
 
 // The relocalizer's verdict on a scan.
 struct Relocalization {
@@ -118,8 +135,10 @@ class Relocalizer {
   size_t memoryBytes() const;
 
  private:
-  const BoundLevels& levels();
-  std::unique_ptr<PoseSearch> start(const std::vector<WeightedPoint>& points, uint64_t seed);
+  struct Levels;  // the branch and bound's levels over the map (relocalizer.cpp)
+  struct Search;  // one global search, resumable
+  const Levels& levels();
+  std::unique_ptr<Search> start(const std::vector<WeightedPoint>& points, uint64_t seed);
   // This scan found where the hypothesis, moved by the odometry since its
   // scan, puts it: agreeing scans counted, placed, or the hypothesis dropped.
   Relocalization verify(const std::vector<WeightedPoint>& points, const Pose2D& sensor_pose,
@@ -141,7 +160,7 @@ class Relocalizer {
   std::optional<Pose2D> last_odom_;
   // The search in progress: its scan's odometry and laser mounting, the
   // motion since, and whether the last finished one found no pose (lost).
-  std::unique_ptr<PoseSearch> search_;
+  std::unique_ptr<Search> search_;
   std::optional<Pose2D> search_odom_;
   Pose2D search_sensor_;
   MotionSince search_motion_;
@@ -157,7 +176,7 @@ class Relocalizer {
   DriftBound unmeasured_;
   int min_ix_ = 0, min_iy_ = 0, max_ix_ = -1, max_iy_ = -1;  // the map's cells
   bool has_map_ = false;
-  std::unique_ptr<BoundLevels> levels_;
+  std::unique_ptr<Levels> levels_;
 };
 
 }  // namespace fuzzy_slam

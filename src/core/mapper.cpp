@@ -320,9 +320,8 @@ RegistrationResult Mapper::reacquire(const std::vector<WeightedPoint>& points,
   constexpr double kNear = 3.0, kInner = 0.8;  // kInner: as the loop detector's edge
   const RegistrationOptions& base = near_reg.options();
   RegistrationOptions w = base;
-  constexpr int kWideEvaluations = 1500, kWideNests = 20;  // the former wide loop search's
-  w.cuckoo.max_evaluations = std::max(base.cuckoo.max_evaluations, kWideEvaluations);
-  w.cuckoo.nests = std::max(base.cuckoo.nests, kWideNests);
+  w.cuckoo.max_evaluations = std::max(base.cuckoo.max_evaluations, lc.evaluations);
+  w.cuckoo.nests = std::max(base.cuckoo.nests, lc.nests);
   w.window_xy = kNear * base.window_xy;
   w.window_theta = std::min(kNear * base.window_theta, 0.99 * M_PI);
   // A scan seen partly beyond the map registers on the part that overlaps.

@@ -531,13 +531,21 @@ std::vector<Parameter<LoopClosureOptions>> buildLoopClosure() {
          "is not searched (a lookalike in the window could not be told from the place beyond)");
   t.real("loop_closure/max_window_theta", "rad", open(0, M_PI), &O::max_window_theta,
          "Largest angular half-width of the wide loop search");
-  t.real("loop_closure/heading_step_cells", "cells", above(0), &O::heading_step_cells,
-         "The exact loop search's headings a step apart that moves the points' RMS range this "
-         "many cells");
+  t.integer("loop_closure/max_pyramid_levels", atLeast(1), &O::max_pyramid_levels,
+            "Most max-pooled levels above the grid for the coarse-to-fine loop search");
+  t.real("loop_closure/coarse_cells_per_window", "", above(0), &O::coarse_cells_per_window,
+         "The coarse level's cells are at most the window's half-width over this");
+  t.integer("loop_closure/evaluations", atLeast(2), &O::evaluations,
+            "Cuckoo search budget of the wide loop search on the coarse level (at least "
+            "loop_closure/nests)");
+  t.integer("loop_closure/nests", atLeast(2), &O::nests,
+            "Cuckoo search population of the wide loop search");
+  t.integer("loop_closure/refine_evaluations", atLeast(2), &O::refine_evaluations,
+            "Cuckoo search budget per finer pyramid level and coarse optimum");
+  t.integer("loop_closure/refined_optima", atLeast(1), &O::refined_optima,
+            "Coarse optima refined down the pyramid");
   t.real("loop_closure/smoothing_sigma_cells", "cells", atLeast(0), &O::smoothing_sigma_cells,
          "Reference smoothing for the wide loop search (0: none)");
-  t.integer("loop_closure/max_bounds", atLeast(1), &O::max_bounds,
-            "Most bounds each phase of the loop search's branch and bound computes");
   t.integer("loop_closure/max_points", atLeast(10), &O::max_points,
             "Submap points matched in a loop search");
   t.real("loop_closure/min_score", "", openClosed(0, 1), &O::min_score,
