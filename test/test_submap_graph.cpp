@@ -8,9 +8,11 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <stdexcept>
 
 #include "fuzzy_slam/compact_scan.h"
 #include "fuzzy_slam/mapper.h"
+#include "fuzzy_slam/matching_accumulator.h"
 #include "fuzzy_slam/matching_layer.h"
 #include "fuzzy_slam/submap_graph.h"
 #include "synthetic_world.h"
@@ -92,6 +94,34 @@ TEST(MatchingLayer, KeepsTheRegistrationLayerOfEverySeenCellIn8Bits) {
   EXPECT_EQ(layer.seenCells(), seen);
   EXPECT_GT(walls, 100u);
   EXPECT_LT(static_cast<double>(layer.memoryBytes()) / seen, 2.0) << "bytes per seen cell";
+}
+
+TEST(MatchingAccumulator, GivesTheLayerAGridOfTheSameScansGives) {
+  // The open submap accumulates only what its matching layer reads; the
+  // layer it gives is, code for code, the one a full grid of the same scans
+  // gives (both registration layers).
+  const World w = officeWorld();
+  const LocalMapBuilder builder(ConfidenceModel(sensorProfile("urg04lx")), LocalMapOptions());
+  for (const Layer layer : {Layer::OccupiedMean, Layer::OccupiedUnion}) {
+    FuzzyGrid grid(0.05);
+    MatchingAccumulator open(layer);
+    for (const Pose2D& p : {Pose2D(0, 0, 0), Pose2D(0.5, 0.2, 0.5), Pose2D(-0.4, 0.3, -0.4)}) {
+      const LocalFuzzyMap local = builder.build(makeScan(w, p, LaserSpec(), 0.01, 3), p);
+      grid.integrate(local);
+      open.integrate(local);
+    }
+    const MatchingLayer from_grid(grid, layer), from_open(open);
+    ASSERT_GT(from_grid.seenCells(), 1000u);
+    EXPECT_EQ(from_open.seenCells(), from_grid.seenCells());
+    size_t cells = 0;
+    from_grid.forEachSeen([&](int ix, int iy) {
+      ++cells;
+      ASSERT_EQ(from_open.value(ix, iy), from_grid.value(ix, iy)) << ix << "," << iy;
+    });
+    EXPECT_EQ(cells, from_grid.seenCells());
+    EXPECT_LT(open.memoryBytes(), grid.memoryBytes() / 2) << "a fraction of the grid's bytes";
+  }
+  EXPECT_THROW(MatchingAccumulator(Layer::Combined), std::invalid_argument);
 }
 
 namespace {

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "fuzzy_slam/fuzzy_grid.h"
+#include "fuzzy_slam/matching_accumulator.h"
 
 namespace fuzzy_slam {
 
@@ -19,6 +20,8 @@ class MatchingLayer {
   MatchingLayer() = default;
   // `layer` of `grid`'s seen cells.
   MatchingLayer(const FuzzyGrid& grid, Layer layer);
+  // The layer `open` accumulated (the same as from a grid of the same scans).
+  explicit MatchingLayer(const MatchingAccumulator& open);
 
   bool empty() const { return tiles_.empty(); }
   // The layer as a grid LoopDetector reads (into `out`, cleared first): its
@@ -47,6 +50,9 @@ class MatchingLayer {
   }
 
  private:
+  // Made from forEachCell(fn(ix, iy, value, seen)), a tile's cells together.
+  template <typename ForEachCell>
+  void fill(ForEachCell&& forEachCell);
   static uint8_t encode(float v);
   static float decode(uint8_t code) { return (code - 1) / 254.f; }
   struct Tile {

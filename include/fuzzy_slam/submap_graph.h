@@ -22,6 +22,7 @@
 #include "fuzzy_slam/local_fuzzy_map.h"
 #include "fuzzy_slam/local_map_builder.h"
 #include "fuzzy_slam/loop_closure.h"
+#include "fuzzy_slam/matching_accumulator.h"
 #include "fuzzy_slam/pose_graph.h"
 #include "fuzzy_slam/scan.h"
 #include "fuzzy_slam/scan_registration.h"
@@ -120,7 +121,7 @@ class SubmapGraph {
   // optimization): publishers compare it instead of the graph itself.
   uint64_t version() const { return version_; }
   // Everything the graph keeps: scans, matching layers, the open submap's
-  // grid and points, the pose graph.
+  // accumulated layer and points, the pose graph.
   size_t memoryBytes() const;
 
   // What a state file keeps of it (io/state_mapper.h): the parts above and
@@ -148,17 +149,17 @@ class SubmapGraph {
   // Throws std::invalid_argument naming what disagrees (a submap's node
   // beyond the graph, a loop candidate naming a submap that does not exist,
   // ...) before it changes anything; then takes `s`, draws `map` from the
-  // submaps (render) and the open submap's grid from its scans
-  // (redrawOpenGrid); renders() stays the saved count.
+  // submaps (render) and the open submap's layer from its scans
+  // (redrawOpenLayer); renders() stays the saved count.
   static void check(const State& s);
   void restore(State s, FuzzyGrid& map);
-  // The open submap's grid drawn again from its kept scans (as restore()
-  // draws it), so that a running graph and one restored from it agree.
-  void redrawOpenGrid();
+  // The open submap's accumulated layer drawn again from its kept scans (as
+  // restore() draws it), so that a running graph and one restored from it agree.
+  void redrawOpenLayer();
 
  private:
-  // Submap k's kept scans integrated into `grid` (its grid frame).
-  void drawSubmap(size_t k, FuzzyGrid& grid);
+  // Submap k's kept scans integrated into open_layer_ (its grid frame).
+  void drawSubmap(size_t k);
 
  public:
  private:
@@ -202,10 +203,9 @@ class SubmapGraph {
   std::vector<Submap> submaps_;
   PoseGraph graph_;
   std::vector<LoopCandidate> loop_log_;
-  // The open submap: its full grid (the matching layer is made from it when
-  // it closes) and its hit points in the anchor frame (the query of its loop
-  // detection).
-  FuzzyGrid open_grid_;
+  // The open submap: what its matching layer is made from when it closes,
+  // and its hit points in the anchor frame (the query of its loop detection).
+  MatchingAccumulator open_layer_;
   std::vector<WeightedPoint> open_points_;
   std::vector<Pose2D>
       grid_frame_base_;               // per trajectory entry: base pose in its submap's grid frame

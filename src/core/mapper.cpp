@@ -141,7 +141,7 @@ void Mapper::settle() {
   }
   if (graph_.submaps().empty()) return;
   graph_.render(grid_);
-  graph_.redrawOpenGrid();
+  graph_.redrawOpenLayer();
   ++map_version_;
 }
 

@@ -14,12 +14,21 @@ uint8_t MatchingLayer::encode(float v) {
 }
 
 MatchingLayer::MatchingLayer(const FuzzyGrid& grid, Layer layer) {
+  fill([&](auto&& fn) { grid.forEachCell(layer, fn); });
+}
+
+MatchingLayer::MatchingLayer(const MatchingAccumulator& open) {
+  fill([&](auto&& fn) { open.forEachCell(fn); });
+}
+
+template <typename ForEachCell>
+void MatchingLayer::fill(ForEachCell&& forEachCell) {
   constexpr int S = FuzzyGrid::kTileSize;
   std::map<std::pair<int, int>, size_t> index;  // (ty, tx) -> tile
   // forEachCell visits a tile's cells together: one lookup a tile, not a cell.
   int last_tx = 0, last_ty = 0;
   Tile* last = nullptr;
-  grid.forEachCell(layer, [&](int ix, int iy, float v, bool known) {
+  forEachCell([&](int ix, int iy, float v, bool known) {
     if (!known) return;
     const int tx = ix >> FuzzyGrid::kTileBits, ty = iy >> FuzzyGrid::kTileBits;
     if (!last || tx != last_tx || ty != last_ty) {

@@ -17,7 +17,7 @@ SubmapGraph::SubmapGraph(const LoopClosureOptions& options, const RegistrationOp
       fine_(fine),
       builder_(builder),
       seed_(seed),
-      open_grid_(builder.options().resolution, unknown_level, hitPositionsFor(fine)),
+      open_layer_(fine.match_layer),
       target_(builder.options().resolution, unknown_level) {}
 
 void SubmapGraph::clear() {
@@ -25,7 +25,7 @@ void SubmapGraph::clear() {
   submaps_.clear();
   graph_.clear();
   loop_log_.clear();
-  open_grid_.clear();
+  open_layer_.clear();
   open_points_.clear();
   grid_frame_base_.clear();
   entry_submap_.clear();
@@ -79,7 +79,7 @@ bool SubmapGraph::startSubmap(const Pose2D& base, double stamp, size_t entry) {
   s.first_stamp = stamp;
   s.path_start = s.path_end = path_length_;
   submaps_.push_back(std::move(s));
-  open_grid_.clear();
+  open_layer_.clear();
   open_points_.clear();
   ++version_;
   return moved;
@@ -112,7 +112,7 @@ void SubmapGraph::addScan(const Scan& scan, const Pose2D& laser_pose, const Loca
   if (!foot.empty())
     reach_ = std::max({reach_, std::abs(foot.x0 - laser_pose.x), std::abs(foot.x1 - laser_pose.x),
                        std::abs(foot.y0 - laser_pose.y), std::abs(foot.y1 - laser_pose.y)});
-  open_grid_.integrate(local);
+  open_layer_.integrate(local);
   const Pose2D rel = cur.origin.between(laser_pose);
   for (const WeightedPoint& wp : points) open_points_.push_back({rel.transform(wp.p), wp.w});
 }
@@ -196,8 +196,8 @@ void SubmapGraph::keepLayer(size_t query) {
   if (target_holder_ == query) target_holder_ = SIZE_MAX;  // its layer is made again
   Submap& q = submaps_[query];
   q.layer_holder = query;
-  MatchingLayer layer(open_grid_, fine_.match_layer);
-  const double tile = FuzzyGrid::kTileSize * open_grid_.resolution();
+  MatchingLayer layer(open_layer_);
+  const double tile = FuzzyGrid::kTileSize * builder_.options().resolution;
   auto centre = [&](int tx, int ty) { return Point2D{(tx + 0.5) * tile, (ty + 0.5) * tile}; };
   double reach = 0.0;
   layer.forEachTile([&](int tx, int ty, size_t) {
@@ -553,25 +553,28 @@ void SubmapGraph::restore(State s, FuzzyGrid& map) {
   render(map);
   renders_ = s.renders;
   for (const size_t k : s.layers_to_draw) {
-    drawSubmap(k, open_grid_);
-    submaps_[k].layer = MatchingLayer(open_grid_, fine_.match_layer);
+    drawSubmap(k);
+    submaps_[k].layer = MatchingLayer(open_layer_);
   }
-  redrawOpenGrid();
+  redrawOpenLayer();
 }
 
-void SubmapGraph::drawSubmap(size_t k, FuzzyGrid& grid) {
-  grid.clear();
+void SubmapGraph::drawSubmap(size_t k) {
+  open_layer_.clear();
   // The scans at their poses as integrated (grid frame).
-  drawScans(submaps_[k].scans, builder_, grid, scan_, local_);
+  for (const CompactScan& cs : submaps_[k].scans) {
+    buildLocalMap(cs, cs.laserPose(), builder_, scan_, local_);
+    open_layer_.integrate(local_);
+  }
 }
 
-void SubmapGraph::redrawOpenGrid() {
-  open_grid_.clear();
-  if (!submaps_.empty()) drawSubmap(submaps_.size() - 1, open_grid_);
+void SubmapGraph::redrawOpenLayer() {
+  open_layer_.clear();
+  if (!submaps_.empty()) drawSubmap(submaps_.size() - 1);
 }
 
 size_t SubmapGraph::memoryBytes() const {
-  size_t n = sizeof(*this) + open_grid_.memoryBytes() + target_.memoryBytes() +
+  size_t n = sizeof(*this) + open_layer_.memoryBytes() + target_.memoryBytes() +
              open_points_.capacity() * sizeof(WeightedPoint) +
              submaps_.capacity() * sizeof(Submap) + graph_.nodes().capacity() * sizeof(Pose2D) +
              graph_.edges().capacity() * sizeof(PoseGraphEdge) +
