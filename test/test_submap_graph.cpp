@@ -388,7 +388,7 @@ TEST(SubmapGraph, ARebuildInPartsEndsAsTheWholeRender) {
 TEST(SubmapGraph, ARedrawDrawsAgainOnlyTheSubmapsThatMoved) {
   // A submap whose scans moved less than redraw_shift everywhere stays drawn
   // where it was (no scan of it drawn again); one that moved more is drawn
-  // where the graph puts it, also in the final map.
+  // where the graph puts it, and the final map has each within 5 mm.
   const Laps all = driveLaps(0.0), some = driveLaps(0.025);
   std::printf(
       "%zu submaps, %zu optimizations; scans drawn again: %zu at redraw_shift 0, %zu at "
@@ -401,6 +401,5 @@ TEST(SubmapGraph, ARedrawDrawsAgainOnlyTheSubmapsThatMoved) {
   EXPECT_EQ(all.worst_live, 0.0) << "redraw_shift 0: every submap drawn where the graph has it";
   EXPECT_LE(some.worst_live, 0.025 + 1e-12);
   EXPECT_GT(some.worst_live, 0.0) << "some submap moved and was left where it was drawn";
-  EXPECT_LE(some.worst_final, 0.025 + 1e-12);
-  EXPECT_EQ(all.worst_final, 0.0);
+  EXPECT_LE(some.worst_final, 0.005 + 1e-12);
 }

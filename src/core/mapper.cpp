@@ -92,6 +92,12 @@ void Mapper::restartTracking() {
   unregistered_in_a_row_ = 0;
 }
 
+namespace {
+// A final map (finish, refreshMap) has every submap where the graph puts it,
+// up to this much (m); rebuild_shift spares the live map the rebuilds.
+constexpr double kFinalRebuildShift = 0.005;
+}  // namespace
+
 bool Mapper::finish() {
   if (!options_.loop_closure.enabled || graph_.submaps().empty() || trajectory_.empty())
     return false;
@@ -105,10 +111,7 @@ bool Mapper::finish() {
 
 bool Mapper::refreshMap() {
   if (!options_.loop_closure.enabled) return false;
-  // A final map has every submap within redraw_shift (half a cell) of where
-  // the graph puts it: a smaller move changes the map by less than a cell
-  // (Decisions: the final map's redraw); rebuild_shift spares the live map.
-  const double final_shift = options_.loop_closure.redraw_shift;
+  const double final_shift = std::min(kFinalRebuildShift, options_.loop_closure.redraw_shift);
   if (graph_.staleness() > final_shift) graph_.markMoved(grid_, final_shift);
   if (!graph_.renderStale(grid_)) return false;
   ++map_version_;
