@@ -103,6 +103,14 @@ class SimLocalization(unittest.TestCase):
                                 + list(params), stdout=log, stderr=subprocess.STDOUT)
         return node, log
 
+    def start_localizing(self, name):
+        """A node in localization mode on phase 1's state, what earlier phases heard of poses
+        and tf forgotten."""
+        with self.lock:
+            self.poses[:] = []
+        self.tf_buffer.clear()
+        return self.start_node(name, "_mapper/mode:=localization", "_state_file:=" + self.state)
+
     def stop_node(self, node, log):
         node.terminate()
         node.wait(30)
@@ -178,11 +186,7 @@ class SimLocalization(unittest.TestCase):
 
     def test_3_localizes_in_the_saved_map(self):
         self.assertIsNotNone(self.map_to_world, "phase 1 did not save a map")
-        with self.lock:
-            self.poses[:] = []
-        self.tf_buffer.clear()  # phase 1's map -> odom and odometry
-        node, log = self.start_node("localization", "_mapper/mode:=localization",
-                                    "_state_file:=" + self.state)
+        node, log = self.start_localizing("localization")  # phase 1's map -> odom forgotten
         source = None
         try:
             # Before any scan: the pose is unknown.
@@ -222,12 +226,8 @@ class SimLocalization(unittest.TestCase):
 
     def test_4_relocalizes_after_a_kidnapping(self):
         self.assertIsNotNone(self.map_to_world, "phase 1 did not save a map")
-        with self.lock:
-            self.poses[:] = []
-        self.tf_buffer.clear()
         self.diagnostics.clear()  # phase 2's node said localized
-        node, log = self.start_node("kidnapping", "_mapper/mode:=localization",
-                                    "_state_file:=" + self.state)
+        node, log = self.start_localizing("kidnapping")
         source = None
         try:
             wait_for(lambda: self.diagnostics.value("localization", "state") is not None, 60,

@@ -569,8 +569,10 @@ void SubmapGraph::drawSubmap(size_t k) {
 }
 
 void SubmapGraph::redrawOpenLayer() {
-  open_layer_.clear();
-  if (!submaps_.empty()) drawSubmap(submaps_.size() - 1);
+  if (submaps_.empty())
+    open_layer_.clear();
+  else
+    drawSubmap(submaps_.size() - 1);  // clears it first
 }
 
 size_t SubmapGraph::memoryBytes() const {

@@ -100,16 +100,15 @@ StateFile readStateFile(const std::string& path) {
   StateFile file;
   file.path = path;
   file.version = getLe<uint32_t>(all.data() + 8);
-  if (file.version > kStateFormatVersion || file.version == 0)
-    throw fail("state format version " + std::to_string(file.version) + ", this build reads " +
-               std::to_string(kOldestStateFormatVersion) + " to " +
-               std::to_string(kStateFormatVersion) + ": written by a newer fuzzy_slam?");
-  if (file.version < kOldestStateFormatVersion)
+  const bool newer = file.version > kStateFormatVersion || file.version == 0;
+  if (newer || file.version < kOldestStateFormatVersion)
     throw fail("state format version " + std::to_string(file.version) + ", this build reads " +
                std::to_string(kOldestStateFormatVersion) + " to " +
                std::to_string(kStateFormatVersion) +
-               ": written by an older fuzzy_slam (version 1 held the map cell by cell without "
-               "loop closure; this build keeps its scans instead): map the log again to save it");
+               (newer ? ": written by a newer fuzzy_slam?"
+                      : ": written by an older fuzzy_slam (version 1 held the map cell by cell "
+                        "without loop closure; this build keeps its scans instead): map the log "
+                        "again to save it"));
   const uint32_t n = getLe<uint32_t>(all.data() + 12);
   size_t at = 16;
   auto need = [&](size_t bytes, const std::string& what) {
