@@ -139,8 +139,12 @@ int main(int argc, char** argv) {
       (first < 0 ? reloc_cpu : tracking_cpu) += cpuSeconds() - c0;
       relocalizations += res.relocalized;
       if (verbose)
-        std::fprintf(stderr, "%zu %s %.0f ms: %s\n", start + n, toString(res.localization).c_str(),
-                     1e3 * (cpuSeconds() - c0), res.message.c_str());
+        std::fprintf(stderr, "%zu %s %.0f ms, %d bounds, %.2f MB held: %s\n", start + n,
+                     toString(res.localization).c_str(), 1e3 * (cpuSeconds() - c0),
+                     res.relocalized || res.localization != LocalizationState::Localized
+                         ? res.registration.evaluations
+                         : 0,
+                     mapper.relocalizationBytes() / 1048576.0, res.message.c_str());
       switch (res.localization) {
         case LocalizationState::Localized:
           ++localized;

@@ -115,6 +115,38 @@ TEST(Relocalizer, FindsAScanAnywhereInTheMapAtAnyHeading) {
   }
 }
 
+TEST(Relocalizer, ThePlacePrefilterFindsTheWholeSearchsPoseWithFarFewerBounds) {
+  // relocalization/place_candidates: the branch and bound near the places
+  // whose range profile matches the scan's, against the whole map at every
+  // heading (0). (The look-alike hall of AKidnappedRobotInALookAlikePlace...
+  // is searched with the prefilter, the default.)
+  const World w = twoRooms();
+  const auto route = drive();
+  Mapper m = mapped(w, route);
+  auto make = [&](const Mapper& mm, int candidates) {
+    RelocalizationOptions ro;
+    ro.place_candidates = candidates;
+    return Relocalizer(mm.map(), ro, mm.options().loop_closure, mm.options().registration,
+                       mm.options().odometry_error, DriftBound{0.25, 0.2});
+  };
+  Relocalizer whole = make(m, 0), near = make(m, RelocalizationOptions().place_candidates);
+  ASSERT_GT(RelocalizationOptions().place_candidates, 0);
+  for (const Pose2D& truth :
+       {Pose2D(3.5, 1.8, 2.5), Pose2D(8.0, 0.0, -1.2), Pose2D(0.0, -1.0, M_PI - 0.3)}) {
+    const std::vector<WeightedPoint> pts = m.builder().hitPoints(scanAt(w, truth, 7));
+    const GlobalMatch a = whole.search(pts, 11), b = near.search(pts, 11);
+    ASSERT_TRUE(a.accepted) << a.reason;
+    ASSERT_TRUE(b.accepted) << b.reason;
+    EXPECT_LT(std::hypot(a.pose.x - b.pose.x, a.pose.y - b.pose.y), 0.02);
+    EXPECT_LT(std::abs(normalizeAngleDiff(a.pose.theta - b.pose.theta)), 0.5 * M_PI / 180);
+    EXPECT_LT(b.bounds * 5, a.bounds) << b.bounds << " vs " << a.bounds;
+  }
+  // Built on demand, freed by reset.
+  EXPECT_GT(near.memoryBytes(), 0u);
+  near.reset();
+  EXPECT_EQ(near.memoryBytes(), 0u);
+}
+
 TEST(Relocalizer, AScanOfAnotherBuildingIsNotPlaced) {
   const World w = twoRooms();
   const auto route = drive();

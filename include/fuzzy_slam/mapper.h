@@ -268,6 +268,8 @@ class Mapper {
   // place (a mapper that just mapped, a loaded state).
   void startLocalization();
   bool localizing() const { return relocalizer_ != nullptr; }
+  // What the relocalizer's search holds now (levels, place index, open nodes).
+  size_t relocalizationBytes() const { return relocalizer_ ? relocalizer_->memoryBytes() : 0; }
   LocalizationState localizationState() const { return localization_; }
   const std::string& localizationReason() const { return localization_reason_; }
   // The scans localized so far (the mapped trajectory() stays as it was).

@@ -30,6 +30,7 @@
 #include "fuzzy_slam/loop_closure.h"
 #include "fuzzy_slam/match_pyramid.h"
 #include "fuzzy_slam/odometry_error.h"
+#include "fuzzy_slam/place_index.h"
 #include "fuzzy_slam/pose2d.h"
 #include "fuzzy_slam/scan_registration.h"
 
@@ -71,6 +72,16 @@ struct RelocalizationOptions {
   // place (a kidnapped robot in a symmetric building): relocalize. 0: off.
   // Decisions: kidnapped robot check, in bench/RESULTS.md.
   int check_every = 20;
+  // The prefilter (PlaceIndex): the map's free cells place_spacing apart,
+  // each with a range profile clipped at place_range; a search opens only
+  // nodes within place_spacing of the place_candidates places whose profile
+  // best matches the scan's, at headings near each one's place_headings best
+  // rotations (0 candidates: the whole map at every heading). Decisions:
+  // relocalization prefilter, in bench/RESULTS.md.
+  int place_candidates = 10;
+  int place_headings = 2;
+  double place_spacing = 0.5;  // m
+  double place_range = 8.0;    // m
 };
 // Throws std::invalid_argument naming the bad relocalization/* parameter.
 void validate(const RelocalizationOptions& o);
@@ -105,9 +116,9 @@ struct Relocalization {
 class Relocalizer {
  public:
   // `map` must outlive the relocalizer and stay unchanged (a frozen map).
-  // The search's levels are built by the first search and freed by reset()
-  // (the robot placed or a new relocalization), so a tracked robot does not
-  // hold them. `loops`: the thresholds of the loop checks (min_score,
+  // The search's levels (and place index) are built by the first search and
+  // freed by reset() (the robot placed or a new relocalization), so a
+  // tracked robot does not hold them. `loops`: the thresholds of the loop checks (min_score,
   // min_overlap, ambiguity_*); `fine`: the mapper's registration (polish);
   // `odometry`: the agreement's drift allowance.
   Relocalizer(const FuzzyGrid& map, const RelocalizationOptions& options,
@@ -127,17 +138,18 @@ class Relocalizer {
   Relocalization add(const std::vector<WeightedPoint>& points, const Pose2D& sensor_pose,
                      const std::optional<Pose2D>& odom, uint64_t seed);
   // Forget the scans so far and the search in progress (a new
-  // relocalization), and free the search's levels.
+  // relocalization), and free the search's levels and place index.
   void reset();
 
   const RelocalizationOptions& options() const { return options_; }
-  // The search's levels and open nodes held now.
+  // The search's levels, place index and open nodes held now.
   size_t memoryBytes() const;
 
  private:
   struct Levels;  // the branch and bound's levels over the map (relocalizer.cpp)
   struct Search;  // one global search, resumable
   const Levels& levels();
+  const PlaceIndex& places();
   std::unique_ptr<Search> start(const std::vector<WeightedPoint>& points, uint64_t seed);
   // This scan found where the hypothesis, moved by the odometry since its
   // scan, puts it: agreeing scans counted, placed, or the hypothesis dropped.
@@ -177,6 +189,7 @@ class Relocalizer {
   int min_ix_ = 0, min_iy_ = 0, max_ix_ = -1, max_iy_ = -1;  // the map's cells
   bool has_map_ = false;
   std::unique_ptr<Levels> levels_;
+  std::unique_ptr<PlaceIndex> places_;
 };
 
 }  // namespace fuzzy_slam

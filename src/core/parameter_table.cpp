@@ -496,6 +496,15 @@ std::vector<Parameter<RelocalizationOptions>> buildRelocalization() {
             "tracking's usual score (averaged over about this many scans) is checked by the "
             "global search, at most once in this many scans; an accepted optimum elsewhere: "
             "relocalize (0: off)");
+  t.integer("relocalization/place_candidates", atLeast(0), &O::place_candidates,
+            "Prefilter: a global search opens only nodes near the this-many places of the map "
+            "whose range profile best matches the scan's (0: the whole map at every heading)");
+  t.integer("relocalization/place_headings", atLeast(1), &O::place_headings,
+            "... at headings near each place's this-many best rotations of the profile");
+  t.real("relocalization/place_spacing", "m", openClosed(0, 10), &O::place_spacing,
+         "... the places: the map's free cells this far apart, searched within this of them");
+  t.real("relocalization/place_range", "m", openClosed(0, 100), &O::place_range,
+         "... their profiles' ranges clipped at this");
   return t.take();
 }
 

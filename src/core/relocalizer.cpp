@@ -156,9 +156,17 @@ struct Relocalizer::Search {
   GlobalMatch m;
   bool ambiguous = false;  // refused for a second optimum
 
+  // Per heading, the translations the prefilter keeps: boxes of grid cells
+  // (inclusive) around the candidate places near that heading; empty: all.
+  struct Box {
+    int i0, j0, i1, j1;
+  };
+  std::vector<std::vector<Box>> near;
+
   Search(const Levels& levels, const FuzzyGrid& grid, const LoopClosureOptions& lo,
          const RegistrationOptions& fi, const RelocalizationOptions& o,
-         const std::vector<WeightedPoint>& points, uint64_t sd)
+         const std::vector<WeightedPoint>& points, uint64_t sd,
+         const std::vector<PlaceIndex::Candidate>& candidates, double radius, double tolerance)
       : lv(levels),
         map(grid),
         loops(lo),
@@ -199,6 +207,26 @@ struct Relocalizer::Search {
     // the grid score bounds the registration's, unit weights).
     threshold = loops.ambiguity_ratio * floor();
     give_up = max_bounds;
+    if (!candidates.empty()) {
+      near.resize(headings.size());
+      for (size_t k = 0; k < headings.size(); ++k)
+        for (const PlaceIndex::Candidate& c : candidates)
+          if (std::abs(normalizeAngleDiff(headings[k] - c.pose.theta)) <= tolerance)
+            near[k].push_back({static_cast<int>(std::floor((c.pose.x - radius) / res)),
+                               static_cast<int>(std::floor((c.pose.y - radius) / res)),
+                               static_cast<int>(std::floor((c.pose.x + radius) / res)),
+                               static_cast<int>(std::floor((c.pose.y + radius) / res))});
+    }
+  }
+  // Whether a node's translations (grid cells [i 2^level, (i + 1) 2^level))
+  // meet a kept place's box at its heading (always without the prefilter).
+  bool kept(int level, int heading, int i, int j) const {
+    if (near.empty()) return true;
+    const int i0 = i << level, j0 = j << level, i1 = ((i + 1) << level) - 1,
+              j1 = ((j + 1) << level) - 1;
+    for (const Box& b : near[static_cast<size_t>(heading)])
+      if (i0 <= b.i1 && i1 >= b.i0 && j0 <= b.j1 && j1 >= b.j0) return true;
+    return false;
   }
   double floor() const { return loops.min_overlap * loops.min_score; }
   double cellSize(int level) const { return map.resolution() * (1 << level); }
@@ -240,7 +268,7 @@ struct Relocalizer::Search {
   }
   void push(int level, int heading, int i, int j) {
     const Levels::Free& f = lv.free[static_cast<size_t>(level)];
-    if (!f.at(i, j)) return;
+    if (!f.at(i, j) || !kept(level, heading, i, j)) return;
     Node n{0.f, static_cast<uint16_t>(i - f.i0), static_cast<uint16_t>(j - f.j0),
            static_cast<uint16_t>(heading), static_cast<uint8_t>(level)};
     if (phase == Phase::Second && !reaches(n)) return;
@@ -375,11 +403,28 @@ const Relocalizer::Levels& Relocalizer::levels() {
 
 std::unique_ptr<Relocalizer::Search> Relocalizer::start(const std::vector<WeightedPoint>& points,
                                                         uint64_t seed) {
-  return std::make_unique<Search>(levels(), map_, loops_, fine_, options_, points, seed);
+  // The prefilter's places near which the search runs, at headings within
+  // the profiles' angular step (plus half of it) of their best rotations.
+  std::vector<PlaceIndex::Candidate> candidates;
+  double tolerance = 0.0;
+  if (options_.place_candidates > 0) {
+    const PlaceIndex& index = places();
+    candidates = index.rank(points, options_.place_candidates, options_.place_headings);
+    tolerance = 2.5 * index.headingStep();
+  }
+  return std::make_unique<Search>(levels(), map_, loops_, fine_, options_, points, seed, candidates,
+                                  options_.place_spacing, tolerance);
+}
+
+const PlaceIndex& Relocalizer::places() {
+  if (!places_)
+    places_ = std::make_unique<PlaceIndex>(map_, options_.place_spacing, options_.place_range);
+  return *places_;
 }
 
 size_t Relocalizer::memoryBytes() const {
-  return (levels_ ? levels_->bytes() : 0) + (search_ ? search_->bytes() : 0);
+  return (levels_ ? levels_->bytes() : 0) + (places_ ? places_->bytes() : 0) +
+         (search_ ? search_->bytes() : 0);
 }
 
 void Relocalizer::reset() {
@@ -391,6 +436,7 @@ void Relocalizer::reset() {
   search_.reset();
   lost_ = outside_ = false;
   levels_.reset();
+  places_.reset();
 }
 
 GlobalMatch Relocalizer::search(const std::vector<WeightedPoint>& points, uint64_t seed) {
