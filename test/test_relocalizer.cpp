@@ -118,8 +118,7 @@ TEST(Relocalizer, FindsAScanAnywhereInTheMapAtAnyHeading) {
 TEST(Relocalizer, ThePlacePrefilterFindsTheWholeSearchsPoseWithFarFewerBounds) {
   // relocalization/place_candidates: the branch and bound near the places
   // whose range profile matches the scan's, against the whole map at every
-  // heading (0). (The look-alike hall of AKidnappedRobotInALookAlikePlace...
-  // is searched with the prefilter, the default.)
+  // heading (0).
   const World w = twoRooms();
   const auto route = drive();
   Mapper m = mapped(w, route);
@@ -129,8 +128,7 @@ TEST(Relocalizer, ThePlacePrefilterFindsTheWholeSearchsPoseWithFarFewerBounds) {
     return Relocalizer(mm.map(), ro, mm.options().loop_closure, mm.options().registration,
                        mm.options().odometry_error, DriftBound{0.25, 0.2});
   };
-  Relocalizer whole = make(m, 0), near = make(m, RelocalizationOptions().place_candidates);
-  ASSERT_GT(RelocalizationOptions().place_candidates, 0);
+  Relocalizer whole = make(m, 0), near = make(m, 10);
   for (const Pose2D& truth :
        {Pose2D(3.5, 1.8, 2.5), Pose2D(8.0, 0.0, -1.2), Pose2D(0.0, -1.0, M_PI - 0.3)}) {
     const std::vector<WeightedPoint> pts = m.builder().hitPoints(scanAt(w, truth, 7));
@@ -189,6 +187,15 @@ TEST(Relocalizer, AScanOfAnotherBuildingIsNotPlaced) {
   }
   EXPECT_EQ(placed, 0);
   EXPECT_LE(most, 3003u);
+  // ... and with the place prefilter (relocalization/place_candidates).
+  RelocalizationOptions near;
+  near.place_candidates = 10;
+  Relocalizer p(m.map(), near, m.options().loop_closure, m.options().registration,
+                m.options().odometry_error, DriftBound{0.25, 0.2});
+  placed = optima = lost = 0;
+  drive(p, placed, optima, lost);
+  EXPECT_EQ(placed, 0);
+  EXPECT_GT(lost, 0);
 }
 
 TEST(Relocalizer, ASearchSpreadOverScansPlacesTheRobotWhereTheWholeSearchDoes) {

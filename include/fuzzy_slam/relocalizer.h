@@ -76,9 +76,12 @@ struct RelocalizationOptions {
   // each with a range profile clipped at place_range; a search opens only
   // nodes within place_spacing of the place_candidates places whose profile
   // best matches the scan's, at headings near each one's place_headings best
-  // rotations (0 candidates: the whole map at every heading). Decisions:
-  // relocalization prefilter, in bench/RESULTS.md.
-  int place_candidates = 10;
+  // rotations (0 candidates: the whole map at every heading). Off by
+  // default: the ambiguity check then sees only the candidates, and a map
+  // holding a place twice (drift) was placed in one copy where the whole
+  // search refuses both (Decisions: relocalization prefilter, in
+  // bench/RESULTS.md).
+  int place_candidates = 0;
   int place_headings = 2;
   double place_spacing = 0.5;  // m
   double place_range = 8.0;    // m
