@@ -9,6 +9,7 @@
 //                      [--scans N] [--param name=value]...
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -125,18 +126,20 @@ int main(int argc, char** argv) {
   // 2. Localize B from each start, from an unknown pose.
   std::ofstream csv(out + "/localization.csv");
   csv << "start,scans,scans_to_relocalize,relocalize_cpu_ms,cpu_ms_per_scan,localized,"
-         "relocalizing,lost,relocalizations,tracking_cpu_ms_per_scan\n";
+         "relocalizing,lost,relocalizations,tracking_cpu_ms_per_scan,relocalize_max_cpu_ms\n";
   for (const size_t start : starts) {
     mapper.startLocalization();
     std::vector<io::StampedPose2D> laser;
     long first = -1;
     size_t n = 0, localized = 0, relocalizing = 0, lost = 0, relocalizations = 0;
-    double reloc_cpu = 0.0, tracking_cpu = 0.0;
+    double reloc_cpu = 0.0, tracking_cpu = 0.0, reloc_max = 0.0;
     cpu0 = cpuSeconds();
     feedLog(loc_log, setup, start, scans, [&](const io::LogRecord& r) {
       const double c0 = cpuSeconds();
       const MapperResult res = mapper.addScan(r.scan, r.odom);
-      (first < 0 ? reloc_cpu : tracking_cpu) += cpuSeconds() - c0;
+      const double used = cpuSeconds() - c0;
+      (first < 0 ? reloc_cpu : tracking_cpu) += used;
+      if (first < 0) reloc_max = std::max(reloc_max, used);
       relocalizations += res.relocalized;
       if (verbose)
         std::fprintf(stderr, "%zu %s %.0f ms, %d bounds, %.2f MB held: %s\n", start + n,
@@ -164,7 +167,8 @@ int main(int argc, char** argv) {
     csv << start << "," << n << "," << (first < 0 ? -1 : first + 1) << "," << 1e3 * reloc_cpu << ","
         << cpu_ms << "," << localized << "," << relocalizing << "," << lost << ","
         << relocalizations << ","
-        << 1e3 * tracking_cpu / std::max<size_t>(n - (first < 0 ? n : first), 1) << "\n";
+        << 1e3 * tracking_cpu / std::max<size_t>(n - (first < 0 ? n : first), 1) << ","
+        << 1e3 * reloc_max << "\n";
     std::printf(
         "start %zu: %zu scans; relocalized after %ld scans (%.0f CPU ms); %.2f CPU ms/scan; "
         "%zu localized, %zu relocalizing, %zu lost; %zu relocalizations; %s\n",
