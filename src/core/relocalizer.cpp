@@ -404,7 +404,7 @@ const Relocalizer::Levels& Relocalizer::levels() {
 std::unique_ptr<Relocalizer::Search> Relocalizer::start(const std::vector<WeightedPoint>& points,
                                                         uint64_t seed) {
   // The prefilter's places near which the search runs, at headings within
-  // the profiles' angular step (plus half of it) of their best rotations.
+  // two and a half of the profiles' angular steps of their best rotations.
   std::vector<PlaceIndex::Candidate> candidates;
   double tolerance = 0.0;
   if (options_.place_candidates > 0) {
