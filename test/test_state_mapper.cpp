@@ -151,6 +151,36 @@ TEST(StateMapper, SavedHalfwayAndContinuedIsTheUninterruptedRun) {
   EXPECT_LT(std::hypot(end.x - truth.x, end.y - truth.y), 0.1);
 }
 
+TEST(StateMapper, LoopsWaitingForAgreementAreHeldAgainAfterALoad) {
+  // Every loop in the weak band: each waits for a second one to agree.
+  MapperOptions o = loopOptions();
+  o.loop_closure.min_score = 0.99;
+  o.loop_closure.weak_min_score = 0.6;
+  const Drive d = officeDrive(2);
+  ScratchDir dir;
+  const std::string path = dir.file("pending.fzs");
+  Mapper whole(o);
+  size_t k = 0;
+  while (k < d.scans.size() && whole.submapGraph().pendingLoops().empty())
+    whole.addScan(d.scans[k], d.odom[k]), ++k;
+  ASSERT_LT(k, d.scans.size()) << "no loop was held";
+  io::saveMapperState(path, whole);
+  std::unique_ptr<Mapper> resumed = io::loadMapperState(path);
+  auto ids = [](const Mapper& m) {
+    std::vector<size_t> v;
+    for (const auto& p : m.submapGraph().pendingLoops()) v.push_back(p.id);
+    return v;
+  };
+  EXPECT_EQ(ids(whole), ids(*resumed));
+  feed(whole, d, k, d.scans.size());
+  feed(*resumed, d, k, d.scans.size());
+  whole.finish();
+  resumed->finish();
+  EXPECT_GT(whole.submapGraph().poseGraph().loopEdgeCount(), 0u) << "held loops agreed";
+  expectSameRun(whole, *resumed);
+  EXPECT_EQ(ids(whole), ids(*resumed));
+}
+
 TEST(StateMapper, WithoutLoopClosureTheMapIsDrawnFromTheKeptScans) {
   const Drive d = officeDrive(1);
   MapperOptions o;

@@ -66,6 +66,17 @@ struct LoopClosureOptions {
   // the older submap.
   double min_score = 0.6;
   double min_overlap = 0.3;
+  // Loop consistency (LoopConsistency, loop_consistency.h): a candidate
+  // scoring in [weak_min_score, min_score) (none when weak_min_score >=
+  // min_score), or whose correction exceeds hold_correction times its
+  // window's half-width (0: none), is held pending until another candidate
+  // agrees with it: their cycle closes within a chi^2 of consistency_chi2.
+  // A pending candidate expires consistency_submaps submaps after its own
+  // (Decisions: loop consistency, in bench/RESULTS.md).
+  double weak_min_score = 0.6;
+  double hold_correction = 0.0;
+  double consistency_chi2 = 9.0;
+  int consistency_submaps = 3;
   // Ambiguity: the best optimum at least this far from the first (m or rad)
   // must score below ambiguity_ratio times the first (Decisions: loop
   // ambiguity angle).
@@ -199,6 +210,10 @@ class LoopDetector {
 // Why a polished match fails the loop thresholds (min_overlap, then
 // min_score), or empty when it passes them.
 std::string loopThresholdFailure(double overlap, double score, const LoopClosureOptions& o);
+// The lowest score a loop candidate of the submap graph may have: min_score,
+// or weak_min_score below it (those wait for another loop to agree:
+// LoopConsistency); the other users of LoopDetector keep min_score.
+double loopScoreFloor(const LoopClosureOptions& o);
 
 // Information matrix of a loop edge from a registration covariance (x, y,
 // theta, row-major), with the standard deviations floored as in the options.

@@ -22,6 +22,7 @@
 #include "fuzzy_slam/local_fuzzy_map.h"
 #include "fuzzy_slam/local_map_builder.h"
 #include "fuzzy_slam/loop_closure.h"
+#include "fuzzy_slam/loop_consistency.h"
 #include "fuzzy_slam/matching_accumulator.h"
 #include "fuzzy_slam/pose_graph.h"
 #include "fuzzy_slam/scan.h"
@@ -111,6 +112,10 @@ class SubmapGraph {
   const Submap& current() const { return submaps_.back(); }
   const PoseGraph& poseGraph() const { return graph_; }
   const std::vector<LoopCandidate>& loopCandidates() const { return loop_log_; }
+  // Candidates held until another loop agrees (LoopConsistency).
+  const std::vector<LoopConsistency::Pending>& pendingLoops() const {
+    return consistency_.pending();
+  }
   size_t optimizations() const { return optimizations_; }
   size_t renders() const { return renders_; }
   // Scans drawn again by the renders (each a local map built and integrated).
@@ -169,7 +174,11 @@ class SubmapGraph {
   // (Submap::layer_holder); at most max_candidates; each with its search
   // window, grown with the graph's uncertainty (chooseLoopTargets).
   std::vector<LoopTarget> selectLoopCandidates(size_t query) const;
-  bool detectLoops(size_t query, double stamp);
+  // Returns the loop log entries whose edges it added, in the order added
+  // (candidates held pending by consistency_ add none until one agrees).
+  std::vector<size_t> detectLoops(size_t query, double stamp);
+  // Loop log entry `logged` as a candidate held for the consistency check.
+  LoopConsistency::Pending pendingOf(size_t logged) const;
   // Close the open submap `query`: its matching layer, then detectLoops and,
   // when it accepted a loop, the optimization that refuses the new loop edges
   // the graph disagrees with (LoopClosureOptions::max_loop_chi2): true when
@@ -203,6 +212,9 @@ class SubmapGraph {
   std::vector<Submap> submaps_;
   PoseGraph graph_;
   std::vector<LoopCandidate> loop_log_;
+  // Candidates waiting for another loop to agree (their entries in loop_log_
+  // say "pending"; restore() finds them there, so a state file needs no more).
+  LoopConsistency consistency_;
   // The open submap: what its matching layer is made from when it closes,
   // and its hit points in the anchor frame (the query of its loop detection).
   MatchingAccumulator open_layer_;

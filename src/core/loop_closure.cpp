@@ -386,6 +386,10 @@ std::string loopThresholdFailure(double overlap, double score, const LoopClosure
   return {};
 }
 
+double loopScoreFloor(const LoopClosureOptions& o) {
+  return std::min(o.min_score, o.weak_min_score);
+}
+
 LoopMatch LoopDetector::track(const std::vector<WeightedPoint>& points, const FuzzyGrid& reference,
                               const Pose2D& predicted, uint64_t seed) const {
   return track(points, reference, predicted, seed, fixedWindow());

@@ -552,6 +552,16 @@ std::vector<Parameter<LoopClosureOptions>> buildLoopClosure() {
          "Loop accepted only with this normalized overlap");
   t.real("loop_closure/min_overlap", "", closed(0, 1), &O::min_overlap,
          "Fraction of points on known cells of the older submap needed");
+  t.real("loop_closure/weak_min_score", "", openClosed(0, 1), &O::weak_min_score,
+         "A loop scoring from this up to min_score waits for another loop to agree with it "
+         "(none when not below min_score)");
+  t.real("loop_closure/hold_correction", "", atLeast(0), &O::hold_correction,
+         "A loop whose correction exceeds this fraction of its search window's half-width "
+         "waits for another loop to agree with it (0: none)");
+  t.real("loop_closure/consistency_chi2", "", above(0), &O::consistency_chi2,
+         "Two loops agree when their cycle with the graph's chains closes within this chi^2");
+  t.integer("loop_closure/consistency_submaps", atLeast(0), &O::consistency_submaps,
+            "A waiting loop is dropped this many submaps after its own");
   t.real("loop_closure/ambiguity_distance", "m", above(0), &O::ambiguity_distance,
          "Optima this far from the best count as a second optimum");
   t.real("loop_closure/ambiguity_angle", "rad", above(0), &O::ambiguity_angle,

@@ -1,5 +1,6 @@
 #include "fuzzy_slam/submap_graph.h"
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <ctime>
@@ -17,6 +18,7 @@ SubmapGraph::SubmapGraph(const LoopClosureOptions& options, const RegistrationOp
       fine_(fine),
       builder_(builder),
       seed_(seed),
+      consistency_(options),
       open_layer_(fine.match_layer),
       target_(builder.options().resolution, unknown_level) {}
 
@@ -25,6 +27,7 @@ void SubmapGraph::clear() {
   submaps_.clear();
   graph_.clear();
   loop_log_.clear();
+  consistency_.clear();
   open_layer_.clear();
   open_points_.clear();
   grid_frame_base_.clear();
@@ -143,12 +146,47 @@ double threadCpuSeconds() {
 }
 }  // namespace
 
-bool SubmapGraph::detectLoops(size_t query, double stamp) {
+namespace {
+// The reason a held candidate's log entry carries while it waits
+// (restore() finds the pending candidates again by it).
+const char kPending[] = "pending: ";
+}  // namespace
+
+LoopConsistency::Pending SubmapGraph::pendingOf(size_t logged) const {
+  const LoopCandidate& c = loop_log_[logged];
+  LoopConsistency::Pending p;
+  p.id = logged;
+  p.query_submap = c.query_submap;
+  p.loop.query_node = submaps_[c.query_submap].node;
+  p.loop.target_node = submaps_[c.target_submap].node;
+  p.loop.edge = c.edge;
+  p.loop.cov = loopInformation(c.match.cov, options_).inverse();
+  return p;
+}
+
+std::vector<size_t> SubmapGraph::detectLoops(size_t query, double stamp) {
   const Submap& q = submaps_[query];
   const Pose2D qa = q.anchor();
   const double cpu0 = threadCpuSeconds();
-  const LoopDetector detector(options_, fine_);
-  bool any = false;
+  // The wide search lets the weak band through (consistency_ holds it); a
+  // tracked loop, accepted without the ambiguity check, needs min_score.
+  LoopClosureOptions weak = options_;
+  weak.min_score = loopScoreFloor(options_);
+  const LoopDetector detector(weak, fine_), tracker(options_, fine_);
+  for (const size_t k : consistency_.expire(query))
+    loop_log_[k].reason = "expired: no other loop agreed with it within consistency_submaps";
+  std::vector<size_t> added;  // log entries, in the order their edges were added
+  auto addEdge = [&](size_t logged) {
+    const LoopCandidate& c = loop_log_[logged];
+    PoseGraphEdge e;
+    e.from = submaps_[c.target_submap].node;
+    e.to = submaps_[c.query_submap].node;
+    e.measurement = c.edge;
+    e.information = loopInformation(c.match.cov, options_);
+    e.kind = EdgeKind::Loop;
+    graph_.addEdge(e);
+    added.push_back(logged);
+  };
   for (const LoopTarget& target : selectLoopCandidates(query)) {
     const size_t j = target.submap;
     const Submap& t = submaps_[j];
@@ -166,30 +204,63 @@ bool SubmapGraph::detectLoops(size_t query, double stamp) {
             std::abs(static_cast<long>(e.from) - static_cast<long>(t.node)) <=
                 options_.track_neighbours)
           tracked = true;
+    // Next to the target of a pending loop: searched where that loop puts
+    // this submap (through the graph's chain from its query), in the fixed
+    // window and with the ambiguity check (a corridor's lookalike tracked
+    // there would agree with it), so that the two can agree.
+    bool confirming = false;
+    if (!tracked && options_.track_neighbours >= 0)
+      for (const LoopConsistency::Pending& p : consistency_.pending())
+        if (std::abs(static_cast<long>(p.loop.target_node) - static_cast<long>(t.node)) <=
+            options_.track_neighbours) {
+          const std::vector<Pose2D>& n = graph_.nodes();
+          const Pose2D via = n[p.loop.target_node]
+                                 .compose(p.loop.edge)
+                                 .compose(n[p.loop.query_node].between(n[q.node]));
+          c.predicted = t.correction.inverse().compose(via);
+          confirming = true;
+          break;
+        }
     const uint64_t seed = seed_ * 1000003ULL + query * 1009ULL + j * 7ULL;
     if (target_holder_ != j) t.layer.expand(target_), target_holder_ = j;
-    c.match = tracked ? detector.track(open_points_, target_, c.predicted, seed, target.window)
-                      : detector.match(open_points_, target_, c.predicted, seed, target.window);
+    c.match = tracked ? tracker.track(open_points_, target_, c.predicted, seed, target.window)
+              : confirming
+                  ? detector.match(open_points_, target_, c.predicted, seed)
+                  : detector.match(open_points_, target_, c.predicted, seed, target.window);
     c.accepted = c.match.accepted;
     c.reason = c.match.reason;
     c.edge = t.origin.between(c.match.pose);
     c.query_anchor_stamp = q.first_stamp;
     c.target_anchor_stamp = t.first_stamp;
-    if (c.accepted) {
-      PoseGraphEdge e;
-      e.from = t.node;
-      e.to = q.node;
-      e.measurement = c.edge;
-      e.information = loopInformation(c.match.cov, options_);
-      e.kind = EdgeKind::Loop;
-      graph_.addEdge(e);
-      any = true;
-    }
+    const size_t logged = loop_log_.size();
     loop_log_.push_back(std::move(c));
     ++version_;
+    if (!loop_log_[logged].accepted) continue;
+    // Pairwise consistency: the pending candidates this one agrees with are
+    // accepted with it; one that must wait and finds none is held.
+    const LoopConsistency::Pending mine = pendingOf(logged);
+    const std::vector<size_t> agreeing = consistency_.takeAgreeing(graph_, mine.loop);
+    LoopCandidate& lc = loop_log_[logged];
+    if (agreeing.empty() && consistency_.mustWait(lc.match, lc.predicted)) {
+      lc.accepted = false;
+      lc.reason =
+          std::string(kPending) + (lc.match.score < options_.min_score
+                                       ? "weak score, waits for another loop to agree"
+                                       : "large correction, waits for another loop to agree");
+      consistency_.hold(mine);
+      continue;
+    }
+    addEdge(logged);
+    for (const size_t k : agreeing) {
+      loop_log_[k].accepted = true;
+      loop_log_[k].reason = "accepted (agreed with the loop of submap " + std::to_string(query) +
+                            " to submap " + std::to_string(j) + ")";
+      addEdge(k);
+    }
+    if (!agreeing.empty()) lc.reason += " (agreed with a pending loop)";
   }
   loop_search_seconds_ += threadCpuSeconds() - cpu0;
-  return any;
+  return added;
 }
 
 void SubmapGraph::keepLayer(size_t query) {
@@ -248,17 +319,15 @@ void SubmapGraph::keepLayer(size_t query) {
 
 bool SubmapGraph::closeSubmap(size_t query, double stamp) {
   keepLayer(query);
-  const size_t first_edge = graph_.edges().size(), first_logged = loop_log_.size();
-  if (!detectLoops(query, stamp)) return false;
+  const size_t first_edge = graph_.edges().size();
+  // The k-th edge detectLoops added is the candidate of its k-th entry.
+  const std::vector<size_t> added = detectLoops(query, stamp);
+  if (added.empty()) return false;
   const auto refused = graph_.optimizeRefusing(first_edge, options_.max_loop_chi2, options_.graph);
   ++optimizations_;
   ++version_;
-  // The k-th edge detectLoops added is its k-th accepted candidate.
-  std::vector<LoopCandidate*> added;
-  for (size_t i = first_logged; i < loop_log_.size(); ++i)
-    if (loop_log_[i].accepted) added.push_back(&loop_log_[i]);
   for (const auto& r : refused) {
-    LoopCandidate& c = *added.at(r.index - first_edge);
+    LoopCandidate& c = loop_log_[added.at(r.index - first_edge)];
     c.accepted = false;
     c.reason = "inconsistent with the pose graph: chi2 " + std::to_string(r.chi2) +
                " after the optimization, above max_loop_chi2";
@@ -536,6 +605,10 @@ void SubmapGraph::restore(State s, FuzzyGrid& map) {
   submaps_ = std::move(s.submaps);
   graph_ = std::move(s.graph);
   loop_log_ = std::move(s.loop_log);
+  // The pending candidates are the log's entries that still wait.
+  consistency_.clear();
+  for (size_t k = 0; k < loop_log_.size(); ++k)
+    if (loop_log_[k].reason.rfind(kPending, 0) == 0) consistency_.hold(pendingOf(k));
   open_points_ = std::move(s.open_points);
   grid_frame_base_ = std::move(s.grid_frame_base);
   entry_submap_ = std::move(s.entry_submap);
