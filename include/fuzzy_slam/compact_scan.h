@@ -64,9 +64,9 @@ class CompactScan {
 // Drawing a map again from kept scans, the one way for the submaps and for the
 // mapper without loop closure: `scan`'s local map (eqs. 5-6) with its laser
 // at `laser` (its kept pose, or that moved with its submap). `decoded` is
-// scratch space.
+// scratch space; `clip` as LocalMapBuilder::build's.
 void buildLocalMap(const CompactScan& scan, const Pose2D& laser, const LocalMapBuilder& builder,
-                   Scan& decoded, LocalFuzzyMap& out);
+                   Scan& decoded, LocalFuzzyMap& out, const TileMask* clip = nullptr);
 // `scans` integrated into `grid` in order, each at its kept pose (eq. 7): the
 // grid that integrating the same scans live made.
 void drawScans(const std::vector<CompactScan>& scans, const LocalMapBuilder& builder,

@@ -15,6 +15,7 @@
 #include "fuzzy_slam/local_fuzzy_map.h"
 #include "fuzzy_slam/pose2d.h"
 #include "fuzzy_slam/scan.h"
+#include "fuzzy_slam/tile_mask.h"
 
 namespace fuzzy_slam {
 
@@ -48,10 +49,16 @@ class LocalMapBuilder {
   const ConfidenceModel& model() const { return model_; }
 
   // Rasterize `scan` with the sensor at `sensor_pose` (grid frame) into `out`.
-  void build(const Scan& scan, const Pose2D& sensor_pose, LocalFuzzyMap& out) const;
-  LocalFuzzyMap build(const Scan& scan, const Pose2D& sensor_pose) const {
+  // With `clip`, the cells of the tiles it marks (tiles of out's lattice of
+  // 2^clip->tileBits() cells) are the same as without; the rest may be left
+  // out: a map drawn again writes only some tiles, and the readings and the
+  // stretches of lines that reach none of them are not drawn.
+  void build(const Scan& scan, const Pose2D& sensor_pose, LocalFuzzyMap& out,
+             const TileMask* clip = nullptr) const;
+  LocalFuzzyMap build(const Scan& scan, const Pose2D& sensor_pose,
+                      const TileMask* clip = nullptr) const {
     LocalFuzzyMap m;
-    build(scan, sensor_pose, m);
+    build(scan, sensor_pose, m, clip);
     return m;
   }
 
@@ -59,17 +66,27 @@ class LocalMapBuilder {
   std::vector<WeightedPoint> hitPoints(const Scan& scan) const;
 
  private:
-  void addObstacle(double rho, double phi, double dt, const Pose2D& pose, LocalFuzzyMap& out) const;
+  void addObstacle(double rho, double phi, double dt, const Pose2D& pose, LocalFuzzyMap& out,
+                   const TileMask* clip) const;
+  // The cells a beam at phi (sensor frame) reaches out to r (m), its lines
+  // within `spread` (rad) of its centre line.
+  CellBox beamBox(const Pose2D& pose, double phi, double r, double spread) const;
   // A reading counted along its centre line: its end (m; a no-return's
   // clearing distance), how far it counts passes, and whether it ends in a hit.
   struct BeamCount {
     double end, pass_len;
     bool hit;
   };
-  void traverse(const Pose2D& pose, double a, double len, float value, LocalFuzzyMap& out) const;
+  // The traversals stay out of line: inlined into build(), their loops
+  // compile to more instructions (Clipped redraws, in bench/RESULTS.md).
+  template <bool kClip>
+  [[gnu::noinline]] void traverse(const Pose2D& pose, double a, double len, float value,
+                                  LocalFuzzyMap& out, const TileMask* clip) const;
   // len < 0: count only, draw nothing.
-  void traverseCounting(const Pose2D& pose, double a, double len, float value,
-                        const BeamCount& count, LocalFuzzyMap& out) const;
+  template <bool kClip>
+  [[gnu::noinline]] void traverseCounting(const Pose2D& pose, double a, double len, float value,
+                                          const BeamCount& count, LocalFuzzyMap& out,
+                                          const TileMask* clip) const;
 
   ConfidenceModel model_;
   LocalMapOptions options_;

@@ -71,9 +71,9 @@ void CompactScan::decode(Scan& out) const {
 }
 
 void buildLocalMap(const CompactScan& scan, const Pose2D& laser, const LocalMapBuilder& builder,
-                   Scan& decoded, LocalFuzzyMap& out) {
+                   Scan& decoded, LocalFuzzyMap& out, const TileMask* clip) {
   scan.decode(decoded);
-  builder.build(decoded, laser, out);
+  builder.build(decoded, laser, out, clip);
 }
 
 void drawScans(const std::vector<CompactScan>& scans, const LocalMapBuilder& builder,

@@ -28,6 +28,17 @@ Reading classify(const Scan& scan, size_t k) {
 }
 }  // namespace
 
+// The cells a beam at phi reaches out to r, its lines within `spread` of its
+// centre line: the box of the centre line grown by r * spread and a cell.
+CellBox LocalMapBuilder::beamBox(const Pose2D& pose, double phi, double r, double spread) const {
+  const double res = options_.resolution, a = pose.theta + phi;
+  const double x = pose.x + r * std::cos(a), y = pose.y + r * std::sin(a);
+  const double g = r * spread + res;
+  auto cell = [&](double v) { return static_cast<int>(std::floor(v / res)); };
+  return {cell(std::min(pose.x, x) - g), cell(std::min(pose.y, y) - g),
+          cell(std::max(pose.x, x) + g), cell(std::max(pose.y, y) + g)};
+}
+
 std::vector<WeightedPoint> LocalMapBuilder::hitPoints(const Scan& scan) const {
   std::vector<WeightedPoint> pts;
   pts.reserve(scan.ranges.size());
@@ -41,7 +52,8 @@ std::vector<WeightedPoint> LocalMapBuilder::hitPoints(const Scan& scan) const {
   return pts;
 }
 
-void LocalMapBuilder::build(const Scan& scan, const Pose2D& pose, LocalFuzzyMap& out) const {
+void LocalMapBuilder::build(const Scan& scan, const Pose2D& pose, LocalFuzzyMap& out,
+                            const TileMask* clip) const {
   const double clear = options_.max_range_clear_distance;
   const double res = options_.resolution;
   const double dt = model_.deltaTheta(scan.angle_increment);
@@ -64,11 +76,12 @@ void LocalMapBuilder::build(const Scan& scan, const Pose2D& pose, LocalFuzzyMap&
     x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
   }
   const double m = res + (x1 - x0 + y1 - y0) * dt;  // lateral spread of the supports
-  out.reset(res, static_cast<int>(std::floor((x0 - m) / res)),
-            static_cast<int>(std::floor((y0 - m) / res)),
-            static_cast<int>(std::floor((x1 + m) / res)),
-            static_cast<int>(std::floor((y1 + m) / res)));
+  const CellBox reach{
+      static_cast<int>(std::floor((x0 - m) / res)), static_cast<int>(std::floor((y0 - m) / res)),
+      static_cast<int>(std::floor((x1 + m) / res)), static_cast<int>(std::floor((y1 + m) / res))};
+  out.reset(res, reach.ix0, reach.iy0, reach.ix1, reach.iy1);
   out.sensor_pose = pose;
+  if (clip && clip->allMarked(reach)) clip = nullptr;  // it writes all the scan reaches
   if (!(dt > 0)) return;  // no angular step and no delta_theta: nothing to draw
 
   // Eq. (3): the free cone of each beam from the sensor to rho - dr, value =
@@ -104,29 +117,47 @@ void LocalMapBuilder::build(const Scan& scan, const Pose2D& pose, LocalFuzzyMap&
     const double phi = scan.angle(k);
     const Reading kind = classify(scan, k);
     const bool hit = kind == Reading::Hit;
+    const double before = k > 0 ? len[k - 1] : 0.0;
+    const double end = hit ? scan.ranges[k] : clear_len;
+    // Clipped, the beam's lines are clipped unless marked tiles hold all
+    // they reach (then they are drawn whole: the same cells, less work).
+    const TileMask* beam_clip =
+        clip && !clip->allMarked(beamBox(pose, phi, std::max({len[k], before, end}),
+                                         std::max(dt, 2 * half_step)))
+            ? clip
+            : nullptr;
+    auto line = [&](double a, double l, float value) {
+      if (beam_clip)
+        traverse<true>(pose, a, l, value, out, beam_clip);
+      else
+        traverse<false>(pose, a, l, value, out, nullptr);
+    };
     if (hit || (kind == Reading::MaxRange && clear_len > 0)) {
-      const BeamCount count{hit ? scan.ranges[k] : clear_len, pass_len, hit};
-      traverseCounting(pose, pose.theta + phi, len[k] > 0 ? len[k] : -1.0, 1.f, count, out);
+      const BeamCount count{end, pass_len, hit};
+      const double l = len[k] > 0 ? len[k] : -1.0;
+      if (beam_clip)
+        traverseCounting<true>(pose, pose.theta + phi, l, 1.f, count, out, beam_clip);
+      else
+        traverseCounting<false>(pose, pose.theta + phi, l, 1.f, count, out, nullptr);
     }
     if (len[k] > 0) {
       for (int j = shared_lines ? 2 : 1; j * half_step < dt; ++j) {
         const float value = static_cast<float>(ConfidenceModel::angularFactor(j * half_step, dt));
-        traverse(pose, pose.theta + phi + j * half_step, len[k], value, out);
-        traverse(pose, pose.theta + phi - j * half_step, len[k], value, out);
+        line(pose.theta + phi + j * half_step, len[k], value);
+        line(pose.theta + phi - j * half_step, len[k], value);
       }
     }
     if (!shared_lines) continue;
     // The line between beams k - 1 and k (and after the last beam).
-    const double before = k > 0 ? len[k - 1] : 0.0;
     const double mid = k > 0 ? 0.5 * (scan.angle(k - 1) + phi) : phi - 0.5 * scan.angle_increment;
     if (std::max(before, len[k]) > 0)
-      traverse(pose, pose.theta + mid, std::max(before, len[k]), shared_value, out);
+      line(pose.theta + mid, std::max(before, len[k]), shared_value);
     if (k + 1 == n && len[k] > 0)
-      traverse(pose, pose.theta + phi + 0.5 * scan.angle_increment, len[k], shared_value, out);
+      line(pose.theta + phi + 0.5 * scan.angle_increment, len[k], shared_value);
   }
   for (size_t k = 0; k < n; ++k)
     if (classify(scan, k) == Reading::Hit)
-      addObstacle(scan.ranges[k], scan.angle(k), dt, pose, out);
+      addObstacle(scan.ranges[k], scan.angle(k), dt, pose, out, clip);
 }
 
 // Eq. (2) over the reading's support (and eq. (3) where it overlaps it)
@@ -136,7 +167,7 @@ void LocalMapBuilder::build(const Scan& scan, const Pose2D& pose, LocalFuzzyMap&
 // apart: coarser under-samples the supremum, finer only costs time
 // (Decisions: obstacle lattice spacing, in bench/RESULTS.md).
 void LocalMapBuilder::addObstacle(double rho, double phi, double dt, const Pose2D& pose,
-                                  LocalFuzzyMap& out) const {
+                                  LocalFuzzyMap& out, const TileMask* clip) const {
   const double k_rho = model_.kOfRange(rho);
   if (k_rho <= model_.profile().k_floor || k_rho <= 0) return;
   out.hits.push_back(
@@ -144,6 +175,15 @@ void LocalMapBuilder::addObstacle(double rho, double phi, double dt, const Pose2
        static_cast<float>(k_rho)});
   const double res = options_.resolution;
   const double dr = model_.deltaR(rho);
+  if (clip) {  // the support's samples lie within dr + (rho + dr) dt of the peak
+    const double px = out.hits.back().p.x, py = out.hits.back().p.y;
+    const double reach = dr + (rho + dr) * dt + res;
+    if (!clip->anyMarked({static_cast<int>(std::floor((px - reach) / res)),
+                          static_cast<int>(std::floor((py - reach) / res)),
+                          static_cast<int>(std::floor((px + reach) / res)),
+                          static_cast<int>(std::floor((py + reach) / res))}))
+      return;
+  }
   const int nr = static_cast<int>(std::ceil(dr / std::min(dr / 4.0, res / 3.0)));
   const int nt = static_cast<int>(std::ceil(dt / std::min(dt / 4.0, res / (3.0 * rho))));
   const double inv = 1.0 / res;
@@ -194,18 +234,92 @@ struct GridRay {
     else
       ty += tdy, iy += sy;
   }
+  // step() over every cell border before t, the sums as step() makes them:
+  // the traversal as it stands where the line reaches t. Returns the steps;
+  // `last` becomes where the line entered the cell it is in then.
+  int skipTo(double t, double& last) {
+    int n = 0;
+    double lx = -1.0, ly = -1.0;
+    while (tx < t) lx = tx, tx += tdx, ix += sx, ++n;
+    while (ty < t) ly = ty, ty += tdy, iy += sy, ++n;
+    if (n > 0) last = std::max(lx, ly);
+    return n;
+  }
+};
+
+// Which cells of a line a clipped drawing writes (TileMask): those in tiles
+// near a marked one, found by a traversal of the tiles along the same line
+// (the one tile of slack covers the rounding of both traversals). Without a
+// clip (kClip false) every cell.
+template <bool kClip>
+class ClipWalk;
+template <>
+class ClipWalk<false> {
+ public:
+  ClipWalk(const TileMask*, const Pose2D&, double, double, double) {}
+  bool open(double) { return true; }
+  double resume() const { return 0.0; }
+  bool marks(int, int) const { return true; }
+};
+template <>
+class ClipWalk<true> {
+ public:
+  // The line from `pose` at angle a, on cells of `res`, up to `limit` (m).
+  ClipWalk(const TileMask* mask, const Pose2D& pose, double a, double res, double limit)
+      : mask_(*mask), tiles_(pose, a, res * (1 << mask->tileBits())), limit_(limit) {}
+  // Whether the cell the line entered at `entered` may lie in a marked tile
+  // (`entered` grows from call to call); when not, resume() is where the
+  // line enters the next tile where one may (infinity: none up to limit).
+  bool open(double entered) {
+    if (entered < resume_) return false;
+    if (entered < open_until_) return true;
+    while (tiles_.next() <= entered) tiles_.step();
+    double entry = entered;
+    while (!mask_.near(tiles_.ix, tiles_.iy)) {
+      entry = tiles_.next();
+      if (entry > limit_) {
+        resume_ = std::numeric_limits<double>::infinity();
+        return false;
+      }
+      tiles_.step();
+    }
+    resume_ = entry, open_until_ = tiles_.next();
+    return entered >= resume_;
+  }
+  double resume() const { return resume_; }
+  bool marks(int ix, int iy) const {
+    return mask_.marked(ix >> mask_.tileBits(), iy >> mask_.tileBits());
+  }
+
+ private:
+  const TileMask& mask_;
+  GridRay tiles_;
+  double limit_;
+  double resume_ = -1.0, open_until_ = -1.0;
 };
 }  // namespace
 
 // Every cell crossed by the ray from the sensor at angle a up to len gets
-// at least `value`: no cell the line clips is missed.
+// at least `value`: no cell the line clips is missed. Clipped, the stretches
+// in tiles far from the marked ones are stepped over without drawing.
+template <bool kClip>
 void LocalMapBuilder::traverse(const Pose2D& pose, double a, double len, float value,
-                               LocalFuzzyMap& out) const {
-  GridRay ray(pose, a, options_.resolution);
+                               LocalFuzzyMap& out, const TileMask* clip) const {
+  const double res = options_.resolution;
+  GridRay ray(pose, a, res);
+  ClipWalk<kClip> walk(clip, pose, a, res, len + res);
+  double entered = 0.0;  // where the line entered the current cell (m)
   while (true) {
-    float& cell = out.at(ray.ix, ray.iy).space;
-    cell = std::max(cell, value);
+    if (walk.open(entered)) {
+      float& cell = out.at(ray.ix, ray.iy).space;
+      cell = std::max(cell, value);
+    } else if (!(walk.resume() <= len)) {
+      return;  // no marked tile ahead
+    } else if (ray.skipTo(walk.resume() - 0.5 * res, entered) > 0) {
+      continue;  // no border before the skip's end passes len
+    }
     if (ray.next() > len) break;
+    entered = ray.next();
     ray.step();
   }
 }
@@ -214,21 +328,41 @@ void LocalMapBuilder::traverse(const Pose2D& pose, double a, double len, float v
 // same traversal goes on to the reading's end cell, with a pass in each cell
 // before it entered within count.pass_len and a hit (a no-return: a pass) in
 // it. The cells drawn are traverse()'s.
+template <bool kClip>
 void LocalMapBuilder::traverseCounting(const Pose2D& pose, double a, double len, float value,
-                                       const BeamCount& count, LocalFuzzyMap& out) const {
-  const double inv = 1.0 / options_.resolution;
-  GridRay ray(pose, a, options_.resolution);
+                                       const BeamCount& count, LocalFuzzyMap& out,
+                                       const TileMask* clip) const {
+  const double res = options_.resolution, inv = 1.0 / res;
+  GridRay ray(pose, a, res);
+  ClipWalk<kClip> walk(clip, pose, a, res, std::max(len, count.end) + res);
   const int ex = static_cast<int>(std::floor((pose.x + count.end * std::cos(a)) * inv)),
             ey = static_cast<int>(std::floor((pose.y + count.end * std::sin(a)) * inv));
+  const bool end_marked = walk.marks(ex, ey);
   double entered = 0.0;  // where the line entered the current cell (m)
   // At most the steps between the two ends (rounding near the end cell).
-  for (int left = std::abs(ex - ray.ix) + std::abs(ey - ray.iy);
-       left > 0 && (ray.ix != ex || ray.iy != ey); --left) {
-    LocalCell& cell = out.at(ray.ix, ray.iy);
-    if (entered <= len) cell.space = std::max(cell.space, value);
-    if (entered < count.pass_len) ++cell.passes;
+  int left = std::abs(ex - ray.ix) + std::abs(ey - ray.iy);
+  while (left > 0 && (ray.ix != ex || ray.iy != ey)) {
+    if (walk.open(entered)) {
+      LocalCell& cell = out.at(ray.ix, ray.iy);
+      if (entered <= len) cell.space = std::max(cell.space, value);
+      if (entered < count.pass_len) ++cell.passes;
+    } else if (!end_marked && !(walk.resume() <= std::max(len, count.end))) {
+      return;  // no marked tile ahead, nor the end cell
+    } else {
+      // Stepped over up to three cells before the end: the loop would not
+      // have ended there (checked on a copy).
+      GridRay skipped = ray;
+      double at = entered;
+      const int n = skipped.skipTo(std::min(walk.resume() - 0.5 * res, count.end - 3.0 * res), at);
+      if (n > 0 && n < left && (skipped.ix != ex || skipped.iy != ey) &&
+          (ex - skipped.ix) * ray.sx >= 0 && (ey - skipped.iy) * ray.sy >= 0) {
+        ray = skipped, entered = at, left -= n;
+        continue;
+      }
+    }
     entered = ray.next();
     ray.step();
+    --left;
   }
   LocalCell& cell = out.at(ray.ix, ray.iy);
   if (entered <= len) cell.space = std::max(cell.space, value);

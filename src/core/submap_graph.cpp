@@ -4,10 +4,13 @@
 #include <cmath>
 #include <ctime>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <unordered_map>
 #include <utility>
+
+#include "fuzzy_slam/tile_mask.h"
 
 namespace fuzzy_slam {
 
@@ -481,10 +484,36 @@ size_t SubmapGraph::renderRegion(FuzzyGrid& map, const TileRange* region) {
   auto write = [&](int tx, int ty) {
     return inside(tx, ty) && !fresh.count(FuzzyGrid::tileKey(tx, ty));
   };
+  // The scans' local maps are clipped to the tiles it writes: of the region,
+  // those not drawn; of all of the map, those not drawn in the box of the
+  // scans' footprints and a tile (where they reach: the footprints hold the
+  // cells as drawn live, moved rigidly with a cell's rounding). An empty
+  // map takes every write: nothing to clip.
+  std::optional<TileMask> clip;
+  if (region || !fresh.empty()) {
+    TileRange box{0, 0, -1, -1};
+    if (region) {
+      box = *region;
+    } else {
+      Box feet;
+      for (const auto& [i, k] : todo)
+        feet.add(submaps_[i].footprints[k].moved(submaps_[i].rendered_correction));
+      const double tile = FuzzyGrid::kTileSize * map.resolution();
+      if (!feet.empty())
+        box = {static_cast<int>(std::floor(feet.x0 / tile)) - 1,
+               static_cast<int>(std::floor(feet.y0 / tile)) - 1,
+               static_cast<int>(std::floor(feet.x1 / tile)) + 1,
+               static_cast<int>(std::floor(feet.y1 / tile)) + 1};
+    }
+    std::vector<std::pair<int, int>> drawn;
+    drawn.reserve(map.tileCount());
+    map.forEachTile([&](int tx, int ty) { drawn.emplace_back(tx, ty); });
+    clip.emplace(FuzzyGrid::kTileBits, box.tx0, box.ty0, box.tx1, box.ty1, drawn);
+  }
   for (const auto& [i, k] : todo) {
     const Submap& s = submaps_[i];
     buildLocalMap(s.scans[k], s.rendered_correction.compose(s.scans[k].laserPose()), builder_,
-                  scan_, local_);
+                  scan_, local_, clip ? &*clip : nullptr);
     map.integrate(local_, write);
   }
   if (region) parts_.emplace_back(region->box(map.resolution()), marks_);
