@@ -73,7 +73,7 @@ struct LoopClosureOptions {
   // agrees with it: their cycle closes within a chi^2 of consistency_chi2.
   // A pending candidate expires consistency_submaps submaps after its own
   // (Decisions: loop consistency, in bench/RESULTS.md).
-  double weak_min_score = 0.6;
+  double weak_min_score = 0.4;
   double hold_correction = 0.0;
   double consistency_chi2 = 9.0;
   int consistency_submaps = 3;

@@ -48,10 +48,10 @@ Mapper::Mapper(MapperOptions options)
             hitPositionsFor(options_.registration)),
       previous_(options_.local_map.resolution, options_.unknown_level,
                 hitPositionsFor(options_.registration)),
-      graph_(options_.loop_closure, options_.registration, builder_, options_.unknown_level,
-             options_.seed),
       stretch_(options_.odometry_error.stretch),
-      quality_(options_.quality) {
+      quality_(options_.quality),
+      graph_(options_.loop_closure, options_.registration, builder_, options_.unknown_level,
+             options_.seed) {
   if (options_.mode == MapperMode::Localization) startLocalization();
 }
 
