@@ -340,6 +340,16 @@ TEST(StateMapper, SectionsThatDisagreeAreRefusedNamingWhat) {
   // Submaps anchored at nodes a shorter graph does not have.
   why = replaced("pose_graph", sectionOf(shorter, "pose_graph"));
   EXPECT_NE(why.find("sections disagree: submap"), std::string::npos) << why;
+  // A loop held for agreement that the loop log does not have.
+  io::StateWriter held;
+  held.u64(1);
+  held.u64(m.submapGraph().loopCandidates().size());
+  why = replaced("pending_loops", {"pending_loops", held.take()});
+  EXPECT_NE(why.find("sections disagree: loop candidate " +
+                     std::to_string(m.submapGraph().loopCandidates().size()) +
+                     " is held for agreement but the log has"),
+            std::string::npos)
+      << why;
   // Without loop closure: kept scans of another run's length.
   MapperOptions off;
   off.seed = 5;

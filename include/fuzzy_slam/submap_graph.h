@@ -150,6 +150,9 @@ class SubmapGraph {
     // Submaps whose matching layer restore() draws again from their scans
     // (as keepLayer made it from the same scans: a file need not hold it).
     std::vector<size_t> layers_to_draw;
+    // The loop log entries held for another loop's agreement
+    // (LoopConsistency), in the order they were held.
+    std::vector<size_t> pending_loops;
   };
   // Throws std::invalid_argument naming what disagrees (a submap's node
   // beyond the graph, a loop candidate naming a submap that does not exist,

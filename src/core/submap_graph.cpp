@@ -150,8 +150,7 @@ double threadCpuSeconds() {
 }  // namespace
 
 namespace {
-// The reason a held candidate's log entry carries while it waits
-// (restore() finds the pending candidates again by it).
+// The reason a held candidate's log entry carries while it waits.
 const char kPending[] = "pending: ";
 }  // namespace
 
@@ -622,6 +621,11 @@ void SubmapGraph::check(const State& s) {
            std::to_string(s.entry_submap[i]) + " (" + std::to_string(n) +
            " submaps, in order of the path)");
   if (n > 0 && s.entry_submap.empty()) fail("submaps but no path");
+  for (const size_t k : s.pending_loops)
+    if (k >= s.loop_log.size() || s.loop_log[k].accepted)
+      fail("loop candidate " + std::to_string(k) + " is held for agreement but " +
+           (k >= s.loop_log.size() ? "the log has " + std::to_string(s.loop_log.size()) + " entries"
+                                   : "was accepted"));
   for (const size_t k : s.layers_to_draw)
     if (k >= n || s.submaps[k].layer_holder != k)
       fail("a matching layer to draw for submap " + std::to_string(k) +
@@ -634,10 +638,8 @@ void SubmapGraph::restore(State s, FuzzyGrid& map) {
   submaps_ = std::move(s.submaps);
   graph_ = std::move(s.graph);
   loop_log_ = std::move(s.loop_log);
-  // The pending candidates are the log's entries that still wait.
   consistency_.clear();
-  for (size_t k = 0; k < loop_log_.size(); ++k)
-    if (loop_log_[k].reason.rfind(kPending, 0) == 0) consistency_.hold(pendingOf(k));
+  for (const size_t k : s.pending_loops) consistency_.hold(pendingOf(k));
   open_points_ = std::move(s.open_points);
   grid_frame_base_ = std::move(s.grid_frame_base);
   entry_submap_ = std::move(s.entry_submap);

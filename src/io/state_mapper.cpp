@@ -355,6 +355,24 @@ std::vector<LoopCandidate> readLoops(const StateFile& file) {
   return out;
 }
 
+// The loop log entries held for agreement (LoopConsistency); a file
+// without this section holds none.
+StateSection pendingLoopsSection(const SubmapGraph& graph) {
+  StateWriter w;
+  w.u64(graph.pendingLoops().size());
+  for (const LoopConsistency::Pending& p : graph.pendingLoops()) w.u64(p.id);
+  return {"pending_loops", w.take()};
+}
+
+std::vector<size_t> readPendingLoops(const StateFile& file) {
+  if (!file.has("pending_loops")) return {};
+  StateReader r(file, "pending_loops");
+  std::vector<size_t> out(r.count(8));
+  for (size_t& k : out) k = getSize(r);
+  r.expectEnd();
+  return out;
+}
+
 // --- path
 StateSection pathSection(const SubmapGraph& graph) {
   StateWriter w;
@@ -461,6 +479,7 @@ std::vector<StateSection> mapperSections(const Mapper& mapper) {
   out.push_back(poseGraphSection(graph.poseGraph()));
   out.push_back(submapsSection(graph));
   out.push_back(loopsSection(graph));
+  out.push_back(pendingLoopsSection(graph));
   out.push_back(pathSection(graph));
   // The map is drawn on load from the kept scans: the submaps' (loop
   // closure) or these.
@@ -495,6 +514,8 @@ std::unique_ptr<Mapper> mapperFromState(const StateFile& file, const MapperOptio
     s.graph.submaps = readSubmaps(file, s.graph.layers_to_draw);
     section = "loops";
     s.graph.loop_log = readLoops(file);
+    section = "pending_loops";
+    s.graph.pending_loops = readPendingLoops(file);
     section = "path";
     readPath(file, s.graph);
     section = "scans";
