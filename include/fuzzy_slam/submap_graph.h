@@ -215,8 +215,8 @@ class SubmapGraph {
   std::vector<Submap> submaps_;
   PoseGraph graph_;
   std::vector<LoopCandidate> loop_log_;
-  // Candidates waiting for another loop to agree (their entries in loop_log_
-  // say "pending"; restore() finds them there, so a state file needs no more).
+  // Candidates waiting for another loop to agree (their loop_log_ entries;
+  // a state file lists them: State::pending_loops).
   LoopConsistency consistency_;
   // The open submap: what its matching layer is made from when it closes,
   // and its hit points in the anchor frame (the query of its loop detection).

@@ -6,6 +6,7 @@
 // summed-area table, whether a box of cells lies in marked tiles only.
 #pragma once
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <utility>
@@ -17,6 +18,11 @@ namespace fuzzy_slam {
 struct CellBox {
   int ix0, iy0, ix1, iy1;
 };
+// The cells of size `res` within r of (x, y) along each axis.
+inline CellBox cellsAround(double x, double y, double r, double res) {
+  auto cell = [res](double v) { return static_cast<int>(std::floor(v / res)); };
+  return {cell(x - r), cell(y - r), cell(x + r), cell(y + r)};
+}
 
 class TileMask {
  public:

@@ -178,11 +178,7 @@ void LocalMapBuilder::addObstacle(double rho, double phi, double dt, const Pose2
   if (clip) {  // the support's samples lie within dr + (rho + dr) dt of the peak
     const double px = out.hits.back().p.x, py = out.hits.back().p.y;
     const double reach = dr + (rho + dr) * dt + res;
-    if (!clip->anyMarked({static_cast<int>(std::floor((px - reach) / res)),
-                          static_cast<int>(std::floor((py - reach) / res)),
-                          static_cast<int>(std::floor((px + reach) / res)),
-                          static_cast<int>(std::floor((py + reach) / res))}))
-      return;
+    if (!clip->anyMarked(cellsAround(px, py, reach, res))) return;
   }
   const int nr = static_cast<int>(std::ceil(dr / std::min(dr / 4.0, res / 3.0)));
   const int nt = static_cast<int>(std::ceil(dt / std::min(dt / 4.0, res / (3.0 * rho))));

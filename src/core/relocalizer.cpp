@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "fuzzy_slam/parameter_table.h"
+#include "fuzzy_slam/tile_mask.h"
 
 namespace fuzzy_slam {
 
@@ -158,10 +159,7 @@ struct Relocalizer::Search {
 
   // Per heading, the translations the prefilter keeps: boxes of grid cells
   // (inclusive) around the candidate places near that heading; empty: all.
-  struct Box {
-    int i0, j0, i1, j1;
-  };
-  std::vector<std::vector<Box>> near;
+  std::vector<std::vector<CellBox>> near;
 
   Search(const Levels& levels, const FuzzyGrid& grid, const LoopClosureOptions& lo,
          const RegistrationOptions& fi, const RelocalizationOptions& o,
@@ -212,10 +210,7 @@ struct Relocalizer::Search {
       for (size_t k = 0; k < headings.size(); ++k)
         for (const PlaceIndex::Candidate& c : candidates)
           if (std::abs(normalizeAngleDiff(headings[k] - c.pose.theta)) <= tolerance)
-            near[k].push_back({static_cast<int>(std::floor((c.pose.x - radius) / res)),
-                               static_cast<int>(std::floor((c.pose.y - radius) / res)),
-                               static_cast<int>(std::floor((c.pose.x + radius) / res)),
-                               static_cast<int>(std::floor((c.pose.y + radius) / res))});
+            near[k].push_back(cellsAround(c.pose.x, c.pose.y, radius, res));
     }
   }
   // Whether a node's translations (grid cells [i 2^level, (i + 1) 2^level))
@@ -224,8 +219,8 @@ struct Relocalizer::Search {
     if (near.empty()) return true;
     const int i0 = i << level, j0 = j << level, i1 = ((i + 1) << level) - 1,
               j1 = ((j + 1) << level) - 1;
-    for (const Box& b : near[static_cast<size_t>(heading)])
-      if (i0 <= b.i1 && i1 >= b.i0 && j0 <= b.j1 && j1 >= b.j0) return true;
+    for (const CellBox& b : near[static_cast<size_t>(heading)])
+      if (i0 <= b.ix1 && i1 >= b.ix0 && j0 <= b.iy1 && j1 >= b.iy0) return true;
     return false;
   }
   double floor() const { return loops.min_overlap * loops.min_score; }
