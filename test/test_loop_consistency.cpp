@@ -1,6 +1,6 @@
 // Loop consistency: two loops that agree are taken together, a loop that
 // contradicts the held one leaves it held, a held loop expires, and whether
-// a loop must wait follows its score and, unless tracked, its correction.
+// a loop must wait follows its score and its correction.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -121,10 +121,4 @@ TEST(LoopConsistency, AWeakScoreOrALargeCorrectionMustWait) {
   o.hold_correction = 0.5;  // 1 m of the 2 m half-width
   EXPECT_TRUE(LoopConsistency(o).mustWait(matchAt(0.7, far, 2.0), predicted));
   EXPECT_FALSE(LoopConsistency(o).mustWait(matchAt(0.7, far, 3.0), predicted));
-  // A tracked loop (the registration's 0.15 m window, where the previous
-  // submap's loop puts it) waits only for a weak score.
-  const Pose2D moved = predicted.compose({0.1, 0.0, 0.0});
-  EXPECT_TRUE(LoopConsistency(o).mustWait(matchAt(0.7, moved, 0.15), predicted));
-  EXPECT_FALSE(LoopConsistency(o).mustWait(matchAt(0.7, moved, 0.15), predicted, true));
-  EXPECT_TRUE(LoopConsistency(o).mustWait(matchAt(0.5, moved, 0.15), predicted, true));
 }

@@ -42,11 +42,9 @@ class LoopConsistency {
   void clear() { pending_.clear(); }
 
   // Whether a candidate the detector accepted must wait for another to
-  // agree: its score in the weak band, or, found by a search of its own
-  // window (not `tracked` where the previous submap's loop puts it), its
-  // correction (the found pose against the prediction) beyond
-  // hold_correction of the window's half-width.
-  bool mustWait(const LoopMatch& match, const Pose2D& predicted, bool tracked = false) const;
+  // agree: its score in the weak band, or its correction (the found pose
+  // against the prediction) beyond hold_correction of the window's half-width.
+  bool mustWait(const LoopMatch& match, const Pose2D& predicted) const;
 
   struct Pending {
     size_t id = 0;            // the caller's name for it (its loop log entry)

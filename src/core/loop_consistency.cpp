@@ -57,12 +57,9 @@ double cycleChi2(const PoseGraph& graph, const LoopHypothesis& a, const LoopHypo
   return e.dot(cov.ldlt().solve(e));
 }
 
-bool LoopConsistency::mustWait(const LoopMatch& match, const Pose2D& predicted,
-                               bool tracked) const {
+bool LoopConsistency::mustWait(const LoopMatch& match, const Pose2D& predicted) const {
   if (match.score < options_.min_score) return true;
-  // A tracked loop searched only the registration's small window, where the
-  // previous submap's loop puts it: that loop already agrees with it.
-  if (tracked || !(options_.hold_correction > 0.0)) return false;
+  if (!(options_.hold_correction > 0.0)) return false;
   const Pose2D c = predicted.between(match.pose);
   return std::hypot(c.x, c.y) > options_.hold_correction * match.window.xy;
 }

@@ -243,7 +243,7 @@ std::vector<size_t> SubmapGraph::detectLoops(size_t query, double stamp) {
     const LoopConsistency::Pending mine = pendingOf(logged);
     const std::vector<size_t> agreeing = consistency_.takeAgreeing(graph_, mine.loop);
     LoopCandidate& lc = loop_log_[logged];
-    if (agreeing.empty() && consistency_.mustWait(lc.match, lc.predicted, tracked)) {
+    if (agreeing.empty() && consistency_.mustWait(lc.match, lc.predicted)) {
       lc.accepted = false;
       lc.reason =
           std::string(kPending) + (lc.match.score < options_.min_score
