@@ -3,6 +3,7 @@
 // long featureless corridor no wrong loop is accepted.
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
 #include <cmath>
 #include <random>
 
@@ -493,4 +494,100 @@ TEST(LoopClosure, ClosesALoopWithMetresOfDrift) {
   EXPECT_LT(std::hypot(end.x - ref.x, end.y - ref.y), 0.5);
   const Pose2D end_off = off.trajectory().back().base_pose;
   EXPECT_GT(std::hypot(end_off.x - ref.x, end_off.y - ref.y), 1.0);
+}
+
+TEST(SequentialEdge, WithoutTheRegistrationsWeightItIsTheIsotropicEdge) {
+  LoopClosureOptions o;
+  const Pose2D d(3.0, 4.0, 0.2);
+  Eigen::Matrix3d reg = Eigen::Matrix3d::Zero();
+  reg(0, 0) = 0.5, reg(1, 1) = 1e-4, reg(2, 2) = 1e-3, reg(0, 1) = reg(1, 0) = 1e-3;
+  const double sxy = o.sequential_sigma_xy + 5.0 * o.sequential_sigma_xy_per_m;
+  const double st = o.sequential_sigma_theta + 5.0 * o.sequential_sigma_theta_per_m;
+  ASSERT_EQ(o.sequential_registration_weight, 0.0);  // off by default
+  const Eigen::Matrix3d info = sequentialInformation(d, o, reg);
+  Eigen::Matrix3d expected = Eigen::Matrix3d::Zero();
+  expected(0, 0) = expected(1, 1) = 1.0 / (sxy * sxy);
+  expected(2, 2) = 1.0 / (st * st);
+  EXPECT_TRUE(info == expected) << info;  // exactly
+  EXPECT_TRUE(sequentialInformation(d, o) == expected);
+  // Weighted: the covariance is the isotropic one plus weight times reg.
+  o.sequential_registration_weight = 2.0;
+  const Eigen::Matrix3d cov = sequentialInformation(d, o, reg).inverse();
+  EXPECT_NEAR(cov(0, 0), sxy * sxy + 1.0, 1e-9);
+  EXPECT_NEAR(cov(1, 1), sxy * sxy + 2e-4, 1e-9);
+  EXPECT_NEAR(cov(0, 1), 2e-3, 1e-9);
+  EXPECT_NEAR(cov(2, 2), st * st + 2e-3, 1e-9);
+}
+
+TEST(SequentialEdge, RegistrationSpreadIsInTheEndAnchorsFrame) {
+  // Two scans uncertain along the map's x (a corridor along x); the anchor
+  // heads along y, so in its frame the uncertainty is along its y.
+  const double c1[9] = {0.04, 0, 0, 0, 1e-4, 0, 0, 0, 1e-6};
+  const double c2[9] = {0.02, 0, 0, 0, 3e-4, 0, 0, 0, 3e-6};
+  RegistrationSpread s;
+  EXPECT_TRUE(s.covariance(RegistrationAccumulation::Sum, 0.0).isZero());
+  s.add(c1, Pose2D(0, 0, 0), Pose2D());
+  s.add(c2, Pose2D(1, 0, 0), Pose2D());
+  const Eigen::Matrix3d sum = s.covariance(RegistrationAccumulation::Sum, M_PI / 2);
+  EXPECT_NEAR(sum(1, 1), 0.06, 1e-12);
+  EXPECT_NEAR(sum(0, 0), 4e-4, 1e-12);
+  EXPECT_NEAR(sum(0, 1), 0.0, 1e-12);
+  EXPECT_NEAR(sum(2, 2), 4e-6, 1e-15);
+  EXPECT_NEAR(s.covariance(RegistrationAccumulation::Mean, M_PI / 2)(1, 1), 0.03, 1e-12);
+  EXPECT_NEAR(s.covariance(RegistrationAccumulation::Last, M_PI / 2)(1, 1), 0.02, 1e-12);
+  EXPECT_NEAR(s.covariance(RegistrationAccumulation::Last, 0.0)(0, 0), 0.02, 1e-12);
+  // The base 0.2 m behind a laser with an uncertain heading: the heading's
+  // variance reaches the base's position across the lever arm.
+  RegistrationSpread lever;
+  const double heading[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0.01};
+  lever.add(heading, Pose2D(0, 0, 0), Pose2D(0.2, 0, 0));
+  const Eigen::Matrix3d l = lever.covariance(RegistrationAccumulation::Last, 0.0);
+  EXPECT_NEAR(l(1, 1), 0.04 * 0.01, 1e-12);
+  EXPECT_NEAR(l(1, 2), -0.2 * 0.01, 1e-12);
+  EXPECT_NEAR(l(0, 0), 0.0, 1e-12);
+}
+
+TEST(SequentialEdge, IsWeakerAlongAFeaturelessCorridorThanAcrossIt) {
+  // 40 m of straight corridor, 2 m wide, its ends out of the laser's reach
+  // from the middle: scan-to-map registration cannot tell how far along it
+  // is, and with the registrations' weight the sequential edges say so.
+  World w;
+  w.addBox(-1, -1, 41, 1);
+  std::vector<Pose2D> truth{Pose2D(0, 0, 0)};
+  for (int i = 0; i < 350; ++i) truth.push_back(truth.back().compose({0.1, 0, 0}));
+  // A pull toward the odometry keeps the path (as in the corridor above).
+  MapperOptions o = loopOptions();
+  o.registration.prior_weight = 0.3;
+  OdometryError err;
+  err.bias = 0.0;
+  o.loop_closure.sequential_registration_weight = 10.0;
+  const Mapper weighted = drive(w, truth, o, err);
+  o.loop_closure.sequential_registration_weight = 0.0;
+  const LoopClosureOptions iso = o.loop_closure;
+  const Mapper isotropic = drive(w, truth, o, err);
+  size_t middle = 0;
+  for (const Mapper* m : {&weighted, &isotropic}) {
+    const auto& edges = m->submapGraph().poseGraph().edges();
+    const auto& nodes = m->submapGraph().poseGraph().nodes();
+    ASSERT_GT(edges.size(), 8u);
+    for (const PoseGraphEdge& e : edges) {
+      ASSERT_EQ(e.kind, EdgeKind::Sequential);
+      // The edges whose anchors see neither end of the corridor.
+      const double x0 = nodes[e.from].x, x1 = nodes[e.to].x;
+      if (std::min(x0, x1) < 12.0 || std::max(x0, x1) > 28.0) continue;
+      if (m == &weighted) {
+        ++middle;
+        // The registrations' part of the covariance, along and across.
+        const Eigen::Matrix3d reg =
+            e.information.inverse() - sequentialInformation(e.measurement, iso).inverse();
+        EXPECT_GT(reg(0, 0), 4.0 * reg(1, 1)) << "nodes " << e.from << "-" << e.to;
+        EXPECT_GT(reg(1, 1), 0.0);
+        EXPECT_GT(e.information(1, 1), 1.5 * e.information(0, 0))
+            << "across vs along, nodes " << e.from << "-" << e.to;
+      } else {
+        EXPECT_EQ(e.information(0, 0), e.information(1, 1));
+      }
+    }
+  }
+  EXPECT_GE(middle, 3u);
 }

@@ -151,6 +151,36 @@ TEST(StateMapper, SavedHalfwayAndContinuedIsTheUninterruptedRun) {
   EXPECT_LT(std::hypot(end.x - truth.x, end.y - truth.y), 0.1);
 }
 
+TEST(StateMapper, TheOpenSubmapsRegistrationsComeBackForItsSequentialEdge) {
+  // Sequential edges weighted by the registrations: the open submap's
+  // accumulated covariances are saved, so the edge that closes it after the
+  // load is the uninterrupted run's, to the bit.
+  const Drive d = officeDrive(2);
+  MapperOptions o = loopOptions();
+  o.loop_closure.sequential_registration_weight = 10.0;
+  SavedHalfway s(o, d);
+  const RegistrationSpread &a = s.whole.submapGraph().openSpread(),
+                           &b = s.resumed->submapGraph().openSpread();
+  ASSERT_GT(a.count, 0u) << "saved inside a submap";
+  EXPECT_EQ(a.count, b.count);
+  EXPECT_TRUE(a.sum == b.sum && a.last == b.last);
+  feed(s.whole, d, s.half, d.scans.size());
+  feed(*s.resumed, d, s.half, d.scans.size());
+  s.whole.finish();
+  s.resumed->finish();
+  expectSameRun(s.whole, *s.resumed);
+  const auto &ea = s.whole.submapGraph().poseGraph().edges(),
+             &eb = s.resumed->submapGraph().poseGraph().edges();
+  ASSERT_EQ(ea.size(), eb.size());
+  size_t anisotropic = 0;
+  for (size_t k = 0; k < ea.size(); ++k) {
+    EXPECT_TRUE(ea[k].information == eb[k].information) << "edge " << k;
+    anisotropic +=
+        ea[k].kind == EdgeKind::Sequential && ea[k].information(0, 0) != ea[k].information(1, 1);
+  }
+  EXPECT_GT(anisotropic, 0u);
+}
+
 TEST(StateMapper, LoopsWaitingForAgreementAreHeldAgainAfterALoad) {
   // Every loop in the weak band: each waits for a second one to agree.
   MapperOptions o = loopOptions();

@@ -16,6 +16,7 @@
 #include "fuzzy_slam/local_map_builder.h"
 #include "fuzzy_slam/pose2d.h"
 #include "fuzzy_slam/pose_graph.h"
+#include "fuzzy_slam/registration_spread.h"
 #include "fuzzy_slam/scan_registration.h"
 
 namespace fuzzy_slam {
@@ -89,6 +90,14 @@ struct LoopClosureOptions {
   double sequential_sigma_xy_per_m = 0.01;                 // m per m
   double sequential_sigma_theta = 0.3 * M_PI / 180;        // rad
   double sequential_sigma_theta_per_m = 0.2 * M_PI / 180;  // rad per m
+  // ... plus sequential_registration_weight times the registrations'
+  // covariances over the submap's scans (RegistrationSpread), accumulated as
+  // sequential_registration_accumulation says (0: the isotropic edge alone).
+  double sequential_registration_weight = 0.0;
+  RegistrationAccumulation sequential_registration_accumulation = RegistrationAccumulation::Sum;
+  // Whether the loop windows and the consistency check (chainUncertainty)
+  // see the registrations' part of the sequential edges too.
+  bool sequential_registration_window = false;
   // Loop edges: information = inverse of the registration's covariance, its
   // standard deviations held at least at these floors (the curvature
   // estimate is optimistic).
@@ -141,7 +150,11 @@ struct ChainUncertainty {
   double xy = 0.0;     // m
   double theta = 0.0;  // rad
 };
-std::vector<ChainUncertainty> chainUncertainty(const PoseGraph& graph, size_t from);
+// With `o`, sequential edges count with their isotropic part alone
+// (sequentialInformation without the registrations) unless
+// o.sequential_registration_window.
+std::vector<ChainUncertainty> chainUncertainty(const PoseGraph& graph, size_t from,
+                                               const LoopClosureOptions* o = nullptr);
 // The window for that uncertainty (LoopClosureOptions: window_*), cut at
 // max_window_xy / max_window_theta (then it does not cover it).
 LoopWindow loopWindow(const ChainUncertainty& u, const LoopClosureOptions& o);
@@ -218,7 +231,11 @@ double loopScoreFloor(const LoopClosureOptions& o);
 // Information matrix of a loop edge from a registration covariance (x, y,
 // theta, row-major), with the standard deviations floored as in the options.
 Eigen::Matrix3d loopInformation(const double cov[9], const LoopClosureOptions& o);
-// Information of a sequential edge with relative motion `d`.
-Eigen::Matrix3d sequentialInformation(const Pose2D& d, const LoopClosureOptions& o);
+// Information of a sequential edge with relative motion `d`: the inverse of
+// the isotropic covariance plus sequential_registration_weight times
+// `registration_cov` (in the frame of the edge's residual, the end anchor's).
+Eigen::Matrix3d sequentialInformation(
+    const Pose2D& d, const LoopClosureOptions& o,
+    const Eigen::Matrix3d& registration_cov = Eigen::Matrix3d::Zero());
 
 }  // namespace fuzzy_slam

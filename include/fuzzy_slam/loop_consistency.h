@@ -33,8 +33,9 @@ struct LoopHypothesis {
 // back to a's query fails to close: both loops predict b's query node in the
 // map frame (a through its query node and the graph's chain from there), the
 // difference weighed by both edges' covariances and the two chains'
-// uncertainty (chainUncertainty), propagated to b's query node.
-double cycleChi2(const PoseGraph& graph, const LoopHypothesis& a, const LoopHypothesis& b);
+// uncertainty (chainUncertainty, with `o` if given), propagated to b's query node.
+double cycleChi2(const PoseGraph& graph, const LoopHypothesis& a, const LoopHypothesis& b,
+                 const LoopClosureOptions* o = nullptr);
 
 class LoopConsistency {
  public:

@@ -25,6 +25,7 @@
 #include "fuzzy_slam/loop_consistency.h"
 #include "fuzzy_slam/matching_accumulator.h"
 #include "fuzzy_slam/pose_graph.h"
+#include "fuzzy_slam/registration_spread.h"
 #include "fuzzy_slam/scan.h"
 #include "fuzzy_slam/scan_registration.h"
 #include "fuzzy_slam/submap.h"
@@ -71,6 +72,11 @@ class SubmapGraph {
   // The base pose of trajectory entry `entry` (added in order, every placed
   // scan), and its pose now that the graph may have moved its submap.
   void addEntry(const Pose2D& base);
+  // A scan registered (its laser pose's covariance `laser_cov`, the base at
+  // `base`, the laser at `sensor` on it): the open submap's sequential edge
+  // carries it (LoopClosureOptions::sequential_registration_weight). Called
+  // before startSubmap for a scan that starts one: the edge ends at its pose.
+  void addRegistration(const double laser_cov[9], const Pose2D& base, const Pose2D& sensor);
   Pose2D correctedBase(size_t entry) const;
   // A scan integrated into the map (deskewed, as drawn, with the laser at
   // `laser_pose` in the map frame, its local map `local` and hit points
@@ -132,6 +138,7 @@ class SubmapGraph {
   // What a state file keeps of it (io/state_mapper.h): the parts above and
   // these; the rest is scratch space or is drawn again.
   const std::vector<WeightedPoint>& openPoints() const { return open_points_; }
+  const RegistrationSpread& openSpread() const { return open_spread_; }
   const std::vector<Pose2D>& gridFrameBase() const { return grid_frame_base_; }
   const std::vector<size_t>& entrySubmap() const { return entry_submap_; }
   double pathLength() const { return path_length_; }
@@ -141,6 +148,7 @@ class SubmapGraph {
     PoseGraph graph;
     std::vector<LoopCandidate> loop_log;
     std::vector<WeightedPoint> open_points;
+    RegistrationSpread open_spread;
     std::vector<Pose2D> grid_frame_base;  // per trajectory entry
     std::vector<size_t> entry_submap;     // per trajectory entry
     double path_length = 0.0;
@@ -222,6 +230,8 @@ class SubmapGraph {
   // and its hit points in the anchor frame (the query of its loop detection).
   MatchingAccumulator open_layer_;
   std::vector<WeightedPoint> open_points_;
+  // The registrations since the last anchor: the next sequential edge's.
+  RegistrationSpread open_spread_;
   std::vector<Pose2D>
       grid_frame_base_;               // per trajectory entry: base pose in its submap's grid frame
   std::vector<size_t> entry_submap_;  // per trajectory entry: its submap

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <queue>
 #include <stdexcept>
 
@@ -422,7 +423,8 @@ LoopMatch LoopDetector::track(const std::vector<WeightedPoint>& points, const Fu
   return m;
 }
 
-std::vector<ChainUncertainty> chainUncertainty(const PoseGraph& graph, size_t from) {
+std::vector<ChainUncertainty> chainUncertainty(const PoseGraph& graph, size_t from,
+                                               const LoopClosureOptions* o) {
   const size_t n = graph.nodes().size();
   constexpr double kInf = std::numeric_limits<double>::infinity();
   std::vector<ChainUncertainty> u(n, {kInf, kInf});
@@ -433,9 +435,17 @@ std::vector<ChainUncertainty> chainUncertainty(const PoseGraph& graph, size_t fr
     double xy, theta2;
   };
   std::vector<std::vector<Arc>> arcs(n);
+  std::optional<LoopClosureOptions> isotropic;
+  if (o && o->sequential_registration_weight > 0 && !o->sequential_registration_window) {
+    isotropic = *o;
+    isotropic->sequential_registration_weight = 0.0;
+  }
   for (const PoseGraphEdge& e : graph.edges()) {
     if (!(e.weight > 0.0)) continue;
-    const Eigen::Matrix3d cov = (e.information * e.weight).inverse();
+    const Eigen::Matrix3d info = isotropic && e.kind == EdgeKind::Sequential
+                                     ? sequentialInformation(e.measurement, *isotropic)
+                                     : e.information;
+    const Eigen::Matrix3d cov = (info * e.weight).inverse();
     const double xy = std::sqrt(std::max({cov(0, 0), cov(1, 1), 0.0}));
     const double t2 = std::max(cov(2, 2), 0.0);
     if (!std::isfinite(xy) || !std::isfinite(t2)) continue;
@@ -479,7 +489,7 @@ std::vector<LoopTarget> chooseLoopTargets(const std::vector<SubmapPlace>& places
   std::vector<LoopTarget> near;
   if (query >= places.size()) return near;
   const SubmapPlace& q = places[query];
-  const std::vector<ChainUncertainty> u = chainUncertainty(graph, q.node);
+  const std::vector<ChainUncertainty> u = chainUncertainty(graph, q.node, &o);
   std::vector<size_t> slot(query, SIZE_MAX);  // per holder: its entry in `near`
   for (size_t j = 0; j < query; ++j) {
     const SubmapPlace& t = places[j];
@@ -525,14 +535,20 @@ Eigen::Matrix3d loopInformation(const double cov[9], const LoopClosureOptions& o
   return (c + add).inverse();
 }
 
-Eigen::Matrix3d sequentialInformation(const Pose2D& d, const LoopClosureOptions& o) {
+Eigen::Matrix3d sequentialInformation(const Pose2D& d, const LoopClosureOptions& o,
+                                      const Eigen::Matrix3d& registration_cov) {
   const double dist = d.norm();
   const double sxy = o.sequential_sigma_xy + o.sequential_sigma_xy_per_m * dist;
   const double st = o.sequential_sigma_theta + o.sequential_sigma_theta_per_m * dist;
   Eigen::Matrix3d info = Eigen::Matrix3d::Zero();
   info(0, 0) = info(1, 1) = 1.0 / (sxy * sxy);
   info(2, 2) = 1.0 / (st * st);
-  return info;
+  if (o.sequential_registration_weight <= 0) return info;
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  cov(0, 0) = cov(1, 1) = sxy * sxy;
+  cov(2, 2) = st * st;
+  cov += o.sequential_registration_weight * 0.5 * (registration_cov + registration_cov.transpose());
+  return cov.inverse();
 }
 
 }  // namespace fuzzy_slam

@@ -31,7 +31,8 @@ Eigen::Matrix3d chainCov(const ChainUncertainty& u) {
 }
 }  // namespace
 
-double cycleChi2(const PoseGraph& graph, const LoopHypothesis& a, const LoopHypothesis& b) {
+double cycleChi2(const PoseGraph& graph, const LoopHypothesis& a, const LoopHypothesis& b,
+                 const LoopClosureOptions* o) {
   const std::vector<Pose2D>& n = graph.nodes();
   // b's query node as loop a predicts it (through the graph's chain between
   // the query nodes) and as loop b does.
@@ -45,10 +46,10 @@ double cycleChi2(const PoseGraph& graph, const LoopHypothesis& a, const LoopHypo
   const Eigen::Matrix3d ja = leverArm(qa, via_a), jt = leverArm(n[b.target_node], via_b);
   const ChainUncertainty uq = a.query_node == b.query_node
                                   ? ChainUncertainty{}
-                                  : chainUncertainty(graph, a.query_node)[b.query_node];
+                                  : chainUncertainty(graph, a.query_node, o)[b.query_node];
   const ChainUncertainty ut = a.target_node == b.target_node
                                   ? ChainUncertainty{}
-                                  : chainUncertainty(graph, a.target_node)[b.target_node];
+                                  : chainUncertainty(graph, a.target_node, o)[b.target_node];
   if (!std::isfinite(uq.xy) || !std::isfinite(ut.xy))
     return std::numeric_limits<double>::infinity();
   const Eigen::Matrix3d cov = ja * toMap(a.cov, n[a.target_node].theta) * ja.transpose() +
@@ -72,7 +73,7 @@ std::vector<size_t> LoopConsistency::takeAgreeing(const PoseGraph& graph,
     // The same query's points matched against a neighbouring target are no
     // second opinion: a lookalike moves both.
     if (p.loop.query_node != loop.query_node &&
-        cycleChi2(graph, p.loop, loop) <= options_.consistency_chi2)
+        cycleChi2(graph, p.loop, loop, &options_) <= options_.consistency_chi2)
       ids.push_back(p.id);
     else
       kept.push_back(p);

@@ -585,6 +585,30 @@ std::vector<Parameter<LoopClosureOptions>> buildLoopClosure() {
          "Sequential edge: heading sigma");
   t.real("loop_closure/sequential_sigma_theta_per_m", "rad/m", atLeast(0),
          &O::sequential_sigma_theta_per_m, "... plus this per metre");
+  t.real("loop_closure/sequential_registration_weight", "", atLeast(0),
+         &O::sequential_registration_weight,
+         "Sequential edge: ... plus this times the registrations' covariances over the submap "
+         "(0: none)");
+  t.choice(
+      "loop_closure/sequential_registration_accumulation", {"sum", "mean", "last"},
+      [](const O& o) {
+        switch (o.sequential_registration_accumulation) {
+          case RegistrationAccumulation::Sum:
+            return std::string("sum");
+          case RegistrationAccumulation::Mean:
+            return std::string("mean");
+          default:
+            return std::string("last");
+        }
+      },
+      [](O& o, const std::string& v) {
+        o.sequential_registration_accumulation = v == "sum"    ? RegistrationAccumulation::Sum
+                                                 : v == "mean" ? RegistrationAccumulation::Mean
+                                                               : RegistrationAccumulation::Last;
+      },
+      "How they make the edge's: their sum, their mean, or the anchor scan's");
+  t.flag("loop_closure/sequential_registration_window", &O::sequential_registration_window,
+         "The loop windows and the consistency check see the registrations' part too");
   t.real("loop_closure/loop_sigma_xy_min", "m", above(0), &O::loop_sigma_xy_min,
          "Loop edge: position sigma floor");
   t.real("loop_closure/loop_sigma_theta_min", "rad", above(0), &O::loop_sigma_theta_min,

@@ -33,6 +33,7 @@ void SubmapGraph::clear() {
   consistency_.clear();
   open_layer_.clear();
   open_points_.clear();
+  open_spread_.clear();
   grid_frame_base_.clear();
   entry_submap_.clear();
   path_length_ = 0.0;
@@ -72,7 +73,9 @@ bool SubmapGraph::startSubmap(const Pose2D& base, double stamp, size_t entry) {
     // The motion the scan-to-map poses give (Decisions: sequential edges, in
     // bench/RESULTS.md).
     e.measurement = prev.anchor().between(base);
-    e.information = sequentialInformation(e.measurement, options_);
+    e.information = sequentialInformation(
+        e.measurement, options_,
+        open_spread_.covariance(options_.sequential_registration_accumulation, base.theta));
     graph_.addEdge(e);
     moved = closeSubmap(submaps_.size() - 1, stamp);
     if (moved) anchor = graph_.nodes()[node];
@@ -87,6 +90,7 @@ bool SubmapGraph::startSubmap(const Pose2D& base, double stamp, size_t entry) {
   submaps_.push_back(std::move(s));
   open_layer_.clear();
   open_points_.clear();
+  open_spread_.clear();
   ++version_;
   return moved;
 }
@@ -94,6 +98,11 @@ bool SubmapGraph::startSubmap(const Pose2D& base, double stamp, size_t entry) {
 void SubmapGraph::addEntry(const Pose2D& base) {
   grid_frame_base_.push_back(base);
   entry_submap_.push_back(submaps_.size() - 1);
+}
+
+void SubmapGraph::addRegistration(const double laser_cov[9], const Pose2D& base,
+                                  const Pose2D& sensor) {
+  open_spread_.add(laser_cov, base, sensor);
 }
 
 Pose2D SubmapGraph::correctedBase(size_t entry) const {
@@ -641,6 +650,7 @@ void SubmapGraph::restore(State s, FuzzyGrid& map) {
   consistency_.clear();
   for (const size_t k : s.pending_loops) consistency_.hold(pendingOf(k));
   open_points_ = std::move(s.open_points);
+  open_spread_ = s.open_spread;
   grid_frame_base_ = std::move(s.grid_frame_base);
   entry_submap_ = std::move(s.entry_submap);
   path_length_ = s.path_length;

@@ -373,6 +373,28 @@ std::vector<size_t> readPendingLoops(const StateFile& file) {
   return out;
 }
 
+// The open submap's registration covariances, its next sequential edge's
+// (RegistrationSpread); a file without this section holds none.
+StateSection openRegistrationSection(const SubmapGraph& graph) {
+  StateWriter w;
+  const RegistrationSpread& r = graph.openSpread();
+  w.u64(r.count);
+  for (int i = 0; i < 9; ++i) w.f64(r.sum(i / 3, i % 3));
+  for (int i = 0; i < 9; ++i) w.f64(r.last(i / 3, i % 3));
+  return {"open_registration", w.take()};
+}
+
+RegistrationSpread readOpenRegistration(const StateFile& file) {
+  RegistrationSpread out;
+  if (!file.has("open_registration")) return out;
+  StateReader r(file, "open_registration");
+  out.count = getSize(r);
+  for (int i = 0; i < 9; ++i) out.sum(i / 3, i % 3) = r.f64();
+  for (int i = 0; i < 9; ++i) out.last(i / 3, i % 3) = r.f64();
+  r.expectEnd();
+  return out;
+}
+
 // --- path
 StateSection pathSection(const SubmapGraph& graph) {
   StateWriter w;
@@ -480,6 +502,7 @@ std::vector<StateSection> mapperSections(const Mapper& mapper) {
   out.push_back(submapsSection(graph));
   out.push_back(loopsSection(graph));
   out.push_back(pendingLoopsSection(graph));
+  out.push_back(openRegistrationSection(graph));
   out.push_back(pathSection(graph));
   // The map is drawn on load from the kept scans: the submaps' (loop
   // closure) or these.
@@ -516,6 +539,8 @@ std::unique_ptr<Mapper> mapperFromState(const StateFile& file, const MapperOptio
     s.graph.loop_log = readLoops(file);
     section = "pending_loops";
     s.graph.pending_loops = readPendingLoops(file);
+    section = "open_registration";
+    s.graph.open_spread = readOpenRegistration(file);
     section = "path";
     readPath(file, s.graph);
     section = "scans";
