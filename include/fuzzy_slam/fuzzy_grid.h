@@ -422,7 +422,8 @@ void FuzzyGrid::integrateInto(const LocalFuzzyMap& local, Write& write) {
         const int bix = tx * L + bx, biy = ty * L + by;
         if (!write(bix >> kTileBits, biy >> kTileBits)) continue;
         Tile* t = nullptr;  // created at the first cell with evidence
-        for (int cy = by; cy < by + B; ++cy)
+        for (int cy = by; cy < by + B; ++cy) {
+          if (LocalFuzzyMap::untouched(cells + cy * L + bx, B)) continue;
           for (int cx = bx; cx < bx + B; ++cx) {
             const LocalCell& l = cells[cy * L + cx];
             if (l.occupied <= 0.f && l.space <= 0.f && (l.hits | l.passes) == 0) continue;
@@ -441,6 +442,7 @@ void FuzzyGrid::integrateInto(const LocalFuzzyMap& local, Write& write) {
               t->space_evidence[k] += l.space;
             }
           }
+        }
       }
   });
   if (keep_hits_)

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <cstdint>
+#include <cstring>
 #include <memory>
 #include <unordered_map>
 #include <vector>
@@ -71,6 +72,22 @@ class LocalFuzzyMap {
   // defaults to 1 where occ > 0.
   void unite(int ix, int iy, float occ, float spc, float shape = -1.f);
 
+  // Whether the n cells from `c` are as reset() left them, every byte zero
+  // (no evidence, no readings): integration passes over such a run of a row
+  // in one test instead of a test per cell (most of a used tile is untouched).
+  static bool untouched(const LocalCell* c, int n) {
+    static_assert(sizeof(LocalCell) == 3 * sizeof(float) + 2 * sizeof(uint16_t) &&
+                      sizeof(LocalCell) % sizeof(uint64_t) == 0,
+                  "a cell is whole 64-bit words, without padding");
+    const unsigned char* p = reinterpret_cast<const unsigned char*>(c);
+    uint64_t any = 0;
+    for (size_t i = 0; i < n * sizeof(LocalCell); i += sizeof(uint64_t)) {
+      uint64_t w;
+      std::memcpy(&w, p + i, sizeof w);
+      any |= w;
+    }
+    return any == 0;
+  }
   // Visit every cell of the used tiles: fn(ix, iy, const LocalCell&).
   template <typename Fn>
   void forEachCell(Fn&& fn) const {

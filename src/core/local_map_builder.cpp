@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <vector>
 
 #include "fuzzy_slam/parameter_table.h"
 
@@ -166,6 +167,15 @@ void LocalMapBuilder::build(const Scan& scan, const Pose2D& pose, LocalFuzzyMap&
 // its cell receives exactly K(rho). Samples are at most a third of a cell
 // apart: coarser under-samples the supremum, finer only costs time
 // (Decisions: obstacle lattice spacing, in bench/RESULTS.md).
+namespace {
+// std::floor to an int without its SSE2 emulation: the same integer for every
+// value in int range (truncation, then one less below a negative non-integer).
+inline int floorToInt(double v) {
+  const int i = static_cast<int>(v);
+  return i - (v < i);
+}
+}  // namespace
+
 void LocalMapBuilder::addObstacle(double rho, double phi, double dt, const Pose2D& pose,
                                   LocalFuzzyMap& out, const TileMask* clip) const {
   const double k_rho = model_.kOfRange(rho);
@@ -183,24 +193,36 @@ void LocalMapBuilder::addObstacle(double rho, double phi, double dt, const Pose2
   const int nr = static_cast<int>(std::ceil(dr / std::min(dr / 4.0, res / 3.0)));
   const int nt = static_cast<int>(std::ceil(dt / std::min(dt / 4.0, res / (3.0 * rho))));
   const double inv = 1.0 / res;
+  // The radial samples, the same at every angular step: r, 1 - u^2 and u^2
+  // for u = (r - rho) / dr (on the stack unless the support is unusually deep).
+  constexpr int kStackSamples = 128;
+  double stack[3 * kStackSamples];
+  std::vector<double> heap;
+  const int n = 2 * nr;
+  double* radial = stack;
+  if (n > kStackSamples) heap.resize(3 * static_cast<size_t>(n)), radial = heap.data();
+  double *r_at = radial, *one_minus_u2 = radial + n, *u2 = radial + 2 * n;
+  for (int i = -nr; i < nr; ++i) {
+    const double u = static_cast<double>(i) / nr;
+    r_at[i + nr] = rho + u * dr, one_minus_u2[i + nr] = 1.0 - u * u, u2[i + nr] = u * u;
+  }
   for (int j = -nt + 1; j < nt; ++j) {
     const double v = static_cast<double>(j) / nt;  // (theta - phi) / dtheta
     const double ft = 1.0 - v * v;
     const double a = pose.theta + phi + v * dt;
     const double c = std::cos(a), s = std::sin(a);
-    for (int i = -nr; i < nr; ++i) {
-      const double u = static_cast<double>(i) / nr;  // (r - rho) / dr
-      const double r = rho + u * dr;
-      const double shape = (1.0 - u * u) * ft;
+    for (int k = 0; k < n; ++k) {
+      const double r = r_at[k];
+      const double shape = one_minus_u2[k] * ft;
       const float b = static_cast<float>(k_rho * shape);
-      const int ix = static_cast<int>(std::floor((pose.x + r * c) * inv));
-      const int iy = static_cast<int>(std::floor((pose.y + r * s) * inv));
+      const int ix = floorToInt((pose.x + r * c) * inv);
+      const int iy = floorToInt((pose.y + r * s) * inv);
       LocalCell& cell = out.at(ix, iy);
       cell.occupied = std::max(cell.occupied, b);
       cell.occupied_shape = std::max(cell.occupied_shape, static_cast<float>(shape));
       // Eq. (3), first case, on the same lattice: P rises from 0 at rho to
-      // the angular factor at rho - dr.
-      if (u <= 0) cell.space = std::max(cell.space, static_cast<float>(u * u * ft));
+      // the angular factor at rho - dr (u <= 0: the first nr + 1 samples).
+      if (k <= nr) cell.space = std::max(cell.space, static_cast<float>(u2[k] * ft));
     }
   }
 }

@@ -35,7 +35,8 @@ void MatchingAccumulator::integrate(const LocalFuzzyMap& local) {
     for (int by = 0; by < L; by += B)
       for (int bx = 0; bx < L; bx += B) {
         Tile* t = nullptr;  // made at the first cell with evidence, as FuzzyGrid's
-        for (int cy = by; cy < by + B; ++cy)
+        for (int cy = by; cy < by + B; ++cy) {
+          if (LocalFuzzyMap::untouched(cells + cy * L + bx, B)) continue;
           for (int cx = bx; cx < bx + B; ++cx) {
             const LocalCell& l = cells[cy * L + cx];
             // FuzzyGrid: obstacle evidence (its shape factor) overrides the
@@ -56,6 +57,7 @@ void MatchingAccumulator::integrate(const LocalFuzzyMap& local) {
               t->seen[k] = 1;
             }
           }
+        }
       }
   });
 }
