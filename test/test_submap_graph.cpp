@@ -312,6 +312,9 @@ MapperOptions twoLapOptions(double redraw_shift) {
   o.local_map.space_max_range = 2.0;
   o.loop_closure.rebuild_shift = 0.0;
   o.loop_closure.redraw_shift = redraw_shift;
+  // The office is a few scan reaches wide: a first part would stand for all
+  // of it, and the parts are what these tests draw.
+  o.loop_closure.redraw_all_fraction = 1.0;
   return o;
 }
 // The two laps with odometry drift, `after` called after each scan.

@@ -308,16 +308,21 @@ class Mapper {
   // Loop closure: extend the path and start a submap when one is due (which
   // may optimize the graph and move the map frame under the robot: `base`
   // and the mapper's poses are carried along). Returns whether one started.
-  bool placeInGraph(Pose2D& base, const Pose2D& sensor, double stamp, const MapperResult& res);
+  bool placeInGraph(Pose2D& base, double stamp, const MapperResult& res);
   bool mapUpdateDue(const MapperResult& res, const Pose2D& base, bool new_submap) const;
   void integrate(const Scan& scan, const std::vector<WeightedPoint>& points,
                  const MapperResult& res);
   // The trajectory where the graph now puts it, and the map marked to be
   // drawn again when a submap moved more than rebuild_shift.
   void applyGraph();
-  // Draw what is stale of the map around the laser at `laser` (what its
-  // registration and integration read and write).
-  void renderNear(const Pose2D& laser);
+  // Draw what is stale of the map in `need` (m) before a registration reads
+  // it or an integration writes into it (SubmapGraph::renderNear).
+  void renderNear(const Box& need);
+  // The box of half-width r around the laser: what a wide search reads.
+  static Box aroundLaser(const Pose2D& laser, double r);
+  // What registering `points` from the laser at `laser` reads of the map: the
+  // footprint ScanRegistration crops to, for the wider of its two windows.
+  Box registrationReads(const std::vector<WeightedPoint>& points, const Pose2D& laser) const;
   // Loop closure off: the map drawn from the kept scans alone, in order.
   void drawKeptScans();
   // addScan in localization (mapper_localization.cpp).

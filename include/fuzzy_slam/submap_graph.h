@@ -93,18 +93,21 @@ class SubmapGraph {
   // tiles of `map` they covered or cover now stale (their scans now drawn at
   // the new poses; the other submaps stay drawn where they were, also where
   // they reach a stale tile: a redraw touches only what moved);
-  // renderNear() draws the stale part that registration at `at` reads
-  // (every tile a scan from there can reach, with a margin, so that the next
-  // scans find it drawn); renderStale() draws all of it (output: save,
-  // finish); the parts renderNear draws after one mark cost at most one whole
-  // render, beyond that it draws all that is stale at once (long-range scans
-  // reach many parts). A part is drawn from every scan that reaches its stale
+  // renderNear() draws the stale part of the box `need` (m: what the next
+  // registration reads or integration writes), with a margin, so that the
+  // next scans find it drawn, unless a part drawn since the mark holds it;
+  // the rest stays stale until a scan needs it or an output does (a later
+  // mark may make it stale again meanwhile); renderStale() draws all of it
+  // (output: save, finish); the parts renderNear draws after one mark cost
+  // at most one whole render, beyond that (or for a part above half of one)
+  // it draws all that is stale at once (long-range scans reach many parts).
+  // A part is drawn from every scan that reaches its stale
   // tiles and every moved submap's scan no part drawn since it moved holds,
   // in order: once all is drawn the map is the one render() gives with each
   // submap at the pose it is drawn at (Submap::rendered_correction, within
   // min_shift of the graph's). Return whether they drew.
   void markMoved(const FuzzyGrid& map, double min_shift);
-  bool renderNear(FuzzyGrid& map, const Point2D& at);
+  bool renderNear(FuzzyGrid& map, const Box& need);
   bool renderStale(FuzzyGrid& map);
   bool stale() const { return pending_; }
 
@@ -230,11 +233,10 @@ class SubmapGraph {
   double loop_search_seconds_ = 0.0;
   // The rebuild in parts: tiles drawn with submaps where they no longer are
   // (FuzzyGrid::tileKey), whether moved submaps may still write into tiles
-  // not drawn yet, the region drawn since the last markMoved, and the
-  // farthest a scan's local map reaches from its laser (m).
+  // not drawn yet, and the farthest a scan's local map reaches from its
+  // laser (m).
   std::unordered_set<int64_t> stale_;
   bool pending_ = false;
-  Box drawn_;
   double reach_ = 0.0;
   size_t built_since_mark_ = 0;  // scans drawn by renderNear since the mark
   size_t whole_at_mark_ = 0;     // scans drawing all that is stale took then

@@ -131,8 +131,35 @@ void Mapper::applyGraph() {
     graph_.markMoved(grid_, options_.loop_closure.redraw_shift);
 }
 
-void Mapper::renderNear(const Pose2D& laser) {
-  if (options_.loop_closure.enabled && graph_.renderNear(grid_, {laser.x, laser.y})) ++map_version_;
+void Mapper::renderNear(const Box& need) {
+  if (options_.loop_closure.enabled && graph_.renderNear(grid_, need)) ++map_version_;
+}
+
+Box Mapper::aroundLaser(const Pose2D& laser, double r) {
+  Box b;
+  b.add(laser.x - r, laser.y - r);
+  b.add(laser.x + r, laser.y + r);
+  return b;
+}
+
+Box Mapper::registrationReads(const std::vector<WeightedPoint>& points, const Pose2D& laser) const {
+  // ScanRegistration::footprint's box, two cells wider (its cell rounding).
+  const RegistrationOptions& a = registration_.options();
+  const RegistrationOptions& b = unmeasured_registration_.options();
+  Box box;
+  box.add(laser.x, laser.y);
+  double reach = 0.0;
+  for (const WeightedPoint& wp : points) {
+    const Point2D q = laser.transform(wp.p);
+    box.add(q.x, q.y);
+    reach = std::max(reach, std::hypot(wp.p.x, wp.p.y));
+  }
+  auto grow = [&](const RegistrationOptions& o) {
+    return o.window_xy + reach * std::sin(std::min(o.window_theta, M_PI / 2)) + o.margin;
+  };
+  const double g = std::max(grow(a), grow(b)) + 2 * grid_.resolution();
+  box.x0 -= g, box.y0 -= g, box.x1 += g, box.y1 += g;
+  return box;
 }
 
 void Mapper::settle() {
@@ -400,10 +427,19 @@ Pose2D Mapper::registerScan(const Scan& scan, const std::vector<WeightedPoint>& 
                              : last_placed_stamp_ &&
                                    scan.stamp - *last_placed_stamp_ > options_.max_prediction_gap);
   const ScanRegistration& reg = measured ? registration_ : unmeasured_registration_;
+  // The wide searches read further than the registration's footprint: up to
+  // the scans' reach in any heading, their window around it.
+  auto wideReads = [&](double window_xy) {
+    const double w = std::max({window_xy / 0.8, options_.loop_closure.window_xy,
+                               3.0 * reg.options().window_xy}) +
+                     reg.options().margin + 2 * grid_.resolution();
+    return aroundLaser(predicted_laser, graph_.reach() + w);
+  };
   if (gap) {
     const DriftBound window =
         measured ? plausibleCorrection(model, since_placed_)
                  : DriftBound{options_.loop_closure.window_xy, options_.loop_closure.window_theta};
+    renderNear(wideReads(window.xy));
     res.registration = reacquire(points, reference, predicted_laser, window, reg, seed);
     res.reacquired = res.registration.ok;
     if (!res.registration.ok)
@@ -422,6 +458,7 @@ Pose2D Mapper::registerScan(const Scan& scan, const std::vector<WeightedPoint>& 
     const DriftBound allowed = check ? plausibleCorrection(model, check->motion) : DriftBound();
     if (check && !within(check->disagreement, allowed)) {
       res.implausible = true;
+      renderNear(wideReads(0.0));
       const LoopMatch m = confirm(points, reference, predicted_laser, DriftBound(), seed + 7919);
       res.registration.evaluations += m.evaluations;
       const LoopClosureOptions& lc = options_.loop_closure;
@@ -519,8 +556,7 @@ Pose2D Mapper::registerScan(const Scan& scan, const std::vector<WeightedPoint>& 
   return base;
 }
 
-bool Mapper::placeInGraph(Pose2D& base, const Pose2D& sensor, double stamp,
-                          const MapperResult& res) {
+bool Mapper::placeInGraph(Pose2D& base, double stamp, const MapperResult& res) {
   if (!options_.loop_closure.enabled) return false;
   if (!trajectory_.empty()) graph_.extendPath(trajectory_.back().base_pose, base);
   // A dead-reckoned pose (failed registration, odometry fallback) does not anchor a submap.
@@ -535,8 +571,7 @@ bool Mapper::placeInGraph(Pose2D& base, const Pose2D& sensor, double stamp,
     const Pose2D delta = corrected.compose(base.inverse());
     if (last_update_pose_) last_update_pose_ = delta.compose(*last_update_pose_);
     if (delta.norm() > 0 || delta.theta != 0) stretch_.clear();  // the estimate jumped
-    base = corrected;
-    renderNear(base.compose(sensor));
+    base = corrected;  // the scan's integration draws what it writes into first
   }
   return true;
 }
@@ -554,6 +589,13 @@ bool Mapper::mapUpdateDue(const MapperResult& res, const Pose2D& base, bool new_
 void Mapper::integrate(const Scan& scan, const std::vector<WeightedPoint>& points,
                        const MapperResult& res) {
   builder_.build(scan, res.laser_pose, scratch_);
+  int x0, y0, x1, y1;
+  if (scratch_.bounds(x0, y0, x1, y1)) {
+    Box writes;
+    writes.add(x0 * grid_.resolution(), y0 * grid_.resolution());
+    writes.add((x1 + 1) * grid_.resolution(), (y1 + 1) * grid_.resolution());
+    renderNear(writes);
+  }
   grid_.integrate(scratch_);
   if (options_.loop_closure.enabled) {
     graph_.addScan(scan, res.laser_pose, scratch_, points);
@@ -605,7 +647,7 @@ MapperResult Mapper::addScan(const Scan& input, const std::optional<Pose2D>& odo
   if (options_.deskew) deskewScan(scan, sweepTurnRate(scan, res.predicted_base_pose, trajectory_));
   const std::vector<WeightedPoint> points = builder_.hitPoints(scan);
   const bool measured = predictor_.model() == MotionModel::Odometry && odom;
-  renderNear(res.predicted_base_pose.compose(scan.sensor_pose));
+  renderNear(registrationReads(points, res.predicted_base_pose.compose(scan.sensor_pose)));
   Pose2D base = registerScan(scan, points, measured, odom, index, res);
   if (res.status != MapperResult::Status::RegistrationFailed || res.reanchored) {
     since_placed_.clear();
@@ -614,7 +656,7 @@ MapperResult Mapper::addScan(const Scan& input, const std::optional<Pose2D>& odo
   } else {
     ++scans_since_placed_;
   }
-  const bool new_submap = placeInGraph(base, scan.sensor_pose, scan.stamp, res);
+  const bool new_submap = placeInGraph(base, scan.stamp, res);
   res.base_pose = base;
   res.laser_pose = base.compose(scan.sensor_pose);
   res.map_updated = mapUpdateDue(res, base, new_submap);

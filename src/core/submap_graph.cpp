@@ -39,7 +39,6 @@ void SubmapGraph::clear() {
   optimizations_ = renders_ = scans_rendered_ = 0;
   stale_.clear();
   pending_ = false;
-  drawn_ = Box();
   reach_ = 0.0;
   built_since_mark_ = whole_at_mark_ = marks_ = 0;
   parts_.clear();
@@ -409,31 +408,30 @@ void SubmapGraph::markMoved(const FuzzyGrid& map, double min_shift) {
       }
   });
   pending_ = true;
-  drawn_ = Box();
   built_since_mark_ = 0;
   whole_at_mark_ = scansToDraw(nullptr, map.resolution()).size();
 }
 
-bool SubmapGraph::renderNear(FuzzyGrid& map, const Point2D& at) {
-  if (!pending_) return false;
-  Box need;
-  need.add(at.x - reach_, at.y - reach_);
-  need.add(at.x + reach_, at.y + reach_);
-  if (drawn_.contains(need)) return false;
+bool SubmapGraph::renderNear(FuzzyGrid& map, const Box& need) {
+  if (!pending_ || need.empty()) return false;
+  for (const auto& [part, mark] : parts_)
+    if (mark == marks_ && part.contains(need)) return false;
   // Half a reach of margin each side: the next scans find it drawn.
-  const double tile = FuzzyGrid::kTileSize * map.resolution(), r = 1.5 * reach_;
-  const TileRange region{static_cast<int>(std::floor((at.x - r) / tile)),
-                         static_cast<int>(std::floor((at.y - r) / tile)),
-                         static_cast<int>(std::floor((at.x + r) / tile)),
-                         static_cast<int>(std::floor((at.y + r) / tile))};
+  const double tile = FuzzyGrid::kTileSize * map.resolution(), m = 0.5 * reach_;
+  const TileRange region{static_cast<int>(std::floor((need.x0 - m) / tile)),
+                         static_cast<int>(std::floor((need.y0 - m) / tile)),
+                         static_cast<int>(std::floor((need.x1 + m) / tile)),
+                         static_cast<int>(std::floor((need.y1 + m) / tile))};
   // The parts drawn since the mark cost at most one whole render: beyond
-  // that the rest is drawn at once (long-range scans reach many parts).
-  if (built_since_mark_ + scansToDraw(&region, map.resolution()).size() > whole_at_mark_) {
+  // that the rest is drawn at once (long-range scans reach many parts), as
+  // it is when one part alone would cost redraw_all_fraction of it.
+  const size_t part = scansToDraw(&region, map.resolution()).size();
+  if (built_since_mark_ + part > whole_at_mark_ ||
+      static_cast<double>(part) > options_.redraw_all_fraction * whole_at_mark_) {
     renderStale(map);
     return true;
   }
   built_since_mark_ += renderRegion(map, &region);
-  drawn_ = region.box(map.resolution());
   return true;
 }
 
@@ -649,7 +647,6 @@ void SubmapGraph::restore(State s, FuzzyGrid& map) {
   reach_ = s.reach;
   stale_.clear();
   pending_ = false;
-  drawn_ = Box();
   built_since_mark_ = whole_at_mark_ = marks_ = 0;
   parts_.clear();
   for (Submap& m : submaps_) m.redraw_mark = 0;
