@@ -318,11 +318,11 @@ class Mapper {
   // Draw what is stale of the map in `need` (m) before a registration reads
   // it or an integration writes into it (SubmapGraph::renderNear).
   void renderNear(const Box& need);
-  // The box of half-width r around the laser: what a wide search reads.
-  static Box aroundLaser(const Pose2D& laser, double r);
-  // What registering `points` from the laser at `laser` reads of the map: the
-  // footprint ScanRegistration crops to, for the wider of its two windows.
-  Box registrationReads(const std::vector<WeightedPoint>& points, const Pose2D& laser) const;
+  // What a search for `points` from the laser at `laser` in a window of
+  // window_xy / window_theta reads of the map: the footprint
+  // ScanRegistration (and the loop detector) crop to (eq. 9).
+  Box mapReads(const std::vector<WeightedPoint>& points, const Pose2D& laser, double window_xy,
+               double window_theta) const;
   // Loop closure off: the map drawn from the kept scans alone, in order.
   void drawKeptScans();
   // addScan in localization (mapper_localization.cpp).

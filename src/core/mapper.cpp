@@ -135,17 +135,11 @@ void Mapper::renderNear(const Box& need) {
   if (options_.loop_closure.enabled && graph_.renderNear(grid_, need)) ++map_version_;
 }
 
-Box Mapper::aroundLaser(const Pose2D& laser, double r) {
-  Box b;
-  b.add(laser.x - r, laser.y - r);
-  b.add(laser.x + r, laser.y + r);
-  return b;
-}
-
-Box Mapper::registrationReads(const std::vector<WeightedPoint>& points, const Pose2D& laser) const {
+Box Mapper::mapReads(const std::vector<WeightedPoint>& points, const Pose2D& laser,
+                     double window_xy, double window_theta) const {
   // ScanRegistration::footprint's box, two cells wider (its cell rounding).
-  const RegistrationOptions& a = registration_.options();
-  const RegistrationOptions& b = unmeasured_registration_.options();
+  const double margin =
+      std::max(registration_.options().margin, unmeasured_registration_.options().margin);
   Box box;
   box.add(laser.x, laser.y);
   double reach = 0.0;
@@ -154,10 +148,8 @@ Box Mapper::registrationReads(const std::vector<WeightedPoint>& points, const Po
     box.add(q.x, q.y);
     reach = std::max(reach, std::hypot(wp.p.x, wp.p.y));
   }
-  auto grow = [&](const RegistrationOptions& o) {
-    return o.window_xy + reach * std::sin(std::min(o.window_theta, M_PI / 2)) + o.margin;
-  };
-  const double g = std::max(grow(a), grow(b)) + 2 * grid_.resolution();
+  const double g = window_xy + reach * std::sin(std::min(window_theta, M_PI / 2)) + margin +
+                   2 * grid_.resolution();
   box.x0 -= g, box.y0 -= g, box.x1 += g, box.y1 += g;
   return box;
 }
@@ -427,19 +419,21 @@ Pose2D Mapper::registerScan(const Scan& scan, const std::vector<WeightedPoint>& 
                              : last_placed_stamp_ &&
                                    scan.stamp - *last_placed_stamp_ > options_.max_prediction_gap);
   const ScanRegistration& reg = measured ? registration_ : unmeasured_registration_;
-  // The wide searches read further than the registration's footprint: up to
-  // the scans' reach in any heading, their window around it.
-  auto wideReads = [&](double window_xy) {
-    const double w = std::max({window_xy / 0.8, options_.loop_closure.window_xy,
-                               3.0 * reg.options().window_xy}) +
-                     reg.options().margin + 2 * grid_.resolution();
-    return aroundLaser(predicted_laser, graph_.reach() + w);
+  // The wide searches (reacquire, confirm) read the footprint of their
+  // wider windows: three times the registration's, the loop detector's, or
+  // one holding `bound` in its inner 80 %.
+  auto wideReads = [&](const DriftBound& bound) {
+    const LoopClosureOptions& lc = options_.loop_closure;
+    const RegistrationOptions& r = reg.options();
+    return mapReads(points, predicted_laser,
+                    std::max({bound.xy / 0.8, lc.window_xy, 3.0 * r.window_xy}),
+                    std::max({bound.theta / 0.8, lc.window_theta, 3.0 * r.window_theta}));
   };
   if (gap) {
     const DriftBound window =
         measured ? plausibleCorrection(model, since_placed_)
                  : DriftBound{options_.loop_closure.window_xy, options_.loop_closure.window_theta};
-    renderNear(wideReads(window.xy));
+    renderNear(wideReads(window));
     res.registration = reacquire(points, reference, predicted_laser, window, reg, seed);
     res.reacquired = res.registration.ok;
     if (!res.registration.ok)
@@ -458,7 +452,7 @@ Pose2D Mapper::registerScan(const Scan& scan, const std::vector<WeightedPoint>& 
     const DriftBound allowed = check ? plausibleCorrection(model, check->motion) : DriftBound();
     if (check && !within(check->disagreement, allowed)) {
       res.implausible = true;
-      renderNear(wideReads(0.0));
+      renderNear(wideReads(DriftBound()));
       const LoopMatch m = confirm(points, reference, predicted_laser, DriftBound(), seed + 7919);
       res.registration.evaluations += m.evaluations;
       const LoopClosureOptions& lc = options_.loop_closure;
@@ -647,7 +641,11 @@ MapperResult Mapper::addScan(const Scan& input, const std::optional<Pose2D>& odo
   if (options_.deskew) deskewScan(scan, sweepTurnRate(scan, res.predicted_base_pose, trajectory_));
   const std::vector<WeightedPoint> points = builder_.hitPoints(scan);
   const bool measured = predictor_.model() == MotionModel::Odometry && odom;
-  renderNear(registrationReads(points, res.predicted_base_pose.compose(scan.sensor_pose)));
+  const RegistrationOptions &near = registration_.options(),
+                            &far = unmeasured_registration_.options();
+  renderNear(mapReads(points, res.predicted_base_pose.compose(scan.sensor_pose),
+                      std::max(near.window_xy, far.window_xy),
+                      std::max(near.window_theta, far.window_theta)));
   Pose2D base = registerScan(scan, points, measured, odom, index, res);
   if (res.status != MapperResult::Status::RegistrationFailed || res.reanchored) {
     since_placed_.clear();
