@@ -388,6 +388,28 @@ TEST(SubmapGraph, ARebuildInPartsEndsAsTheWholeRender) {
   expectSameMap(m.map(), whole);
 }
 
+TEST(SubmapGraph, DrawStaleLeavesNoPartWhereTheSubmapsWere) {
+  // What a published map needs after a correction: drawStale() draws every
+  // part the live rebuild left (away from the robot), so the map is, cell
+  // for cell, every scan drawn at the optimized poses (redraw_shift 0).
+  const MapperOptions o = twoLapOptions(0.0);
+  Mapper m(o);
+  size_t drawn = 0;
+  driveTwoLaps(m, [&] {
+    if (!m.submapGraph().stale()) return;
+    const uint64_t version = m.mapVersion();
+    EXPECT_TRUE(m.drawStale());
+    EXPECT_FALSE(m.submapGraph().stale());
+    EXPECT_GT(m.mapVersion(), version);
+    ++drawn;
+  });
+  ASSERT_GT(drawn, 0u) << "no correction left a part stale";
+  EXPECT_FALSE(m.drawStale());
+  FuzzyGrid whole(o.local_map.resolution, o.unknown_level);
+  const_cast<SubmapGraph&>(m.submapGraph()).render(whole);
+  expectSameMap(m.map(), whole);
+}
+
 TEST(SubmapGraph, ARedrawDrawsAgainOnlyTheSubmapsThatMoved) {
   // A submap whose scans moved less than redraw_shift everywhere stays drawn
   // where it was (no scan of it drawn again); one that moved more is drawn

@@ -209,6 +209,10 @@ class Mapper {
   // this draws the rest, and for any move left (before the map is saved).
   // Returns whether it drew.
   bool refreshMap();
+  // Draws what the last corrections left stale (the parts away from the
+  // robot), without refreshMap's redraw of the smaller moves: what a published
+  // map needs to show every submap where the graph puts it. Returns whether it drew.
+  bool drawStale();
 
   const FuzzyGrid& map() const { return grid_; }
   const std::vector<TrajectoryEntry>& trajectory() const { return trajectory_; }

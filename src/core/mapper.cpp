@@ -113,7 +113,11 @@ bool Mapper::refreshMap() {
   if (!options_.loop_closure.enabled) return false;
   const double final_shift = std::min(kFinalRebuildShift, options_.loop_closure.redraw_shift);
   if (graph_.staleness() > final_shift) graph_.markMoved(grid_, final_shift);
-  if (!graph_.renderStale(grid_)) return false;
+  return drawStale();
+}
+
+bool Mapper::drawStale() {
+  if (!options_.loop_closure.enabled || !graph_.renderStale(grid_)) return false;
   ++map_version_;
   return true;
 }

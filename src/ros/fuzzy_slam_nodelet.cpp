@@ -548,6 +548,9 @@ void FuzzySlamNodelet::publishMapsTimer(const ros::WallTimerEvent&) {
 
 void FuzzySlamNodelet::publishMaps(bool force) {
   // Caller holds mapper_mutex_.
+  // What goes out shows every submap where the graph puts it: the parts a
+  // loop correction left away from the robot are drawn first.
+  mapper_->drawStale();
   const ros::Time stamp = ros::Time::now();
   const FuzzyGrid& grid = mapper_->map();
   const uint64_t version = mapper_->mapVersion();
