@@ -181,6 +181,35 @@ TEST(StateMapper, TheOpenSubmapsRegistrationsComeBackForItsSequentialEdge) {
   EXPECT_GT(anisotropic, 0u);
 }
 
+TEST(StateMapper, TheOpenSubmapsLostRegistrationsComeBackForItsSequentialEdge) {
+  // Every registration counted as lost (a threshold below any variance): the
+  // open submap's count is saved, so the edge that closes it after the load
+  // is loosened as in the uninterrupted run.
+  const Drive d = officeDrive(2);
+  MapperOptions o = loopOptions();
+  o.loop_closure.sequential_lost_sigma_xy = 0.3;
+  o.loop_closure.sequential_lost_sigma_theta = 0.05;
+  o.loop_closure.sequential_lost_variance = 1e-300;
+  SavedHalfway s(o, d);
+  const RegistrationSpread &a = s.whole.submapGraph().openSpread(),
+                           &b = s.resumed->submapGraph().openSpread();
+  ASSERT_GT(a.lost, 0u) << "saved inside a submap";
+  EXPECT_EQ(a.lost, b.lost);
+  feed(s.whole, d, s.half, d.scans.size());
+  feed(*s.resumed, d, s.half, d.scans.size());
+  s.whole.finish();
+  s.resumed->finish();
+  expectSameRun(s.whole, *s.resumed);
+  const auto &ea = s.whole.submapGraph().poseGraph().edges(),
+             &eb = s.resumed->submapGraph().poseGraph().edges();
+  ASSERT_EQ(ea.size(), eb.size());
+  for (size_t k = 0; k < ea.size(); ++k) {
+    EXPECT_TRUE(ea[k].information == eb[k].information) << "edge " << k;
+    if (ea[k].kind == EdgeKind::Sequential)  // loosened: 0.3 m added to its sigma
+      EXPECT_GT(1.0 / ea[k].information(0, 0), 0.3 * 0.3) << "edge " << k;
+  }
+}
+
 TEST(StateMapper, LoopsWaitingForAgreementAreHeldAgainAfterALoad) {
   // Every loop in the weak band: each waits for a second one to agree.
   MapperOptions o = loopOptions();

@@ -20,6 +20,11 @@ void RegistrationSpread::add(const double laser_cov[9], const Pose2D& base, cons
   ++count;
 }
 
+double RegistrationSpread::lastLargestVariance() const {
+  const double a = last(0, 0), b = 0.5 * (last(0, 1) + last(1, 0)), c = last(1, 1);
+  return 0.5 * (a + c) + std::hypot(0.5 * (a - c), b);
+}
+
 Eigen::Matrix3d RegistrationSpread::covariance(RegistrationAccumulation how, double theta) const {
   if (count == 0) return Eigen::Matrix3d::Zero();
   const Eigen::Matrix3d c = how == RegistrationAccumulation::Sum    ? sum

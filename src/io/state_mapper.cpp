@@ -373,14 +373,15 @@ std::vector<size_t> readPendingLoops(const StateFile& file) {
   return out;
 }
 
-// The open submap's registration covariances, its next sequential edge's
-// (RegistrationSpread); a file without this section holds none.
+// The open submap's registration covariances and lost registrations, its next
+// sequential edge's (RegistrationSpread); a file without this section holds none.
 StateSection openRegistrationSection(const SubmapGraph& graph) {
   StateWriter w;
   const RegistrationSpread& r = graph.openSpread();
   w.u64(r.count);
   for (int i = 0; i < 9; ++i) w.f64(r.sum(i / 3, i % 3));
   for (int i = 0; i < 9; ++i) w.f64(r.last(i / 3, i % 3));
+  w.u64(r.lost);
   return {"open_registration", w.take()};
 }
 
@@ -391,6 +392,7 @@ RegistrationSpread readOpenRegistration(const StateFile& file) {
   out.count = getSize(r);
   for (int i = 0; i < 9; ++i) out.sum(i / 3, i % 3) = r.f64();
   for (int i = 0; i < 9; ++i) out.last(i / 3, i % 3) = r.f64();
+  if (!r.atEnd()) out.lost = getSize(r);  // files before it: none
   r.expectEnd();
   return out;
 }
