@@ -524,11 +524,13 @@ TEST(SequentialEdge, ALostRegistrationAddsTheLostSigmasOnce) {
   const Pose2D d(3.0, 4.0, 0.2);
   const Eigen::Matrix3d iso = sequentialInformation(d, o);
   ASSERT_EQ(o.sequential_lost_sigma_xy, 0.0);  // off by default
-  EXPECT_TRUE(sequentialInformation(d, o, Eigen::Matrix3d::Zero(), true) == iso);
+  const Eigen::Matrix2d round = Eigen::Matrix2d::Identity();
+  EXPECT_TRUE(sequentialInformation(d, o, Eigen::Matrix3d::Zero(), &round) == iso);
   o.sequential_lost_sigma_xy = 0.5;
   o.sequential_lost_sigma_theta = 0.1;
   EXPECT_TRUE(sequentialInformation(d, o) == iso) << "a good submap's edge is untouched";
-  const Eigen::Matrix3d cov = sequentialInformation(d, o, Eigen::Matrix3d::Zero(), true).inverse();
+  const Eigen::Matrix3d cov =
+      sequentialInformation(d, o, Eigen::Matrix3d::Zero(), &round).inverse();
   const Eigen::Matrix3d c0 = iso.inverse();
   EXPECT_NEAR(cov(0, 0), c0(0, 0) + 0.25, 1e-9);
   EXPECT_NEAR(cov(1, 1), c0(1, 1) + 0.25, 1e-9);

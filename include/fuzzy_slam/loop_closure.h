@@ -105,6 +105,9 @@ struct LoopClosureOptions {
   double sequential_lost_sigma_xy = 0.0;     // m
   double sequential_lost_sigma_theta = 0.0;  // rad
   double sequential_lost_variance = 0.01;    // m^2 (0: failures alone)
+  // Whether the position part goes only along a lost registered scan's
+  // least constrained direction (a failed scan's stays isotropic).
+  bool sequential_lost_along = false;
   // Loop edges: information = inverse of the registration's covariance, its
   // standard deviations held at least at these floors (the curvature
   // estimate is optimistic).
@@ -247,10 +250,12 @@ Eigen::Matrix3d loopInformation(const double cov[9], const LoopClosureOptions& o
 // Information of a sequential edge with relative motion `d`: the inverse of
 // the isotropic covariance plus sequential_registration_weight times
 // `registration_cov` (in the frame of the edge's residual, the end anchor's),
-// plus the sequential_lost_sigma_* part when `lost` (the submap holds a lost
-// registration).
+// plus, when `lost_shape` is given (the submap holds a lost registration),
+// sequential_lost_sigma_xy^2 times it (the position part's shape in that
+// frame, the identity for isotropic) and sequential_lost_sigma_theta^2.
 Eigen::Matrix3d sequentialInformation(
     const Pose2D& d, const LoopClosureOptions& o,
-    const Eigen::Matrix3d& registration_cov = Eigen::Matrix3d::Zero(), bool lost = false);
+    const Eigen::Matrix3d& registration_cov = Eigen::Matrix3d::Zero(),
+    const Eigen::Matrix2d* lost_shape = nullptr);
 
 }  // namespace fuzzy_slam

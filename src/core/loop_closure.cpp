@@ -536,7 +536,8 @@ Eigen::Matrix3d loopInformation(const double cov[9], const LoopClosureOptions& o
 }
 
 Eigen::Matrix3d sequentialInformation(const Pose2D& d, const LoopClosureOptions& o,
-                                      const Eigen::Matrix3d& registration_cov, bool lost) {
+                                      const Eigen::Matrix3d& registration_cov,
+                                      const Eigen::Matrix2d* lost_shape) {
   const double dist = d.norm();
   const double sxy = o.sequential_sigma_xy + o.sequential_sigma_xy_per_m * dist;
   const double st = o.sequential_sigma_theta + o.sequential_sigma_theta_per_m * dist;
@@ -544,7 +545,7 @@ Eigen::Matrix3d sequentialInformation(const Pose2D& d, const LoopClosureOptions&
   info(0, 0) = info(1, 1) = 1.0 / (sxy * sxy);
   info(2, 2) = 1.0 / (st * st);
   const bool loosened =
-      lost && (o.sequential_lost_sigma_xy > 0 || o.sequential_lost_sigma_theta > 0);
+      lost_shape && (o.sequential_lost_sigma_xy > 0 || o.sequential_lost_sigma_theta > 0);
   if (o.sequential_registration_weight <= 0 && !loosened) return info;
   Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
   cov(0, 0) = cov(1, 1) = sxy * sxy;
@@ -553,8 +554,8 @@ Eigen::Matrix3d sequentialInformation(const Pose2D& d, const LoopClosureOptions&
     cov +=
         o.sequential_registration_weight * 0.5 * (registration_cov + registration_cov.transpose());
   if (loosened) {
-    cov(0, 0) += o.sequential_lost_sigma_xy * o.sequential_lost_sigma_xy;
-    cov(1, 1) += o.sequential_lost_sigma_xy * o.sequential_lost_sigma_xy;
+    cov.topLeftCorner<2, 2>() += o.sequential_lost_sigma_xy * o.sequential_lost_sigma_xy * 0.5 *
+                                 (*lost_shape + lost_shape->transpose());
     cov(2, 2) += o.sequential_lost_sigma_theta * o.sequential_lost_sigma_theta;
   }
   return cov.inverse();

@@ -617,6 +617,8 @@ std::vector<Parameter<LoopClosureOptions>> buildLoopClosure() {
   t.real("loop_closure/sequential_lost_variance", "m^2", atLeast(0), &O::sequential_lost_variance,
          "A registered scan with a largest position variance above this counts as lost (0: "
          "failures alone)");
+  t.flag("loop_closure/sequential_lost_along", &O::sequential_lost_along,
+         "The position sigma only along the lost registration's least constrained direction");
   t.real("loop_closure/loop_sigma_xy_min", "m", above(0), &O::loop_sigma_xy_min,
          "Loop edge: position sigma floor");
   t.real("loop_closure/loop_sigma_theta_min", "rad", above(0), &O::loop_sigma_theta_min,

@@ -382,6 +382,7 @@ StateSection openRegistrationSection(const SubmapGraph& graph) {
   for (int i = 0; i < 9; ++i) w.f64(r.sum(i / 3, i % 3));
   for (int i = 0; i < 9; ++i) w.f64(r.last(i / 3, i % 3));
   w.u64(r.lost);
+  for (int i = 0; i < 4; ++i) w.f64(r.lost_axes(i / 2, i % 2));
   return {"open_registration", w.take()};
 }
 
@@ -392,7 +393,10 @@ RegistrationSpread readOpenRegistration(const StateFile& file) {
   out.count = getSize(r);
   for (int i = 0; i < 9; ++i) out.sum(i / 3, i % 3) = r.f64();
   for (int i = 0; i < 9; ++i) out.last(i / 3, i % 3) = r.f64();
-  if (!r.atEnd()) out.lost = getSize(r);  // files before it: none
+  if (!r.atEnd()) {  // files before it: none
+    out.lost = getSize(r);
+    for (int i = 0; i < 4; ++i) out.lost_axes(i / 2, i % 2) = r.f64();
+  }
   r.expectEnd();
   return out;
 }
