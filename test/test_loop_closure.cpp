@@ -519,25 +519,6 @@ TEST(SequentialEdge, WithoutTheRegistrationsWeightItIsTheIsotropicEdge) {
   EXPECT_NEAR(cov(2, 2), st * st + 2e-3, 1e-9);
 }
 
-TEST(SequentialEdge, ALostRegistrationAddsTheLostSigmasOnce) {
-  LoopClosureOptions o;
-  const Pose2D d(3.0, 4.0, 0.2);
-  const Eigen::Matrix3d iso = sequentialInformation(d, o);
-  ASSERT_EQ(o.sequential_lost_sigma_xy, 0.0);  // off by default
-  const Eigen::Matrix2d round = Eigen::Matrix2d::Identity();
-  EXPECT_TRUE(sequentialInformation(d, o, Eigen::Matrix3d::Zero(), &round) == iso);
-  o.sequential_lost_sigma_xy = 0.5;
-  o.sequential_lost_sigma_theta = 0.1;
-  EXPECT_TRUE(sequentialInformation(d, o) == iso) << "a good submap's edge is untouched";
-  const Eigen::Matrix3d cov =
-      sequentialInformation(d, o, Eigen::Matrix3d::Zero(), &round).inverse();
-  const Eigen::Matrix3d c0 = iso.inverse();
-  EXPECT_NEAR(cov(0, 0), c0(0, 0) + 0.25, 1e-9);
-  EXPECT_NEAR(cov(1, 1), c0(1, 1) + 0.25, 1e-9);
-  EXPECT_NEAR(cov(2, 2), c0(2, 2) + 0.01, 1e-9);
-  EXPECT_NEAR(cov(0, 1), 0.0, 1e-12);
-}
-
 TEST(SequentialEdge, RegistrationSpreadIsInTheEndAnchorsFrame) {
   // Two scans uncertain along the map's x (a corridor along x); the anchor
   // heads along y, so in its frame the uncertainty is along its y.

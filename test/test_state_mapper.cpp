@@ -6,8 +6,6 @@
 // loaded.
 #include <gtest/gtest.h>
 
-#include <Eigen/Dense>
-
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -181,38 +179,6 @@ TEST(StateMapper, TheOpenSubmapsRegistrationsComeBackForItsSequentialEdge) {
         ea[k].kind == EdgeKind::Sequential && ea[k].information(0, 0) != ea[k].information(1, 1);
   }
   EXPECT_GT(anisotropic, 0u);
-}
-
-TEST(StateMapper, TheOpenSubmapsLostRegistrationsComeBackForItsSequentialEdge) {
-  // Every registration counted as lost (a threshold below any variance): the
-  // open submap's count is saved, so the edge that closes it after the load
-  // is loosened as in the uninterrupted run.
-  const Drive d = officeDrive(2);
-  MapperOptions o = loopOptions();
-  o.loop_closure.sequential_lost_sigma_xy = 0.3;
-  o.loop_closure.sequential_lost_sigma_theta = 0.05;
-  o.loop_closure.sequential_lost_variance = 1e-300;
-  o.loop_closure.sequential_lost_along = true;
-  SavedHalfway s(o, d);
-  const RegistrationSpread &a = s.whole.submapGraph().openSpread(),
-                           &b = s.resumed->submapGraph().openSpread();
-  ASSERT_GT(a.lost, 0u) << "saved inside a submap";
-  EXPECT_EQ(a.lost, b.lost);
-  EXPECT_TRUE(a.lost_axes == b.lost_axes);
-  feed(s.whole, d, s.half, d.scans.size());
-  feed(*s.resumed, d, s.half, d.scans.size());
-  s.whole.finish();
-  s.resumed->finish();
-  expectSameRun(s.whole, *s.resumed);
-  const auto &ea = s.whole.submapGraph().poseGraph().edges(),
-             &eb = s.resumed->submapGraph().poseGraph().edges();
-  ASSERT_EQ(ea.size(), eb.size());
-  for (size_t k = 0; k < ea.size(); ++k) {
-    EXPECT_TRUE(ea[k].information == eb[k].information) << "edge " << k;
-    if (ea[k].kind == EdgeKind::Sequential)  // loosened: 0.3 m added along some direction
-      EXPECT_GT((ea[k].information.inverse().topLeftCorner<2, 2>().trace()), 0.3 * 0.3)
-          << "edge " << k;
-  }
 }
 
 TEST(StateMapper, LoopsWaitingForAgreementAreHeldAgainAfterALoad) {

@@ -4,8 +4,6 @@
 // again adds scans, not matching layers.
 #include <gtest/gtest.h>
 
-#include <Eigen/Dense>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -211,75 +209,6 @@ TEST(SubmapGraph, VersionChangesWithTheGraph) {
   d.graph.clear();
   EXPECT_GT(d.graph.version(), v1);
   EXPECT_TRUE(d.graph.submaps().empty());
-}
-
-namespace {
-// Scans 0.1 m apart along x, well registered but for scan 7 (a flat cost:
-// 0.05 m^2 along x, above sequential_lost_variance) and scan 13 (failed);
-// per sequential edge, in order, whether its submap held scan 7 or 13.
-std::vector<bool> driveWithLostScans(Drive& d, std::vector<int>* which) {
-  const double good[9] = {1e-4, 0, 0, 0, 2e-4, 0, 0, 0, 1e-6};
-  const double flat[9] = {0.05, 0, 0, 0, 2e-4, 0, 0, 0, 1e-6};
-  std::vector<bool> lost_edge;
-  int lost_open = -1;
-  for (int i = 0; i < 25; ++i) {
-    const Pose2D p(0.1 * i, 0, 0);
-    if (i > 0) d.graph.extendPath(Pose2D(0.1 * (i - 1), 0, 0), p);
-    if (i == 13)
-      d.graph.addLostRegistration();
-    else
-      d.graph.addRegistration(i == 7 ? flat : good, p, Pose2D());
-    if (i == 7 || i == 13) lost_open = i;
-    if (d.graph.submapDue(false)) {
-      if (!d.graph.submaps().empty()) {
-        lost_edge.push_back(lost_open >= 0);
-        which->push_back(lost_open);
-      }
-      lost_open = -1;
-      d.graph.startSubmap(p, 0.1 * i, i);
-    }
-    const Scan s = inMillimetres(makeScan(d.world, p, LaserSpec(), 0.01, i));
-    LocalFuzzyMap local;
-    d.builder.build(s, p, local);
-    d.graph.addScan(s, p, local, d.builder.hitPoints(s));
-    d.graph.addEntry(p);
-  }
-  return lost_edge;
-}
-}  // namespace
-
-TEST(SubmapGraph, ALostRegistrationLoosensItsSequentialEdgeAndAGoodOneDoesNot) {
-  for (const bool along : {false, true}) {
-    LoopClosureOptions lc;
-    lc.enabled = true;
-    lc.submap_distance = 0.5;
-    lc.sequential_lost_sigma_xy = 0.4;
-    lc.sequential_lost_sigma_theta = 0.05;
-    lc.sequential_lost_along = along;
-    Drive d(lc);
-    std::vector<int> which;
-    const std::vector<bool> lost_edge = driveWithLostScans(d, &which);
-    const std::vector<PoseGraphEdge>& edges = d.graph.poseGraph().edges();
-    ASSERT_EQ(edges.size(), lost_edge.size());
-    ASSERT_EQ(std::count(lost_edge.begin(), lost_edge.end(), true), 2);
-    ASSERT_GE(lost_edge.size(), 4u);
-    for (size_t k = 0; k < edges.size(); ++k) {
-      const Eigen::Matrix3d iso = sequentialInformation(edges[k].measurement, lc).inverse();
-      const Eigen::Matrix3d cov = edges[k].information.inverse();
-      if (lost_edge[k]) {
-        // Along: the flat scan's edge only along x (its flat direction; the
-        // end anchor heads along x), the failed scan's every way.
-        const double across = along && which[k] == 7 ? 0.0 : 0.16;
-        EXPECT_NEAR(cov(0, 0), iso(0, 0) + 0.16, 1e-9) << "edge " << k;
-        EXPECT_NEAR(cov(1, 1), iso(1, 1) + across, 1e-9) << "edge " << k;
-        EXPECT_NEAR(cov(0, 1), 0.0, 1e-9) << "edge " << k;
-        EXPECT_NEAR(cov(2, 2), iso(2, 2) + 0.0025, 1e-9) << "edge " << k;
-      } else {
-        EXPECT_TRUE(edges[k].information == sequentialInformation(edges[k].measurement, lc))
-            << "edge " << k << " is the isotropic edge, exactly";
-      }
-    }
-  }
 }
 
 namespace {

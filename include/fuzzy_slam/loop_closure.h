@@ -98,16 +98,6 @@ struct LoopClosureOptions {
   // Whether the loop windows and the consistency check (chainUncertainty)
   // see the registrations' part of the sequential edges too.
   bool sequential_registration_window = false;
-  // ... plus, when the submap holds a lost registration (failed, refused,
-  // re-anchored, dead-reckoned, or a registered scan whose largest position
-  // variance exceeds sequential_lost_variance), these sigmas once: the path
-  // across it is known only loosely (0: off).
-  double sequential_lost_sigma_xy = 0.0;     // m
-  double sequential_lost_sigma_theta = 0.0;  // rad
-  double sequential_lost_variance = 0.01;    // m^2 (0: failures alone)
-  // Whether the position part goes only along a lost registered scan's
-  // least constrained direction (a failed scan's stays isotropic).
-  bool sequential_lost_along = false;
   // Loop edges: information = inverse of the registration's covariance, its
   // standard deviations held at least at these floors (the curvature
   // estimate is optimistic).
@@ -249,13 +239,9 @@ double loopScoreFloor(const LoopClosureOptions& o);
 Eigen::Matrix3d loopInformation(const double cov[9], const LoopClosureOptions& o);
 // Information of a sequential edge with relative motion `d`: the inverse of
 // the isotropic covariance plus sequential_registration_weight times
-// `registration_cov` (in the frame of the edge's residual, the end anchor's),
-// plus, when `lost_shape` is given (the submap holds a lost registration),
-// sequential_lost_sigma_xy^2 times it (the position part's shape in that
-// frame, the identity for isotropic) and sequential_lost_sigma_theta^2.
+// `registration_cov` (in the frame of the edge's residual, the end anchor's).
 Eigen::Matrix3d sequentialInformation(
     const Pose2D& d, const LoopClosureOptions& o,
-    const Eigen::Matrix3d& registration_cov = Eigen::Matrix3d::Zero(),
-    const Eigen::Matrix2d* lost_shape = nullptr);
+    const Eigen::Matrix3d& registration_cov = Eigen::Matrix3d::Zero());
 
 }  // namespace fuzzy_slam

@@ -21,24 +21,11 @@ struct RegistrationSpread {
   Eigen::Matrix3d sum = Eigen::Matrix3d::Zero();   // map frame, base pose
   Eigen::Matrix3d last = Eigen::Matrix3d::Zero();  // map frame, base pose
   size_t count = 0;
-  // Scans whose registration was lost (LoopClosureOptions::sequential_lost_*),
-  // and the sum of their least constrained directions' projectors (map
-  // frame; a failed scan's the identity).
-  size_t lost = 0;
-  Eigen::Matrix2d lost_axes = Eigen::Matrix2d::Zero();
 
   // A registered scan: `laser_cov` (x, y, theta, row-major) of the laser pose
   // in the map frame, the base at `base` with the laser at `sensor` on it.
   void add(const double laser_cov[9], const Pose2D& base, const Pose2D& sensor);
   void clear() { *this = RegistrationSpread(); }
-  // The last scan's largest position variance (m^2; 0 without scans).
-  double lastLargestVariance() const;
-  // A lost scan: the last registered one (its least constrained direction),
-  // or a failed one (every direction).
-  void addLost(bool registered);
-  // The lost scans' mean projector in the frame of a pose with heading
-  // `theta` (map frame); zero without lost scans.
-  Eigen::Matrix2d lostShape(double theta) const;
   // The accumulated covariance in the frame of a pose with heading `theta`
   // (map frame); zero without scans.
   Eigen::Matrix3d covariance(RegistrationAccumulation how, double theta) const;

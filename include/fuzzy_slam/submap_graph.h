@@ -77,10 +77,6 @@ class SubmapGraph {
   // carries it (LoopClosureOptions::sequential_registration_weight). Called
   // before startSubmap for a scan that starts one: the edge ends at its pose.
   void addRegistration(const double laser_cov[9], const Pose2D& base, const Pose2D& sensor);
-  // A scan whose registration was lost (failed, refused, re-anchored or
-  // placed by odometry): its submap's sequential edge is loosened
-  // (LoopClosureOptions::sequential_lost_*). Called like addRegistration.
-  void addLostRegistration();
   Pose2D correctedBase(size_t entry) const;
   // A scan integrated into the map (deskewed, as drawn, with the laser at
   // `laser_pose` in the map frame, its local map `local` and hit points

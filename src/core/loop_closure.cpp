@@ -536,28 +536,18 @@ Eigen::Matrix3d loopInformation(const double cov[9], const LoopClosureOptions& o
 }
 
 Eigen::Matrix3d sequentialInformation(const Pose2D& d, const LoopClosureOptions& o,
-                                      const Eigen::Matrix3d& registration_cov,
-                                      const Eigen::Matrix2d* lost_shape) {
+                                      const Eigen::Matrix3d& registration_cov) {
   const double dist = d.norm();
   const double sxy = o.sequential_sigma_xy + o.sequential_sigma_xy_per_m * dist;
   const double st = o.sequential_sigma_theta + o.sequential_sigma_theta_per_m * dist;
   Eigen::Matrix3d info = Eigen::Matrix3d::Zero();
   info(0, 0) = info(1, 1) = 1.0 / (sxy * sxy);
   info(2, 2) = 1.0 / (st * st);
-  const bool loosened =
-      lost_shape && (o.sequential_lost_sigma_xy > 0 || o.sequential_lost_sigma_theta > 0);
-  if (o.sequential_registration_weight <= 0 && !loosened) return info;
+  if (o.sequential_registration_weight <= 0) return info;
   Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
   cov(0, 0) = cov(1, 1) = sxy * sxy;
   cov(2, 2) = st * st;
-  if (o.sequential_registration_weight > 0)
-    cov +=
-        o.sequential_registration_weight * 0.5 * (registration_cov + registration_cov.transpose());
-  if (loosened) {
-    cov.topLeftCorner<2, 2>() += o.sequential_lost_sigma_xy * o.sequential_lost_sigma_xy * 0.5 *
-                                 (*lost_shape + lost_shape->transpose());
-    cov(2, 2) += o.sequential_lost_sigma_theta * o.sequential_lost_sigma_theta;
-  }
+  cov += o.sequential_registration_weight * 0.5 * (registration_cov + registration_cov.transpose());
   return cov.inverse();
 }
 

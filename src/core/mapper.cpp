@@ -654,12 +654,8 @@ MapperResult Mapper::addScan(const Scan& input, const std::optional<Pose2D>& odo
   } else {
     ++scans_since_placed_;
   }
-  if (options_.loop_closure.enabled) {
-    if (res.status == MapperResult::Status::Registered)
-      graph_.addRegistration(res.registration.cov, base, scan.sensor_pose);
-    else
-      graph_.addLostRegistration();
-  }
+  if (options_.loop_closure.enabled && res.status == MapperResult::Status::Registered)
+    graph_.addRegistration(res.registration.cov, base, scan.sensor_pose);
   const bool new_submap = placeInGraph(base, scan.stamp, res);
   res.base_pose = base;
   res.laser_pose = base.compose(scan.sensor_pose);

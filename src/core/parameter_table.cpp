@@ -609,16 +609,6 @@ std::vector<Parameter<LoopClosureOptions>> buildLoopClosure() {
       "How they make the edge's: their sum, their mean, or the anchor scan's");
   t.flag("loop_closure/sequential_registration_window", &O::sequential_registration_window,
          "The loop windows and the consistency check see the registrations' part too");
-  t.real("loop_closure/sequential_lost_sigma_xy", "m", atLeast(0), &O::sequential_lost_sigma_xy,
-         "Sequential edge across a lost registration: ... plus this position sigma (0: off)");
-  t.real("loop_closure/sequential_lost_sigma_theta", "rad", atLeast(0),
-         &O::sequential_lost_sigma_theta,
-         "Sequential edge across a lost registration: ... plus this heading sigma (0: off)");
-  t.real("loop_closure/sequential_lost_variance", "m^2", atLeast(0), &O::sequential_lost_variance,
-         "A registered scan with a largest position variance above this counts as lost (0: "
-         "failures alone)");
-  t.flag("loop_closure/sequential_lost_along", &O::sequential_lost_along,
-         "The position sigma only along the lost registration's least constrained direction");
   t.real("loop_closure/loop_sigma_xy_min", "m", above(0), &O::loop_sigma_xy_min,
          "Loop edge: position sigma floor");
   t.real("loop_closure/loop_sigma_theta_min", "rad", above(0), &O::loop_sigma_theta_min,

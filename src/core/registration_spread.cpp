@@ -1,6 +1,5 @@
 #include "fuzzy_slam/registration_spread.h"
 
-#include <Eigen/Dense>
 #include <cmath>
 
 namespace fuzzy_slam {
@@ -19,31 +18,6 @@ void RegistrationSpread::add(const double laser_cov[9], const Pose2D& base, cons
   last = J * c * J.transpose();
   sum += last;
   ++count;
-}
-
-double RegistrationSpread::lastLargestVariance() const {
-  const double a = last(0, 0), b = 0.5 * (last(0, 1) + last(1, 0)), c = last(1, 1);
-  return 0.5 * (a + c) + std::hypot(0.5 * (a - c), b);
-}
-
-void RegistrationSpread::addLost(bool registered) {
-  ++lost;
-  if (!registered) {
-    lost_axes += Eigen::Matrix2d::Identity();
-    return;
-  }
-  // The eigenvector of the position block's largest eigenvalue.
-  const double a = last(0, 0), b = 0.5 * (last(0, 1) + last(1, 0)), c = last(1, 1);
-  const double phi = 0.5 * std::atan2(2 * b, a - c);
-  const Eigen::Vector2d u(std::cos(phi), std::sin(phi));
-  lost_axes += u * u.transpose();
-}
-
-Eigen::Matrix2d RegistrationSpread::lostShape(double theta) const {
-  if (lost == 0) return Eigen::Matrix2d::Zero();
-  Eigen::Matrix2d R;  // map frame -> the pose's frame
-  R << std::cos(theta), std::sin(theta), -std::sin(theta), std::cos(theta);
-  return R * (lost_axes / static_cast<double>(lost)) * R.transpose();
 }
 
 Eigen::Matrix3d RegistrationSpread::covariance(RegistrationAccumulation how, double theta) const {

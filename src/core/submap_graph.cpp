@@ -72,13 +72,9 @@ bool SubmapGraph::startSubmap(const Pose2D& base, double stamp, size_t entry) {
     // The motion the scan-to-map poses give (Decisions: sequential edges, in
     // bench/RESULTS.md).
     e.measurement = prev.anchor().between(base);
-    const Eigen::Matrix2d lost_shape = options_.sequential_lost_along
-                                           ? open_spread_.lostShape(base.theta)
-                                           : Eigen::Matrix2d::Identity();
     e.information = sequentialInformation(
         e.measurement, options_,
-        open_spread_.covariance(options_.sequential_registration_accumulation, base.theta),
-        open_spread_.lost > 0 ? &lost_shape : nullptr);
+        open_spread_.covariance(options_.sequential_registration_accumulation, base.theta));
     graph_.addEdge(e);
     moved = closeSubmap(submaps_.size() - 1, stamp);
     if (moved) anchor = graph_.nodes()[node];
@@ -106,14 +102,6 @@ void SubmapGraph::addEntry(const Pose2D& base) {
 void SubmapGraph::addRegistration(const double laser_cov[9], const Pose2D& base,
                                   const Pose2D& sensor) {
   open_spread_.add(laser_cov, base, sensor);
-  // A registration that barely constrains the pose is as good as lost.
-  if (options_.sequential_lost_variance > 0 &&
-      open_spread_.lastLargestVariance() > options_.sequential_lost_variance)
-    open_spread_.addLost(true);
-}
-
-void SubmapGraph::addLostRegistration() {
-  open_spread_.addLost(false);
 }
 
 Pose2D SubmapGraph::correctedBase(size_t entry) const {

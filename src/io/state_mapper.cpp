@@ -373,16 +373,14 @@ std::vector<size_t> readPendingLoops(const StateFile& file) {
   return out;
 }
 
-// The open submap's registration covariances and lost registrations, its next
-// sequential edge's (RegistrationSpread); a file without this section holds none.
+// The open submap's registration covariances, its next sequential edge's
+// (RegistrationSpread); a file without this section holds none.
 StateSection openRegistrationSection(const SubmapGraph& graph) {
   StateWriter w;
   const RegistrationSpread& r = graph.openSpread();
   w.u64(r.count);
   for (int i = 0; i < 9; ++i) w.f64(r.sum(i / 3, i % 3));
   for (int i = 0; i < 9; ++i) w.f64(r.last(i / 3, i % 3));
-  w.u64(r.lost);
-  for (int i = 0; i < 4; ++i) w.f64(r.lost_axes(i / 2, i % 2));
   return {"open_registration", w.take()};
 }
 
@@ -393,10 +391,6 @@ RegistrationSpread readOpenRegistration(const StateFile& file) {
   out.count = getSize(r);
   for (int i = 0; i < 9; ++i) out.sum(i / 3, i % 3) = r.f64();
   for (int i = 0; i < 9; ++i) out.last(i / 3, i % 3) = r.f64();
-  if (!r.atEnd()) {  // files before it: none
-    out.lost = getSize(r);
-    for (int i = 0; i < 4; ++i) out.lost_axes(i / 2, i % 2) = r.f64();
-  }
   r.expectEnd();
   return out;
 }
