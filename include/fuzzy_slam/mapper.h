@@ -319,14 +319,14 @@ class Mapper {
   // The trajectory where the graph now puts it, and the map marked to be
   // drawn again when a submap moved more than rebuild_shift.
   void applyGraph();
-  // Draw what is stale of the map in `need` (m) before a registration reads
-  // it or an integration writes into it (SubmapGraph::renderNear).
-  void renderNear(const Box& need);
-  // What a search for `points` from the laser at `laser` in a window of
-  // window_xy / window_theta reads of the map: the footprint
-  // ScanRegistration (and the loop detector) crop to (eq. 9).
-  Box mapReads(const std::vector<WeightedPoint>& points, const Pose2D& laser, double window_xy,
-               double window_theta) const;
+  // Draw what a loop correction left stale (SubmapGraph::renderNear) where a
+  // search for `points` from the laser at `laser` in a window of window_xy /
+  // window_theta reads the map: the footprint ScanRegistration and the loop
+  // detector crop to (eq. 9); and where the local map `local` writes. Nothing
+  // to do (and nothing computed) when nothing is stale.
+  void drawWhereRead(const std::vector<WeightedPoint>& points, const Pose2D& laser,
+                     double window_xy, double window_theta);
+  void drawWhereWritten(const LocalFuzzyMap& local);
   // Loop closure off: the map drawn from the kept scans alone, in order.
   void drawKeptScans();
   // addScan in localization (mapper_localization.cpp).

@@ -36,6 +36,10 @@ RegistrationOptions unmeasuredOptions(const MapperOptions& o) {
   r.window_theta = o.unmeasured_window_theta;
   return r;
 }
+// The re-acquisition's first search: the registration in kNear times its
+// window. An optimum counts when it lies in the inner kInner of its window
+// (as the loop detector's edge check): the wide window holds a bound there.
+constexpr double kNear = 3.0, kInner = 0.8;
 }  // namespace
 
 Mapper::Mapper(MapperOptions options)
@@ -135,12 +139,9 @@ void Mapper::applyGraph() {
     graph_.markMoved(grid_, options_.loop_closure.redraw_shift);
 }
 
-void Mapper::renderNear(const Box& need) {
-  if (options_.loop_closure.enabled && graph_.renderNear(grid_, need)) ++map_version_;
-}
-
-Box Mapper::mapReads(const std::vector<WeightedPoint>& points, const Pose2D& laser,
-                     double window_xy, double window_theta) const {
+void Mapper::drawWhereRead(const std::vector<WeightedPoint>& points, const Pose2D& laser,
+                           double window_xy, double window_theta) {
+  if (!options_.loop_closure.enabled || !graph_.stale()) return;
   // ScanRegistration::footprint's box, two cells wider (its cell rounding).
   const double margin =
       std::max(registration_.options().margin, unmeasured_registration_.options().margin);
@@ -155,7 +156,17 @@ Box Mapper::mapReads(const std::vector<WeightedPoint>& points, const Pose2D& las
   const double g = window_xy + reach * std::sin(std::min(window_theta, M_PI / 2)) + margin +
                    2 * grid_.resolution();
   box.x0 -= g, box.y0 -= g, box.x1 += g, box.y1 += g;
-  return box;
+  if (graph_.renderNear(grid_, box)) ++map_version_;
+}
+
+void Mapper::drawWhereWritten(const LocalFuzzyMap& local) {
+  if (!options_.loop_closure.enabled || !graph_.stale()) return;
+  int x0, y0, x1, y1;
+  if (!local.bounds(x0, y0, x1, y1)) return;
+  Box writes;
+  writes.add(x0 * grid_.resolution(), y0 * grid_.resolution());
+  writes.add((x1 + 1) * grid_.resolution(), (y1 + 1) * grid_.resolution());
+  if (graph_.renderNear(grid_, writes)) ++map_version_;
 }
 
 void Mapper::settle() {
@@ -340,7 +351,6 @@ RegistrationResult Mapper::reacquire(const std::vector<WeightedPoint>& points,
   // loop detector's wide search with its ambiguity check in a window that
   // holds the plausible error: a wide window admits lookalikes.
   const LoopClosureOptions& lc = options_.loop_closure;
-  constexpr double kNear = 3.0, kInner = 0.8;  // kInner: as the loop detector's edge
   const RegistrationOptions& base = near_reg.options();
   RegistrationOptions w = base;
   w.cuckoo.max_evaluations = std::max(base.cuckoo.max_evaluations, lc.evaluations);
@@ -374,7 +384,6 @@ LoopMatch Mapper::confirm(const std::vector<WeightedPoint>& points, const FuzzyG
   // The loop detector's wide search with its ambiguity check, in its own
   // window or one that holds `bound` in its inner 80 % (it refuses an optimum
   // in the outer fifth).
-  constexpr double kInner = 0.8;
   LoopClosureOptions wide = options_.loop_closure;
   wide.window_xy = std::max(wide.window_xy, bound.xy / kInner);
   wide.window_theta = std::min(std::max(wide.window_theta, bound.theta / kInner), 0.99 * M_PI);
@@ -426,18 +435,18 @@ Pose2D Mapper::registerScan(const Scan& scan, const std::vector<WeightedPoint>& 
   // The wide searches (reacquire, confirm) read the footprint of their
   // wider windows: three times the registration's, the loop detector's, or
   // one holding `bound` in its inner 80 %.
-  auto wideReads = [&](const DriftBound& bound) {
+  auto drawWideReads = [&](const DriftBound& bound) {
     const LoopClosureOptions& lc = options_.loop_closure;
     const RegistrationOptions& r = reg.options();
-    return mapReads(points, predicted_laser,
-                    std::max({bound.xy / 0.8, lc.window_xy, 3.0 * r.window_xy}),
-                    std::max({bound.theta / 0.8, lc.window_theta, 3.0 * r.window_theta}));
+    drawWhereRead(points, predicted_laser,
+                  std::max({bound.xy / kInner, lc.window_xy, kNear * r.window_xy}),
+                  std::max({bound.theta / kInner, lc.window_theta, kNear * r.window_theta}));
   };
   if (gap) {
     const DriftBound window =
         measured ? plausibleCorrection(model, since_placed_)
                  : DriftBound{options_.loop_closure.window_xy, options_.loop_closure.window_theta};
-    renderNear(wideReads(window));
+    drawWideReads(window);
     res.registration = reacquire(points, reference, predicted_laser, window, reg, seed);
     res.reacquired = res.registration.ok;
     if (!res.registration.ok)
@@ -456,7 +465,7 @@ Pose2D Mapper::registerScan(const Scan& scan, const std::vector<WeightedPoint>& 
     const DriftBound allowed = check ? plausibleCorrection(model, check->motion) : DriftBound();
     if (check && !within(check->disagreement, allowed)) {
       res.implausible = true;
-      renderNear(wideReads(DriftBound()));
+      drawWideReads(DriftBound());
       const LoopMatch m = confirm(points, reference, predicted_laser, DriftBound(), seed + 7919);
       res.registration.evaluations += m.evaluations;
       const LoopClosureOptions& lc = options_.loop_closure;
@@ -587,13 +596,7 @@ bool Mapper::mapUpdateDue(const MapperResult& res, const Pose2D& base, bool new_
 void Mapper::integrate(const Scan& scan, const std::vector<WeightedPoint>& points,
                        const MapperResult& res) {
   builder_.build(scan, res.laser_pose, scratch_);
-  int x0, y0, x1, y1;
-  if (scratch_.bounds(x0, y0, x1, y1)) {
-    Box writes;
-    writes.add(x0 * grid_.resolution(), y0 * grid_.resolution());
-    writes.add((x1 + 1) * grid_.resolution(), (y1 + 1) * grid_.resolution());
-    renderNear(writes);
-  }
+  drawWhereWritten(scratch_);
   grid_.integrate(scratch_);
   if (options_.loop_closure.enabled) {
     graph_.addScan(scan, res.laser_pose, scratch_, points);
@@ -647,9 +650,9 @@ MapperResult Mapper::addScan(const Scan& input, const std::optional<Pose2D>& odo
   const bool measured = predictor_.model() == MotionModel::Odometry && odom;
   const RegistrationOptions &near = registration_.options(),
                             &far = unmeasured_registration_.options();
-  renderNear(mapReads(points, res.predicted_base_pose.compose(scan.sensor_pose),
-                      std::max(near.window_xy, far.window_xy),
-                      std::max(near.window_theta, far.window_theta)));
+  drawWhereRead(points, res.predicted_base_pose.compose(scan.sensor_pose),
+                std::max(near.window_xy, far.window_xy),
+                std::max(near.window_theta, far.window_theta));
   Pose2D base = registerScan(scan, points, measured, odom, index, res);
   if (res.status != MapperResult::Status::RegistrationFailed || res.reanchored) {
     since_placed_.clear();
