@@ -73,9 +73,15 @@ cleanup() {
     pid="${PIDS[$i]}"
     kill -INT "$pid" 2>/dev/null || true
   done
+  # INT, then TERM, then KILL, each given 5 s: a process that ignores the
+  # first two must not keep the demo from ending.
   for pid in "${PIDS[@]}"; do
-    for _ in $(seq 50); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
-    kill -TERM "$pid" 2>/dev/null || true
+    for sig in TERM KILL; do
+      for _ in $(seq 50); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
+      kill -0 "$pid" 2>/dev/null || break
+      echo "demo: process $pid still running, sending SIG$sig" >&2
+      kill "-$sig" "$pid" 2>/dev/null || true
+    done
     wait "$pid" 2>/dev/null || true
   done
 }
