@@ -46,6 +46,7 @@ class MatchPyramid {
     std::vector<WeightedPoint> points;
     std::vector<float> x, y, w;
     double weight_sum = 0.0;
+    bool unit_weights = true;  // every weight 1: the scores sum in integers
   };
   static Points prepare(const std::vector<WeightedPoint>& points);
 

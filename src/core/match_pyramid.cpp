@@ -4,6 +4,7 @@
 #include <array>
 #include <climits>
 #include <cmath>
+#include <cstring>
 
 #include "fuzzy_slam/scan_registration.h"
 
@@ -93,6 +94,7 @@ MatchPyramid::Points MatchPyramid::prepare(const std::vector<WeightedPoint>& poi
     p.y.push_back(static_cast<float>(wp.p.y));
     p.w.push_back(wp.w);
     p.weight_sum += wp.w;
+    p.unit_weights = p.unit_weights && wp.w == 1.f;
   }
   return p;
 }
@@ -105,43 +107,82 @@ std::array<float, 4> MatchPyramid::inCells(int level, const Pose2D& pose) const 
           static_cast<float>(pose.y * inv - l.J0)};
 }
 
+namespace {
+// The sum over the points of their weight times `read(cell)`, the level's
+// value at the cell (index into its row-major cells) each lands on at a pose
+// (`in_cells`: MatchPyramid::inCells), clamped onto [0, hi_u] x [0, hi_v].
+// With unit weights it sums in integers: the same sum exactly (whole numbers
+// below 2^24) without the float adds' dependency chain.
+template <class Read>
+double weightedSum(const MatchPyramid::Points& points, const std::array<float, 4>& in_cells,
+                   float hi_u, float hi_v, int width, Read&& read) {
+  const auto [c, s, tx, ty] = in_cells;
+  const float *px = points.x.data(), *py = points.y.data(), *pw = points.w.data();
+  const size_t n = points.x.size();
+  const bool unit = points.unit_weights;
+  int isum = 0;
+  float fsum = 0.f;
+  auto add = [&](size_t k, int cell) {
+    if (unit)
+      isum += read(cell);
+    else
+      fsum += pw[k] * read(cell);
+  };
+  size_t k = 0;
+#if defined(__GNUC__)
+  // Four points at a time, each lane the scalar code's operations in its
+  // order (the same floats, bit for bit); the reads stay scalar.
+  using F4 = float __attribute__((vector_size(16)));
+  using I4 = int __attribute__((vector_size(16)));
+  const F4 zero = {0.f, 0.f, 0.f, 0.f}, hu = zero + hi_u, hv = zero + hi_v;
+  for (; k + 4 <= n; k += 4) {
+    F4 x, y;
+    std::memcpy(&x, px + k, sizeof x);
+    std::memcpy(&y, py + k, sizeof y);
+    F4 u = tx + c * x - s * y, v = ty + s * x + c * y;
+    u = u > zero ? u : zero, v = v > zero ? v : zero;
+    u = hu < u ? hu : u, v = hv < v ? hv : v;
+    const I4 cell = __builtin_convertvector(v, I4) * width + __builtin_convertvector(u, I4);
+    for (int j = 0; j < 4; ++j) add(k + j, cell[j]);
+  }
+#endif
+  for (; k < n; ++k) {
+    float u = tx + c * px[k] - s * py[k], v = ty + s * px[k] + c * py[k];
+    u = u > 0.f ? u : 0.f, v = v > 0.f ? v : 0.f;
+    u = hi_u < u ? hi_u : u, v = hi_v < v ? hi_v : v;
+    add(k, static_cast<int>(v) * width + static_cast<int>(u));
+  }
+  return unit ? isum : fsum;
+}
+}  // namespace
+
 double MatchPyramid::score(int level, const Points& points, const Pose2D& pose) const {
   if (level == 0) return ScanRegistration::overlapScore(points.points, fine_, pose);
   if (!(points.weight_sum > 0)) return 0.0;
   const Level& l = coarse_.at(static_cast<size_t>(level - 1));
-  const auto [c, s, tx, ty] = inCells(level, pose);
-  const int width = l.width, height = l.height;
+  const int width = l.width;
   const uint8_t* cells = l.cells.data();
-  const float *px = points.x.data(), *py = points.y.data(), *pw = points.w.data();
   // The outermost cells of a level are empty (kBorder): a point beyond the
-  // level is clamped onto them, without a branch.
-  const float hi_u = static_cast<float>(width - 1), hi_v = static_cast<float>(height - 1);
-  float num = 0.f;
-  for (size_t k = 0, n = points.x.size(); k < n; ++k) {
-    const float u = std::clamp(tx + c * px[k] - s * py[k], 0.f, hi_u);
-    const float v = std::clamp(ty + s * px[k] + c * py[k], 0.f, hi_v);
-    num += pw[k] * cells[static_cast<size_t>(v) * width + static_cast<size_t>(u)];
-  }
+  // level is clamped onto them.
+  const double num =
+      weightedSum(points, inCells(level, pose), static_cast<float>(width - 1),
+                  static_cast<float>(l.height - 1), width, [&](int i) -> int { return cells[i]; });
   return num / (255.0 * points.weight_sum);
 }
 
 double MatchPyramid::regionScore(int level, const Points& points, const Pose2D& pose) const {
   if (!(points.weight_sum > 0)) return 0.0;
   const Level& l = coarse_.at(static_cast<size_t>(level - 1));
-  const auto [c, s, tx, ty] = inCells(level, pose);
   const int width = l.width;
+  const uint8_t* cells = l.cells.data();
   // Clamped so that the 2 x 2 cells lie inside: beyond the level that reads
   // an inner cell, a looser bound, still a bound.
-  const float hi_u = static_cast<float>(l.width - 2), hi_v = static_cast<float>(l.height - 2);
-  const uint8_t* cells = l.cells.data();
-  const float *px = points.x.data(), *py = points.y.data(), *pw = points.w.data();
-  float num = 0.f;
-  for (size_t k = 0, n = points.x.size(); k < n; ++k) {
-    const float u = std::clamp(tx + c * px[k] - s * py[k], 0.f, hi_u);
-    const float v = std::clamp(ty + s * px[k] + c * py[k], 0.f, hi_v);
-    const uint8_t* p = cells + static_cast<size_t>(v) * width + static_cast<size_t>(u);
-    num += pw[k] * std::max(std::max(p[0], p[1]), std::max(p[width], p[width + 1]));
-  }
+  const double num =
+      weightedSum(points, inCells(level, pose), static_cast<float>(width - 2),
+                  static_cast<float>(l.height - 2), width, [&](int i) -> int {
+                    const uint8_t* p = cells + i;
+                    return std::max(std::max(p[0], p[1]), std::max(p[width], p[width + 1]));
+                  });
   return num / (255.0 * points.weight_sum);
 }
 
