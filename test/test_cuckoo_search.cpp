@@ -35,7 +35,8 @@ TEST(CuckooSearch, SphereFiveDimensionsManySeeds) {
     CuckooOptions o;
     o.seed = seed;
     o.max_evaluations = 5000;
-    const CuckooResult r = CuckooSearch(o).minimize(sphere, std::vector<double>(5, -5.0), std::vector<double>(5, 5.0));
+    const CuckooResult r =
+        CuckooSearch(o).minimize(sphere, std::vector<double>(5, -5.0), std::vector<double>(5, 5.0));
     for (double v : r.best) EXPECT_NEAR(v, 0.5, 1e-3) << "seed " << seed;
     EXPECT_LE(r.evaluations, 5000);
   }
@@ -63,7 +64,8 @@ TEST(CuckooSearch, MultimodalRastrigin3DManySeeds) {
     o.seed = seed;
     o.max_evaluations = 6000;
     const CuckooResult r = CuckooSearch(o).minimize(rastrigin3, {-5, -5, -5}, {5, 5, 5});
-    ok += std::abs(r.best[0] - 0.3) < 0.02 && std::abs(r.best[1] + 0.2) < 0.02 && std::abs(r.best[2] - 0.1) < 0.02;
+    ok += std::abs(r.best[0] - 0.3) < 0.02 && std::abs(r.best[1] + 0.2) < 0.02 &&
+          std::abs(r.best[2] - 0.1) < 0.02;
   }
   EXPECT_GE(ok, 19);
 }
@@ -102,9 +104,30 @@ TEST(CuckooSearch, StopsOnStall) {
   CuckooOptions o;
   o.max_evaluations = 100000;
   o.stall_generations = 20;
-  const auto r = CuckooSearch(o).minimize([](const std::vector<double>&) { return 1.0; }, {0, 0}, {1, 1});
+  const auto r =
+      CuckooSearch(o).minimize([](const std::vector<double>&) { return 1.0; }, {0, 0}, {1, 1});
   EXPECT_TRUE(r.stalled);
   EXPECT_LT(r.evaluations, 2000);
+}
+
+TEST(CuckooSearch, GivesUpOnlyWhereItsBestIsStillAboveTheCost) {
+  CuckooOptions o;
+  o.max_evaluations = 1000;
+  const std::vector<double> lo{-5, -5, -5}, hi{5, 5, 5};
+  const auto full = CuckooSearch(o).minimize(rastrigin3, lo, hi);
+  EXPECT_FALSE(full.gave_up);
+  // Rastrigin is never below 0: a search asked for a negative cost by its
+  // 200th evaluation stops there.
+  const auto stopped = CuckooSearch(o).minimize(rastrigin3, lo, hi, {}, {200, -1.0});
+  EXPECT_TRUE(stopped.gave_up);
+  EXPECT_EQ(stopped.evaluations, 200);
+  // One that has reached the cost by then is the search without the rule,
+  // bit for bit.
+  const auto kept = CuckooSearch(o).minimize(rastrigin3, lo, hi, {}, {200, 1e9});
+  EXPECT_FALSE(kept.gave_up);
+  EXPECT_EQ(kept.evaluations, full.evaluations);
+  EXPECT_EQ(kept.best_cost, full.best_cost);
+  for (size_t i = 0; i < full.best.size(); ++i) EXPECT_EQ(kept.best[i], full.best[i]);
 }
 
 TEST(CuckooSearch, RejectsBadOptions) {

@@ -356,6 +356,40 @@ TEST(LoopDetector, RejectsAnOptimumAtTheEdgeOfTheWideWindow) {
   EXPECT_NE(edge.reason.find("edge of the search window"), std::string::npos) << edge.reason;
 }
 
+TEST(LoopDetector, RefusesEarlyWhereNoPoseComesNearTheBound) {
+  // The office's scan matched 6 m off the map: no pose of the window puts its
+  // points on the grid. With early refusal the coarse search stops after
+  // early_evaluations; without it the whole budget finds the same nothing.
+  // A true match is found the same, bit for bit, with and without it.
+  const World w = officeWorld();
+  const LocalMapBuilder builder(ConfidenceModel(sensorProfile("urg04lx")), LocalMapOptions());
+  FuzzyGrid grid(0.05);
+  for (const Pose2D& p : {Pose2D(0, 0, 0), Pose2D(0.5, 0.2, 0.5), Pose2D(-0.4, 0.3, -0.4)})
+    grid.integrate(builder.build(makeScan(w, p, LaserSpec(), 0.01, 3), p));
+  const Pose2D truth(0.2, -0.1, 0.3);
+  const std::vector<WeightedPoint> pts =
+      builder.hitPoints(makeScan(w, truth, LaserSpec(), 0.01, 5));
+  LoopClosureOptions early, never;
+  never.early_evaluations = 0;
+  const LoopDetector with{early, RegistrationOptions()}, without{never, RegistrationOptions()};
+  const Pose2D away = truth.compose(Pose2D(6.0, 0.0, 0.0));
+  const LoopMatch cut = with.match(pts, grid, away, 1);
+  EXPECT_FALSE(cut.accepted);
+  EXPECT_NE(cut.reason.find("early_min_bound"), std::string::npos) << cut.reason;
+  EXPECT_EQ(cut.evaluations, early.early_evaluations);
+  const LoopMatch whole = without.match(pts, grid, away, 1);
+  EXPECT_FALSE(whole.accepted);
+  EXPECT_EQ(whole.evaluations, never.evaluations);
+  const Pose2D near = truth.compose(Pose2D(-0.3, 0.2, 0.05));
+  const LoopMatch a = with.match(pts, grid, near, 1), b = without.match(pts, grid, near, 1);
+  EXPECT_TRUE(a.accepted) << a.reason;
+  EXPECT_EQ(a.evaluations, b.evaluations);
+  EXPECT_EQ(a.pose.x, b.pose.x);
+  EXPECT_EQ(a.pose.y, b.pose.y);
+  EXPECT_EQ(a.pose.theta, b.pose.theta);
+  EXPECT_EQ(a.score, b.score);
+}
+
 namespace {
 // A straight chain of `n` + 1 nodes 5 m apart with the sequential edges'
 // error model.

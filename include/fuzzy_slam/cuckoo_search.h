@@ -29,12 +29,21 @@ struct CuckooOptions {
 // Throws std::invalid_argument naming the bad cuckoo/* parameter.
 void validate(const CuckooOptions& o);
 
+// An early end of a search that is not going anywhere: once `evaluations`
+// cost calls are made (0: never), the search stops if its best cost is still
+// above `cost`.
+struct CuckooGiveUp {
+  int evaluations = 0;
+  double cost = 0.0;
+};
+
 struct CuckooResult {
   std::vector<double> best;
   double best_cost = 0.0;
   int evaluations = 0;
   int generations = 0;
   bool stalled = false;
+  bool gave_up = false;  // stopped by the CuckooGiveUp
   // Final population, for spread / covariance estimates.
   std::vector<std::vector<double>> nests;
   std::vector<double> nest_costs;
@@ -48,10 +57,11 @@ class CuckooSearch {
   const CuckooOptions& options() const { return options_; }
 
   // Search the box [lower, upper]. `initial` (optional, may be empty) is put
-  // in the first nest, so a good prediction is never lost.
+  // in the first nest, so a good prediction is never lost. Until `give_up`
+  // stops it, the search is the same as without it.
   CuckooResult minimize(const Cost& cost, const std::vector<double>& lower,
-                        const std::vector<double>& upper,
-                        const std::vector<double>& initial = {}) const;
+                        const std::vector<double>& upper, const std::vector<double>& initial = {},
+                        const CuckooGiveUp& give_up = {}) const;
 
  private:
   CuckooOptions options_;

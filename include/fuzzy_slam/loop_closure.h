@@ -58,6 +58,12 @@ struct LoopClosureOptions {
   int nests = 20;
   int refine_evaluations = 150;  // Cuckoo budget per finer level and optimum
   int refined_optima = 3;        // coarse optima refined
+  // Early refusal: a candidate whose coarse search has found no pose scoring
+  // early_min_bound on the coarse level (an upper bound of overlap x score)
+  // after early_evaluations (0: never) is refused there; the loops accepted
+  // score far above it by then (Decisions: loop early refusal).
+  int early_evaluations = 300;
+  double early_min_bound = 0.2;
   // Reference smoothing for the wide search (cells, sigma; 0: none), off
   // (Decisions: loop search smoothing).
   double smoothing_sigma_cells = 0.0;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <random>
 #include <stdexcept>
@@ -33,7 +34,8 @@ double mantegnaSigma(double beta) {
 
 CuckooResult CuckooSearch::minimize(const Cost& cost, const std::vector<double>& lower,
                                     const std::vector<double>& upper,
-                                    const std::vector<double>& initial) const {
+                                    const std::vector<double>& initial,
+                                    const CuckooGiveUp& give_up) const {
   const size_t dim = lower.size();
   if (dim == 0 || upper.size() != dim) throw std::invalid_argument("cuckoo: bad bounds");
   for (size_t d = 0; d < dim; ++d)
@@ -60,9 +62,17 @@ CuckooResult CuckooSearch::minimize(const Cost& cost, const std::vector<double>&
   const int n = options_.nests;
   std::vector<std::vector<double>> nests(n, std::vector<double>(dim));
   std::vector<double> costs(n);
+  int budget = options_.max_evaluations;
+  // The best cost so far, for give_up.
+  double lowest = std::numeric_limits<double>::infinity();
   auto evaluate = [&](const std::vector<double>& x) {
-    ++res.evaluations;
-    return cost(x);
+    const double c = cost(x);
+    lowest = std::min(lowest, c);
+    if (++res.evaluations == give_up.evaluations && lowest > give_up.cost) {
+      res.gave_up = true;
+      budget = res.evaluations;  // the loops below end here
+    }
+    return c;
   };
   for (int i = 0; i < n; ++i) {
     if (i == 0 && !initial.empty()) {
@@ -79,7 +89,6 @@ CuckooResult CuckooSearch::minimize(const Cost& cost, const std::vector<double>&
   int stall = 0;
 
   std::vector<double> trial(dim);
-  const int budget = options_.max_evaluations;
   while (res.evaluations < budget) {
     ++res.generations;
     // 1. Levy flights: a new egg from each nest, x + alpha * L * (x - best)

@@ -90,7 +90,7 @@ class PyramidSearch {
   // `allowed` admits (the others cost nothing).
   template <class Allowed>
   CuckooResult searchWindow(int level, const LoopWindow& w, uint64_t seed, Allowed&& allowed,
-                            int& evaluations) const {
+                            int& evaluations, const CuckooGiveUp& give_up = {}) const {
     CuckooOptions co = co_;
     co.max_evaluations = o_.evaluations;
     co.nests = o_.nests;
@@ -100,7 +100,7 @@ class PyramidSearch {
           const Pose2D p = poseOf(d);
           return allowed(p) ? -score(level, p) : 0.0;
         },
-        {-w.xy, -w.xy, -w.theta}, {w.xy, w.xy, w.theta}, {0.0, 0.0, 0.0});
+        {-w.xy, -w.xy, -w.theta}, {w.xy, w.xy, w.theta}, {0.0, 0.0, 0.0}, give_up);
     evaluations += r.evaluations;
     return r;
   }
@@ -292,7 +292,15 @@ LoopMatch LoopDetector::match(const std::vector<WeightedPoint>& points, const Fu
   // 1. Cuckoo search on the coarse level over the whole window. Its score
   //    bounds the grid's, which is overlap x score at a pose (unit weights):
   //    below min_overlap x min_score no pose of the window can be accepted.
-  const CuckooResult coarse = search.searchWindow(top, window, seed, any, m.evaluations);
+  //    A search still far below that after a part of its budget is given up.
+  const CuckooResult coarse =
+      search.searchWindow(top, window, seed, any, m.evaluations,
+                          {options_.early_evaluations, -options_.early_min_bound});
+  if (coarse.gave_up) {
+    m.reason = "no pose in the window reaches early_min_bound within early_evaluations (bound " +
+               std::to_string(-coarse.best_cost) + ")";
+    return m;
+  }
   if (-coarse.best_cost < options_.min_overlap * options_.min_score) {
     m.reason = "no pose in the window reaches min_score on min_overlap of the points (bound " +
                std::to_string(-coarse.best_cost) + ")";

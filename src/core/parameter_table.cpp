@@ -553,6 +553,12 @@ std::vector<Parameter<LoopClosureOptions>> buildLoopClosure() {
             "Cuckoo search budget per finer pyramid level and coarse optimum");
   t.integer("loop_closure/refined_optima", atLeast(1), &O::refined_optima,
             "Coarse optima refined down the pyramid");
+  t.integer("loop_closure/early_evaluations", atLeast(0), &O::early_evaluations,
+            "A wide loop search whose coarse bound is below loop_closure/early_min_bound after "
+            "this many evaluations is refused there (0: never)");
+  t.real("loop_closure/early_min_bound", "", closed(0, 1), &O::early_min_bound,
+         "Coarse bound (of overlap x score) a wide loop search must reach within "
+         "loop_closure/early_evaluations");
   t.real("loop_closure/smoothing_sigma_cells", "cells", atLeast(0), &O::smoothing_sigma_cells,
          "Reference smoothing for the wide loop search (0: none)");
   t.integer("loop_closure/max_points", atLeast(10), &O::max_points,
