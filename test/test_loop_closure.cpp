@@ -325,20 +325,33 @@ TEST(LoopClosure, AcceptsNoWrongLoopInAFeaturelessCorridor) {
   EXPECT_LT(worstLoopError(m, truth), 0.25);
 }
 
+namespace {
+// The office mapped from three poses, and the points of a scan taken from
+// `truth` (OfficeMatch::truth), for single loop matches.
+struct OfficeMatch {
+  OfficeMatch() {
+    const World w = officeWorld();
+    const LocalMapBuilder builder(ConfidenceModel(sensorProfile("urg04lx")), LocalMapOptions());
+    for (const Pose2D& p : {Pose2D(0, 0, 0), Pose2D(0.5, 0.2, 0.5), Pose2D(-0.4, 0.3, -0.4)})
+      grid.integrate(builder.build(makeScan(w, p, LaserSpec(), 0.01, 3), p));
+    pts = builder.hitPoints(makeScan(w, truth, LaserSpec(), 0.01, 5));
+  }
+  FuzzyGrid grid{0.05};
+  Pose2D truth{0.2, -0.1, 0.3};
+  std::vector<WeightedPoint> pts;
+};
+}  // namespace
+
 TEST(LoopDetector, RejectsAnOptimumAtTheEdgeOfTheWideWindow) {
-  // The office mapped from three poses; a scan from `truth` matched from a
-  // prediction that is off by a shift. Well inside the 1 m window it is
-  // found and accepted; at 0.9 of the window it is found but refused: an
-  // optimum there may be the flank of a better one beyond the window.
-  const World w = officeWorld();
-  const LocalMapBuilder builder(ConfidenceModel(sensorProfile("urg04lx")), LocalMapOptions());
-  FuzzyGrid grid(0.05);
-  for (const Pose2D& p : {Pose2D(0, 0, 0), Pose2D(0.5, 0.2, 0.5), Pose2D(-0.4, 0.3, -0.4)})
-    grid.integrate(builder.build(makeScan(w, p, LaserSpec(), 0.01, 3), p));
+  // The scan matched from a prediction that is off by a shift. Well inside
+  // the 1 m window it is found and accepted; at 0.9 of the window it is found
+  // but refused: an optimum there may be the flank of a better one beyond
+  // the window.
+  const OfficeMatch office;
+  const FuzzyGrid& grid = office.grid;
+  const Pose2D& truth = office.truth;
+  const std::vector<WeightedPoint>& pts = office.pts;
   const LoopDetector detector{LoopClosureOptions(), RegistrationOptions()};
-  const Pose2D truth(0.2, -0.1, 0.3);
-  const std::vector<WeightedPoint> pts =
-      builder.hitPoints(makeScan(w, truth, LaserSpec(), 0.01, 5));
   const LoopMatch inside = detector.match(pts, grid, truth.compose(Pose2D(-0.3, 0.2, 0.05)), 1);
   EXPECT_TRUE(inside.accepted) << inside.reason;
   // The same search in a window cut below the uncertainty it was grown for
@@ -357,18 +370,15 @@ TEST(LoopDetector, RejectsAnOptimumAtTheEdgeOfTheWideWindow) {
 }
 
 TEST(LoopDetector, RefusesEarlyWhereNoPoseComesNearTheBound) {
-  // The office's scan matched 6 m off the map: no pose of the window puts its
-  // points on the grid. With early refusal the coarse search stops after
-  // early_evaluations; without it the whole budget finds the same nothing.
-  // A true match is found the same, bit for bit, with and without it.
-  const World w = officeWorld();
-  const LocalMapBuilder builder(ConfidenceModel(sensorProfile("urg04lx")), LocalMapOptions());
-  FuzzyGrid grid(0.05);
-  for (const Pose2D& p : {Pose2D(0, 0, 0), Pose2D(0.5, 0.2, 0.5), Pose2D(-0.4, 0.3, -0.4)})
-    grid.integrate(builder.build(makeScan(w, p, LaserSpec(), 0.01, 3), p));
-  const Pose2D truth(0.2, -0.1, 0.3);
-  const std::vector<WeightedPoint> pts =
-      builder.hitPoints(makeScan(w, truth, LaserSpec(), 0.01, 5));
+  // The office's scan (OfficeMatch) matched 6 m off the map: no pose of the
+  // window puts its points on the grid. With early refusal the coarse search
+  // stops after early_evaluations; without it the whole budget finds the
+  // same nothing. A true match is found the same, bit for bit, with and
+  // without it.
+  const OfficeMatch office;
+  const FuzzyGrid& grid = office.grid;
+  const Pose2D& truth = office.truth;
+  const std::vector<WeightedPoint>& pts = office.pts;
   LoopClosureOptions early, never;
   never.early_evaluations = 0;
   const LoopDetector with{early, RegistrationOptions()}, without{never, RegistrationOptions()};
