@@ -52,10 +52,12 @@ class LocalFuzzyMap {
   void reset(double res, int min_ix, int min_iy, int max_ix, int max_iy);
 
   // The cell (ix, iy), created when absent. Inline fast path: consecutive
-  // writes of a beam mostly hit the tile of the previous one.
+  // writes of a beam mostly hit the tile of the previous one, found by the
+  // cell's offsets from that tile's first cell (both below kTileSize).
   LocalCell& at(int ix, int iy) {
-    if (last_ && key(ix >> kTileBits, iy >> kTileBits) == last_key_)
-      return last_->cells[(iy & (kTileSize - 1)) * kTileSize + (ix & (kTileSize - 1))];
+    const unsigned cx = static_cast<unsigned>(ix) - last_ix0_,
+                   cy = static_cast<unsigned>(iy) - last_iy0_;
+    if ((cx | cy) < static_cast<unsigned>(kTileSize)) return last_->cells[cy * kTileSize + cx];
     return atSlow(ix, iy);
   }
   // The cell or nullptr when never written.
@@ -125,8 +127,11 @@ class LocalFuzzyMap {
   std::vector<Tile*> used_;
   std::vector<std::unique_ptr<Tile>> pool_;  // owns every tile ever made
   size_t pool_used_ = 0;
-  int64_t last_key_ = 0;
+  // The last tile written and its first cell; with no last tile, a cell no
+  // map reaches (2^30 cells from the origin), so that at() takes atSlow().
+  static constexpr unsigned kNoTile = 1u << 30;
   Tile* last_ = nullptr;
+  unsigned last_ix0_ = kNoTile, last_iy0_ = kNoTile;
 };
 
 }  // namespace fuzzy_slam

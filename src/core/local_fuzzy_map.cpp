@@ -17,6 +17,7 @@ void LocalFuzzyMap::reset(double res, int min_ix, int min_iy, int max_ix, int ma
   index_.clear();
   pool_used_ = 0;
   last_ = nullptr;
+  last_ix0_ = last_iy0_ = kNoTile;
   tx0_ = min_ix >> kTileBits, ty0_ = min_iy >> kTileBits;
   tw_ = max_ix >= min_ix ? (max_ix >> kTileBits) - tx0_ + 1 : 0;
   th_ = max_iy >= min_iy ? (max_iy >> kTileBits) - ty0_ + 1 : 0;
@@ -45,7 +46,8 @@ LocalCell& LocalFuzzyMap::atSlow(int ix, int iy) {
       if (it == index_.end()) it = index_.emplace(k, newTile(tx, ty)).first;
       last_ = it->second;
     }
-    last_key_ = k;
+    last_ix0_ = static_cast<unsigned>(tx) << kTileBits;
+    last_iy0_ = static_cast<unsigned>(ty) << kTileBits;
   }
   return last_->cells[(iy & (kTileSize - 1)) * kTileSize + (ix & (kTileSize - 1))];
 }

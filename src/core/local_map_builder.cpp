@@ -195,39 +195,90 @@ void LocalMapBuilder::addObstacle(double rho, double phi, double dt, const Pose2
   const double inv = 1.0 / res;
   // The radial samples, the same at every angular step: r, 1 - u^2 and u^2
   // for u = (r - rho) / dr (on the stack unless the support is unusually deep).
+  // And the cells of one angular step's samples.
   constexpr int kStackSamples = 128;
   double stack[3 * kStackSamples];
+  int stack_cells[2 * kStackSamples];
   std::vector<double> heap;
+  std::vector<int> heap_cells;
   const int n = 2 * nr;
   double* radial = stack;
-  if (n > kStackSamples) heap.resize(3 * static_cast<size_t>(n)), radial = heap.data();
+  int* cell_x = stack_cells;
+  if (n > kStackSamples) {
+    heap.resize(3 * static_cast<size_t>(n)), radial = heap.data();
+    heap_cells.resize(2 * static_cast<size_t>(n)), cell_x = heap_cells.data();
+  }
+  int* cell_y = cell_x + n;
   double *r_at = radial, *one_minus_u2 = radial + n, *u2 = radial + 2 * n;
   for (int i = -nr; i < nr; ++i) {
     const double u = static_cast<double>(i) / nr;
     r_at[i + nr] = rho + u * dr, one_minus_u2[i + nr] = 1.0 - u * u, u2[i + nr] = u * u;
   }
+  // The samples of one angular step run outwards and several fall in each
+  // cell: a cell is written once per run, with the run's largest shape (B and
+  // the shape factor grow with it, so the maxima are the same).
   for (int j = -nt + 1; j < nt; ++j) {
     const double v = static_cast<double>(j) / nt;  // (theta - phi) / dtheta
     const double ft = 1.0 - v * v;
     const double a = pose.theta + phi + v * dt;
     const double c = std::cos(a), s = std::sin(a);
     for (int k = 0; k < n; ++k) {
-      const double r = r_at[k];
-      const double shape = one_minus_u2[k] * ft;
-      const float b = static_cast<float>(k_rho * shape);
-      const int ix = floorToInt((pose.x + r * c) * inv);
-      const int iy = floorToInt((pose.y + r * s) * inv);
-      LocalCell& cell = out.at(ix, iy);
-      cell.occupied = std::max(cell.occupied, b);
-      cell.occupied_shape = std::max(cell.occupied_shape, static_cast<float>(shape));
+      cell_x[k] = floorToInt((pose.x + r_at[k] * c) * inv);
+      cell_y[k] = floorToInt((pose.y + r_at[k] * s) * inv);
+    }
+    for (int k = 0; k < n;) {
+      const int ix = cell_x[k], iy = cell_y[k];
+      double shape = one_minus_u2[k] * ft, space = -1.0;
       // Eq. (3), first case, on the same lattice: P rises from 0 at rho to
       // the angular factor at rho - dr (u <= 0: the first nr + 1 samples).
-      if (k <= nr) cell.space = std::max(cell.space, static_cast<float>(u2[k] * ft));
+      if (k <= nr) space = u2[k] * ft;
+      for (++k; k < n && cell_x[k] == ix && cell_y[k] == iy; ++k) {
+        shape = std::max(shape, one_minus_u2[k] * ft);
+        if (k <= nr) space = std::max(space, u2[k] * ft);
+      }
+      LocalCell& cell = out.at(ix, iy);
+      cell.occupied = std::max(cell.occupied, static_cast<float>(k_rho * shape));
+      cell.occupied_shape = std::max(cell.occupied_shape, static_cast<float>(shape));
+      if (space >= 0) cell.space = std::max(cell.space, static_cast<float>(space));
     }
   }
 }
 
 namespace {
+// The cell a traversal stands on, followed a step at a time: the map is
+// looked up again only where a step leaves the cell's tile. Every cell it
+// stands on is created, as LocalFuzzyMap::at() creates it.
+class CellCursor {
+ public:
+  CellCursor(LocalFuzzyMap& map, int ix, int iy) : map_(map) { seek(ix, iy); }
+  LocalCell& cell() const { return *cell_; }
+  // After a step of sx (sy) = +-1 to the cell (ix, iy).
+  void stepX(int ix, int iy, int sx) {
+    cx_ += sx;
+    if (cx_ < kSize)
+      cell_ += sx;
+    else
+      seek(ix, iy);
+  }
+  void stepY(int ix, int iy, int sy) {
+    cy_ += sy;
+    if (cy_ < kSize)
+      cell_ += sy * static_cast<int>(kSize);
+    else
+      seek(ix, iy);
+  }
+
+ private:
+  static constexpr unsigned kSize = LocalFuzzyMap::kTileSize;
+  void seek(int ix, int iy) {
+    cell_ = &map_.at(ix, iy);
+    cx_ = static_cast<unsigned>(ix) & (kSize - 1), cy_ = static_cast<unsigned>(iy) & (kSize - 1);
+  }
+  LocalFuzzyMap& map_;
+  LocalCell* cell_;
+  unsigned cx_, cy_;  // the cell's offsets in its tile
+};
+
 // A grid traversal (Amanatides & Woo) of the line from `pose` at angle a: the
 // current cell and the distances along the line to its next x and y cell
 // boundaries.
@@ -251,6 +302,13 @@ struct GridRay {
       tx += tdx, ix += sx;
     else
       ty += tdy, iy += sy;
+  }
+  // step(), with `cursor` following.
+  void step(CellCursor& cursor) {
+    if (tx < ty)
+      tx += tdx, ix += sx, cursor.stepX(ix, iy, sx);
+    else
+      ty += tdy, iy += sy, cursor.stepY(ix, iy, sy);
   }
   // step() over every cell border before t, the sums as step() makes them:
   // the traversal as it stands where the line reaches t. Returns the steps;
@@ -325,6 +383,15 @@ void LocalMapBuilder::traverse(const Pose2D& pose, double a, double len, float v
                                LocalFuzzyMap& out, const TileMask* clip) const {
   const double res = options_.resolution;
   GridRay ray(pose, a, res);
+  if constexpr (!kClip) {  // every cell up to len
+    CellCursor cursor(out, ray.ix, ray.iy);
+    while (true) {
+      float& cell = cursor.cell().space;
+      cell = std::max(cell, value);
+      if (ray.next() > len) return;
+      ray.step(cursor);
+    }
+  }
   ClipWalk<kClip> walk(clip, pose, a, res, len + res);
   double entered = 0.0;  // where the line entered the current cell (m)
   while (true) {
@@ -359,6 +426,36 @@ void LocalMapBuilder::traverseCounting(const Pose2D& pose, double a, double len,
   double entered = 0.0;  // where the line entered the current cell (m)
   // At most the steps between the two ends (rounding near the end cell).
   int left = std::abs(ex - ray.ix) + std::abs(ey - ray.iy);
+  // The cell the loop below stopped in, the reading's end and the rest of
+  // traverse()'s cells; next() steps on to a cell and returns it.
+  auto finish = [&](LocalCell& cell, auto&& next) {
+    if (entered <= len) cell.space = std::max(cell.space, value);
+    LocalCell& end = ray.ix == ex && ray.iy == ey ? cell : out.at(ex, ey);
+    if (count.hit)
+      ++end.hits;
+    else if (entered < count.pass_len)
+      ++end.passes;
+    while (ray.next() <= len) {
+      float& space = next().space;
+      space = std::max(space, value);
+    }
+  };
+  if constexpr (!kClip) {  // every cell, as below
+    CellCursor cursor(out, ray.ix, ray.iy);
+    while (left > 0 && (ray.ix != ex || ray.iy != ey)) {
+      LocalCell& cell = cursor.cell();
+      if (entered <= len) cell.space = std::max(cell.space, value);
+      if (entered < count.pass_len) ++cell.passes;
+      entered = ray.next();
+      ray.step(cursor);
+      --left;
+    }
+    finish(cursor.cell(), [&]() -> LocalCell& {
+      ray.step(cursor);
+      return cursor.cell();
+    });
+    return;
+  }
   while (left > 0 && (ray.ix != ex || ray.iy != ey)) {
     if (walk.open(entered)) {
       LocalCell& cell = out.at(ray.ix, ray.iy);
@@ -382,18 +479,10 @@ void LocalMapBuilder::traverseCounting(const Pose2D& pose, double a, double len,
     ray.step();
     --left;
   }
-  LocalCell& cell = out.at(ray.ix, ray.iy);
-  if (entered <= len) cell.space = std::max(cell.space, value);
-  LocalCell& end = ray.ix == ex && ray.iy == ey ? cell : out.at(ex, ey);
-  if (count.hit)
-    ++end.hits;
-  else if (entered < count.pass_len)
-    ++end.passes;
-  while (ray.next() <= len) {  // the rest of traverse()'s cells
+  finish(out.at(ray.ix, ray.iy), [&]() -> LocalCell& {
     ray.step();
-    float& space = out.at(ray.ix, ray.iy).space;
-    space = std::max(space, value);
-  }
+    return out.at(ray.ix, ray.iy);
+  });
 }
 
 }  // namespace fuzzy_slam
