@@ -215,8 +215,10 @@ void LocalMapBuilder::addObstacle(double rho, double phi, double dt, const Pose2
     r_at[i + nr] = rho + u * dr, one_minus_u2[i + nr] = 1.0 - u * u, u2[i + nr] = u * u;
   }
   // The samples of one angular step run outwards and several fall in each
-  // cell: a cell is written once per run, with the run's largest shape (B and
-  // the shape factor grow with it, so the maxima are the same).
+  // cell: a cell is written once per run of samples in it, with the run's
+  // largest B and P. Along the run 1 - u^2 peaks at u = 0 (sample nr) and u^2
+  // (P, u <= 0) falls, and both factors keep their order when scaled, so the
+  // maxima are at the run's sample nearest to nr and at its first sample.
   for (int j = -nt + 1; j < nt; ++j) {
     const double v = static_cast<double>(j) / nt;  // (theta - phi) / dtheta
     const double ft = 1.0 - v * v;
@@ -227,19 +229,16 @@ void LocalMapBuilder::addObstacle(double rho, double phi, double dt, const Pose2
       cell_y[k] = floorToInt((pose.y + r_at[k] * s) * inv);
     }
     for (int k = 0; k < n;) {
-      const int ix = cell_x[k], iy = cell_y[k];
-      double shape = one_minus_u2[k] * ft, space = -1.0;
-      // Eq. (3), first case, on the same lattice: P rises from 0 at rho to
-      // the angular factor at rho - dr (u <= 0: the first nr + 1 samples).
-      if (k <= nr) space = u2[k] * ft;
+      const int first = k, ix = cell_x[k], iy = cell_y[k];
       for (++k; k < n && cell_x[k] == ix && cell_y[k] == iy; ++k) {
-        shape = std::max(shape, one_minus_u2[k] * ft);
-        if (k <= nr) space = std::max(space, u2[k] * ft);
       }
+      const double shape = one_minus_u2[std::clamp(nr, first, k - 1)] * ft;
       LocalCell& cell = out.at(ix, iy);
       cell.occupied = std::max(cell.occupied, static_cast<float>(k_rho * shape));
       cell.occupied_shape = std::max(cell.occupied_shape, static_cast<float>(shape));
-      if (space >= 0) cell.space = std::max(cell.space, static_cast<float>(space));
+      // Eq. (3), first case, on the same lattice: P rises from 0 at rho to
+      // the angular factor at rho - dr (u <= 0: the first nr + 1 samples).
+      if (first <= nr) cell.space = std::max(cell.space, static_cast<float>(u2[first] * ft));
     }
   }
 }
