@@ -309,6 +309,17 @@ struct GridRay {
     else
       ty += tdy, iy += sy, cursor.stepY(ix, iy, sy);
   }
+  // step(cursor) if the line enters the next cell by `len`; false if not.
+  bool stepWithin(double len, CellCursor& cursor) {
+    if (tx < ty) {
+      if (tx > len) return false;
+      tx += tdx, ix += sx, cursor.stepX(ix, iy, sx);
+    } else {
+      if (ty > len) return false;
+      ty += tdy, iy += sy, cursor.stepY(ix, iy, sy);
+    }
+    return true;
+  }
   // step() over every cell border before t, the sums as step() makes them:
   // the traversal as it stands where the line reaches t. Returns the steps;
   // `last` becomes where the line entered the cell it is in then.
@@ -387,8 +398,7 @@ void LocalMapBuilder::traverse(const Pose2D& pose, double a, double len, float v
     while (true) {
       float& cell = cursor.cell().space;
       cell = std::max(cell, value);
-      if (ray.next() > len) return;
-      ray.step(cursor);
+      if (!ray.stepWithin(len, cursor)) return;
     }
   }
   ClipWalk<kClip> walk(clip, pose, a, res, len + res);
@@ -426,7 +436,8 @@ void LocalMapBuilder::traverseCounting(const Pose2D& pose, double a, double len,
   // At most the steps between the two ends (rounding near the end cell).
   int left = std::abs(ex - ray.ix) + std::abs(ey - ray.iy);
   // The cell the loop below stopped in, the reading's end and the rest of
-  // traverse()'s cells; next() steps on to a cell and returns it.
+  // traverse()'s cells; next() steps on to the next cell up to len and
+  // returns it (nullptr: none).
   auto finish = [&](LocalCell& cell, auto&& next) {
     if (entered <= len) cell.space = std::max(cell.space, value);
     LocalCell& end = ray.ix == ex && ray.iy == ey ? cell : out.at(ex, ey);
@@ -434,25 +445,29 @@ void LocalMapBuilder::traverseCounting(const Pose2D& pose, double a, double len,
       ++end.hits;
     else if (entered < count.pass_len)
       ++end.passes;
-    while (ray.next() <= len) {
-      float& space = next().space;
-      space = std::max(space, value);
-    }
+    while (LocalCell* c = next()) c->space = std::max(c->space, value);
   };
   if constexpr (!kClip) {  // every cell, as below
+    // A step comes at most one cell nearer the end: the end cell is not
+    // reached while steps are left. Where the line entered its cell only
+    // grows: the cells within len and pass_len come first.
     CellCursor cursor(out, ray.ix, ray.iy);
-    while (left > 0 && (ray.ix != ex || ray.iy != ey)) {
+    const double both = std::min(len, std::nextafter(count.pass_len, -1.0));
+    for (; left > 0 && entered <= both; --left) {
+      LocalCell& cell = cursor.cell();
+      cell.space = std::max(cell.space, value);
+      ++cell.passes;
+      entered = ray.next();
+      ray.step(cursor);
+    }
+    for (; left > 0; --left) {
       LocalCell& cell = cursor.cell();
       if (entered <= len) cell.space = std::max(cell.space, value);
       if (entered < count.pass_len) ++cell.passes;
       entered = ray.next();
       ray.step(cursor);
-      --left;
     }
-    finish(cursor.cell(), [&]() -> LocalCell& {
-      ray.step(cursor);
-      return cursor.cell();
-    });
+    finish(cursor.cell(), [&]() { return ray.stepWithin(len, cursor) ? &cursor.cell() : nullptr; });
     return;
   }
   while (left > 0 && (ray.ix != ex || ray.iy != ey)) {
@@ -478,9 +493,10 @@ void LocalMapBuilder::traverseCounting(const Pose2D& pose, double a, double len,
     ray.step();
     --left;
   }
-  finish(out.at(ray.ix, ray.iy), [&]() -> LocalCell& {
+  finish(out.at(ray.ix, ray.iy), [&]() -> LocalCell* {
+    if (ray.next() > len) return nullptr;
     ray.step();
-    return out.at(ray.ix, ray.iy);
+    return &out.at(ray.ix, ray.iy);
   });
 }
 
