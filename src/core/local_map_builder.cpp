@@ -5,6 +5,9 @@
 #include <limits>
 #include <stdexcept>
 #include <vector>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "fuzzy_slam/parameter_table.h"
 
@@ -174,6 +177,25 @@ inline int floorToInt(double v) {
   const int i = static_cast<int>(v);
   return i - (v < i);
 }
+
+// cells[k] = floorToInt((p + r[k] * dir) * inv) for k < n: with SSE2 two
+// samples at a time, by the same operations in the same order (the same
+// integers).
+void sampleCells(const double* r, int n, double p, double dir, double inv, int* cells) {
+  int k = 0;
+#if defined(__SSE2__)
+  const __m128d vp = _mm_set1_pd(p), vdir = _mm_set1_pd(dir), vinv = _mm_set1_pd(inv);
+  for (; k + 2 <= n; k += 2) {
+    const __m128d v = _mm_mul_pd(_mm_add_pd(vp, _mm_mul_pd(_mm_loadu_pd(r + k), vdir)), vinv);
+    const __m128i i = _mm_cvttpd_epi32(v);
+    // -1 (all bits) where v lies below its truncation, as two 32-bit lanes.
+    const __m128i below =
+        _mm_shuffle_epi32(_mm_castpd_si128(_mm_cmplt_pd(v, _mm_cvtepi32_pd(i))), 0x08);
+    _mm_storel_epi64(reinterpret_cast<__m128i*>(cells + k), _mm_add_epi32(i, below));
+  }
+#endif
+  for (; k < n; ++k) cells[k] = floorToInt((p + r[k] * dir) * inv);
+}
 }  // namespace
 
 void LocalMapBuilder::addObstacle(double rho, double phi, double dt, const Pose2D& pose,
@@ -224,10 +246,8 @@ void LocalMapBuilder::addObstacle(double rho, double phi, double dt, const Pose2
     const double ft = 1.0 - v * v;
     const double a = pose.theta + phi + v * dt;
     const double c = std::cos(a), s = std::sin(a);
-    for (int k = 0; k < n; ++k) {
-      cell_x[k] = floorToInt((pose.x + r_at[k] * c) * inv);
-      cell_y[k] = floorToInt((pose.y + r_at[k] * s) * inv);
-    }
+    sampleCells(r_at, n, pose.x, c, inv, cell_x);
+    sampleCells(r_at, n, pose.y, s, inv, cell_y);
     for (int k = 0; k < n;) {
       const int first = k, ix = cell_x[k], iy = cell_y[k];
       for (++k; k < n && cell_x[k] == ix && cell_y[k] == iy; ++k) {
