@@ -2,6 +2,7 @@
 // interpolation, and the combination of local maps over time.
 #include <gtest/gtest.h>
 
+#include <climits>
 #include <cmath>
 #include <stdexcept>
 
@@ -35,6 +36,29 @@ TEST(LocalFuzzyMap, UnionIsCellwiseMax) {
   m.reset(0.05);
   EXPECT_EQ(m.tileCount(), 0u);
   EXPECT_FLOAT_EQ(m.occupiedAt(0, 0), 0.f);
+}
+
+TEST(LocalFuzzyMap, KeepsWritesAnywhereInIntRange) {
+  // Cells far from the origin and at the ends of int range, first written
+  // into a map with no tile yet (the fast path's "last tile" is none) and
+  // outside the box given to reset(), each land in a tile of their own.
+  const std::pair<int, int> cells[] = {{1 << 30, 1 << 30},      {(1 << 30) + 31, 1 << 30},
+                                       {INT_MIN, INT_MIN},      {INT_MAX, INT_MIN},
+                                       {INT_MIN + 40, INT_MAX}, {-1, -1}};
+  for (const bool boxed : {false, true}) {
+    LocalFuzzyMap m;
+    if (boxed)
+      m.reset(0.05, -64, -64, 64, 64);
+    else
+      m.reset(0.05);
+    float v = 0.f;
+    for (const auto& [ix, iy] : cells) m.at(ix, iy).space = v += 0.1f;
+    v = 0.f;
+    for (const auto& [ix, iy] : cells)
+      EXPECT_FLOAT_EQ(m.spaceAt(ix, iy), v += 0.1f) << ix << " " << iy;
+    EXPECT_EQ(m.tileCount(), 5u);  // the first two cells share a tile
+    EXPECT_FLOAT_EQ(m.spaceAt((1 << 30) + 32, 1 << 30), 0.f);
+  }
 }
 
 TEST(FuzzyGrid, Eq7CombinedMap) {

@@ -55,9 +55,9 @@ class LocalFuzzyMap {
   // writes of a beam mostly hit the tile of the previous one, found by the
   // cell's offsets from that tile's first cell (both below kTileSize).
   LocalCell& at(int ix, int iy) {
-    const unsigned cx = static_cast<unsigned>(ix) - last_ix0_,
-                   cy = static_cast<unsigned>(iy) - last_iy0_;
-    if ((cx | cy) < static_cast<unsigned>(kTileSize)) return last_->cells[cy * kTileSize + cx];
+    const uint64_t cx = static_cast<uint64_t>(ix - last_ix0_),
+                   cy = static_cast<uint64_t>(iy - last_iy0_);
+    if ((cx | cy) < static_cast<uint64_t>(kTileSize)) return last_->cells[cy * kTileSize + cx];
     return atSlow(ix, iy);
   }
   // The cell or nullptr when never written.
@@ -127,11 +127,11 @@ class LocalFuzzyMap {
   std::vector<Tile*> used_;
   std::vector<std::unique_ptr<Tile>> pool_;  // owns every tile ever made
   size_t pool_used_ = 0;
-  // The last tile written and its first cell; with no last tile, a cell no
-  // map reaches (2^30 cells from the origin), so that at() takes atSlow().
-  static constexpr unsigned kNoTile = 1u << 30;
+  // The last tile written and its first cell; with none, a first cell no
+  // int cell index is within a tile of, so that at() takes atSlow().
+  static constexpr int64_t kNoTile = INT64_MIN / 2;
   Tile* last_ = nullptr;
-  unsigned last_ix0_ = kNoTile, last_iy0_ = kNoTile;
+  int64_t last_ix0_ = kNoTile, last_iy0_ = kNoTile;
 };
 
 }  // namespace fuzzy_slam

@@ -46,8 +46,8 @@ LocalCell& LocalFuzzyMap::atSlow(int ix, int iy) {
       if (it == index_.end()) it = index_.emplace(k, newTile(tx, ty)).first;
       last_ = it->second;
     }
-    last_ix0_ = static_cast<unsigned>(tx) << kTileBits;
-    last_iy0_ = static_cast<unsigned>(ty) << kTileBits;
+    last_ix0_ = static_cast<int64_t>(tx) * kTileSize;
+    last_iy0_ = static_cast<int64_t>(ty) * kTileSize;
   }
   return last_->cells[(iy & (kTileSize - 1)) * kTileSize + (ix & (kTileSize - 1))];
 }
