@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <stdexcept>
 #include <vector>
@@ -178,23 +179,38 @@ inline int floorToInt(double v) {
   return i - (v < i);
 }
 
-// cells[k] = floorToInt((p + r[k] * dir) * inv) for k < n: with SSE2 two
-// samples at a time, by the same operations in the same order (the same
-// integers).
-void sampleCells(const double* r, int n, double p, double dir, double inv, int* cells) {
+// A sample's cell (ix, iy) as one word, ix in its low 32 bits: a run of
+// samples in one cell is a run of equal words.
+inline uint64_t cellWord(int ix, int iy) {
+  return static_cast<uint32_t>(ix) | static_cast<uint64_t>(static_cast<uint32_t>(iy)) << 32;
+}
+
+// cells[k] = the cell of (x, y) + r[k] (c, s), floorToInt(coordinate * inv)
+// on each axis, for k < n: with SSE2 two samples at a time, by the same
+// operations in the same order (the same integers).
+void sampleCells(const double* r, int n, double x, double y, double c, double s, double inv,
+                 uint64_t* cells) {
   int k = 0;
 #if defined(__SSE2__)
-  const __m128d vp = _mm_set1_pd(p), vdir = _mm_set1_pd(dir), vinv = _mm_set1_pd(inv);
-  for (; k + 2 <= n; k += 2) {
-    const __m128d v = _mm_mul_pd(_mm_add_pd(vp, _mm_mul_pd(_mm_loadu_pd(r + k), vdir)), vinv);
+  const __m128d vx = _mm_set1_pd(x), vy = _mm_set1_pd(y), vc = _mm_set1_pd(c), vs = _mm_set1_pd(s),
+                vinv = _mm_set1_pd(inv);
+  // The two samples' cells on one axis, in the low two 32-bit lanes.
+  auto floorPair = [&](__m128d p, __m128d dir, __m128d rr) {
+    const __m128d v = _mm_mul_pd(_mm_add_pd(p, _mm_mul_pd(rr, dir)), vinv);
     const __m128i i = _mm_cvttpd_epi32(v);
     // -1 (all bits) where v lies below its truncation, as two 32-bit lanes.
     const __m128i below =
         _mm_shuffle_epi32(_mm_castpd_si128(_mm_cmplt_pd(v, _mm_cvtepi32_pd(i))), 0x08);
-    _mm_storel_epi64(reinterpret_cast<__m128i*>(cells + k), _mm_add_epi32(i, below));
+    return _mm_add_epi32(i, below);
+  };
+  for (; k + 2 <= n; k += 2) {
+    const __m128d rr = _mm_loadu_pd(r + k);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(cells + k),
+                     _mm_unpacklo_epi32(floorPair(vx, vc, rr), floorPair(vy, vs, rr)));
   }
 #endif
-  for (; k < n; ++k) cells[k] = floorToInt((p + r[k] * dir) * inv);
+  for (; k < n; ++k)
+    cells[k] = cellWord(floorToInt((x + r[k] * c) * inv), floorToInt((y + r[k] * s) * inv));
 }
 }  // namespace
 
@@ -220,17 +236,16 @@ void LocalMapBuilder::addObstacle(double rho, double phi, double dt, const Pose2
   // And the cells of one angular step's samples.
   constexpr int kStackSamples = 128;
   double stack[3 * kStackSamples];
-  int stack_cells[2 * kStackSamples];
+  uint64_t stack_cells[kStackSamples];
   std::vector<double> heap;
-  std::vector<int> heap_cells;
+  std::vector<uint64_t> heap_cells;
   const int n = 2 * nr;
   double* radial = stack;
-  int* cell_x = stack_cells;
+  uint64_t* cells = stack_cells;
   if (n > kStackSamples) {
     heap.resize(3 * static_cast<size_t>(n)), radial = heap.data();
-    heap_cells.resize(2 * static_cast<size_t>(n)), cell_x = heap_cells.data();
+    heap_cells.resize(static_cast<size_t>(n)), cells = heap_cells.data();
   }
-  int* cell_y = cell_x + n;
   double *r_at = radial, *one_minus_u2 = radial + n, *u2 = radial + 2 * n;
   for (int i = -nr; i < nr; ++i) {
     const double u = static_cast<double>(i) / nr;
@@ -246,12 +261,14 @@ void LocalMapBuilder::addObstacle(double rho, double phi, double dt, const Pose2
     const double ft = 1.0 - v * v;
     const double a = pose.theta + phi + v * dt;
     const double c = std::cos(a), s = std::sin(a);
-    sampleCells(r_at, n, pose.x, c, inv, cell_x);
-    sampleCells(r_at, n, pose.y, s, inv, cell_y);
+    sampleCells(r_at, n, pose.x, pose.y, c, s, inv, cells);
     for (int k = 0; k < n;) {
-      const int first = k, ix = cell_x[k], iy = cell_y[k];
-      for (++k; k < n && cell_x[k] == ix && cell_y[k] == iy; ++k) {
+      const int first = k;
+      const uint64_t word = cells[k];
+      for (++k; k < n && cells[k] == word; ++k) {
       }
+      const int ix = static_cast<int>(static_cast<uint32_t>(word)),
+                iy = static_cast<int>(static_cast<uint32_t>(word >> 32));
       const double shape = one_minus_u2[std::clamp(nr, first, k - 1)] * ft;
       LocalCell& cell = out.at(ix, iy);
       cell.occupied = std::max(cell.occupied, static_cast<float>(k_rho * shape));
