@@ -52,10 +52,12 @@ class LocalFuzzyMap {
   void reset(double res, int min_ix, int min_iy, int max_ix, int max_iy);
 
   // The cell (ix, iy), created when absent. Inline fast path: consecutive
-  // writes of a beam mostly hit the tile of the previous one.
+  // writes of a beam mostly hit the tile of the previous one, found by the
+  // cell's offsets from that tile's first cell (both below kTileSize).
   LocalCell& at(int ix, int iy) {
-    if (last_ && key(ix >> kTileBits, iy >> kTileBits) == last_key_)
-      return last_->cells[(iy & (kTileSize - 1)) * kTileSize + (ix & (kTileSize - 1))];
+    const uint64_t cx = static_cast<uint64_t>(ix - last_ix0_),
+                   cy = static_cast<uint64_t>(iy - last_iy0_);
+    if ((cx | cy) < static_cast<uint64_t>(kTileSize)) return last_->cells[cy * kTileSize + cx];
     return atSlow(ix, iy);
   }
   // The cell or nullptr when never written.
@@ -125,8 +127,11 @@ class LocalFuzzyMap {
   std::vector<Tile*> used_;
   std::vector<std::unique_ptr<Tile>> pool_;  // owns every tile ever made
   size_t pool_used_ = 0;
-  int64_t last_key_ = 0;
+  // The last tile written and its first cell; with none, a first cell no
+  // int cell index is within a tile of, so that at() takes atSlow().
+  static constexpr int64_t kNoTile = INT64_MIN / 2;
   Tile* last_ = nullptr;
+  int64_t last_ix0_ = kNoTile, last_iy0_ = kNoTile;
 };
 
 }  // namespace fuzzy_slam

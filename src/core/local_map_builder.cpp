@@ -2,9 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <stdexcept>
 #include <vector>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "fuzzy_slam/parameter_table.h"
 
@@ -174,6 +178,40 @@ inline int floorToInt(double v) {
   const int i = static_cast<int>(v);
   return i - (v < i);
 }
+
+// A sample's cell (ix, iy) as one word, ix in its low 32 bits: a run of
+// samples in one cell is a run of equal words.
+inline uint64_t cellWord(int ix, int iy) {
+  return static_cast<uint32_t>(ix) | static_cast<uint64_t>(static_cast<uint32_t>(iy)) << 32;
+}
+
+// cells[k] = the cell of (x, y) + r[k] (c, s), floorToInt(coordinate * inv)
+// on each axis, for k < n: with SSE2 two samples at a time, by the same
+// operations in the same order (the same integers).
+void sampleCells(const double* r, int n, double x, double y, double c, double s, double inv,
+                 uint64_t* cells) {
+  int k = 0;
+#if defined(__SSE2__)
+  const __m128d vx = _mm_set1_pd(x), vy = _mm_set1_pd(y), vc = _mm_set1_pd(c), vs = _mm_set1_pd(s),
+                vinv = _mm_set1_pd(inv);
+  // The two samples' cells on one axis, in the low two 32-bit lanes.
+  auto floorPair = [&](__m128d p, __m128d dir, __m128d rr) {
+    const __m128d v = _mm_mul_pd(_mm_add_pd(p, _mm_mul_pd(rr, dir)), vinv);
+    const __m128i i = _mm_cvttpd_epi32(v);
+    // -1 (all bits) where v lies below its truncation, as two 32-bit lanes.
+    const __m128i below =
+        _mm_shuffle_epi32(_mm_castpd_si128(_mm_cmplt_pd(v, _mm_cvtepi32_pd(i))), 0x08);
+    return _mm_add_epi32(i, below);
+  };
+  for (; k + 2 <= n; k += 2) {
+    const __m128d rr = _mm_loadu_pd(r + k);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(cells + k),
+                     _mm_unpacklo_epi32(floorPair(vx, vc, rr), floorPair(vy, vs, rr)));
+  }
+#endif
+  for (; k < n; ++k)
+    cells[k] = cellWord(floorToInt((x + r[k] * c) * inv), floorToInt((y + r[k] * s) * inv));
+}
 }  // namespace
 
 void LocalMapBuilder::addObstacle(double rho, double phi, double dt, const Pose2D& pose,
@@ -195,39 +233,88 @@ void LocalMapBuilder::addObstacle(double rho, double phi, double dt, const Pose2
   const double inv = 1.0 / res;
   // The radial samples, the same at every angular step: r, 1 - u^2 and u^2
   // for u = (r - rho) / dr (on the stack unless the support is unusually deep).
+  // And the cells of one angular step's samples.
   constexpr int kStackSamples = 128;
   double stack[3 * kStackSamples];
+  uint64_t stack_cells[kStackSamples];
   std::vector<double> heap;
+  std::vector<uint64_t> heap_cells;
   const int n = 2 * nr;
   double* radial = stack;
-  if (n > kStackSamples) heap.resize(3 * static_cast<size_t>(n)), radial = heap.data();
+  uint64_t* cells = stack_cells;
+  if (n > kStackSamples) {
+    heap.resize(3 * static_cast<size_t>(n)), radial = heap.data();
+    heap_cells.resize(static_cast<size_t>(n)), cells = heap_cells.data();
+  }
   double *r_at = radial, *one_minus_u2 = radial + n, *u2 = radial + 2 * n;
   for (int i = -nr; i < nr; ++i) {
     const double u = static_cast<double>(i) / nr;
     r_at[i + nr] = rho + u * dr, one_minus_u2[i + nr] = 1.0 - u * u, u2[i + nr] = u * u;
   }
+  // The samples of one angular step run outwards and several fall in each
+  // cell: a cell is written once per run of samples in it, with the run's
+  // largest B and P. Along the run 1 - u^2 peaks at u = 0 (sample nr) and u^2
+  // (P, u <= 0) falls, and both factors keep their order when scaled, so the
+  // maxima are at the run's sample nearest to nr and at its first sample.
   for (int j = -nt + 1; j < nt; ++j) {
     const double v = static_cast<double>(j) / nt;  // (theta - phi) / dtheta
     const double ft = 1.0 - v * v;
     const double a = pose.theta + phi + v * dt;
     const double c = std::cos(a), s = std::sin(a);
-    for (int k = 0; k < n; ++k) {
-      const double r = r_at[k];
-      const double shape = one_minus_u2[k] * ft;
-      const float b = static_cast<float>(k_rho * shape);
-      const int ix = floorToInt((pose.x + r * c) * inv);
-      const int iy = floorToInt((pose.y + r * s) * inv);
+    sampleCells(r_at, n, pose.x, pose.y, c, s, inv, cells);
+    for (int k = 0; k < n;) {
+      const int first = k;
+      const uint64_t word = cells[k];
+      for (++k; k < n && cells[k] == word; ++k) {
+      }
+      const int ix = static_cast<int>(static_cast<uint32_t>(word)),
+                iy = static_cast<int>(static_cast<uint32_t>(word >> 32));
+      const double shape = one_minus_u2[std::clamp(nr, first, k - 1)] * ft;
       LocalCell& cell = out.at(ix, iy);
-      cell.occupied = std::max(cell.occupied, b);
+      cell.occupied = std::max(cell.occupied, static_cast<float>(k_rho * shape));
       cell.occupied_shape = std::max(cell.occupied_shape, static_cast<float>(shape));
       // Eq. (3), first case, on the same lattice: P rises from 0 at rho to
       // the angular factor at rho - dr (u <= 0: the first nr + 1 samples).
-      if (k <= nr) cell.space = std::max(cell.space, static_cast<float>(u2[k] * ft));
+      if (first <= nr) cell.space = std::max(cell.space, static_cast<float>(u2[first] * ft));
     }
   }
 }
 
 namespace {
+// The cell a traversal stands on, followed a step at a time: the map is
+// looked up again only where a step leaves the cell's tile. Every cell it
+// stands on is created, as LocalFuzzyMap::at() creates it.
+class CellCursor {
+ public:
+  CellCursor(LocalFuzzyMap& map, int ix, int iy) : map_(map) { seek(ix, iy); }
+  LocalCell& cell() const { return *cell_; }
+  // After a step of sx (sy) = +-1 to the cell (ix, iy).
+  void stepX(int ix, int iy, int sx) {
+    cx_ += sx;
+    if (cx_ < kSize)
+      cell_ += sx;
+    else
+      seek(ix, iy);
+  }
+  void stepY(int ix, int iy, int sy) {
+    cy_ += sy;
+    if (cy_ < kSize)
+      cell_ += sy * static_cast<int>(kSize);
+    else
+      seek(ix, iy);
+  }
+
+ private:
+  static constexpr unsigned kSize = LocalFuzzyMap::kTileSize;
+  void seek(int ix, int iy) {
+    cell_ = &map_.at(ix, iy);
+    cx_ = static_cast<unsigned>(ix) & (kSize - 1), cy_ = static_cast<unsigned>(iy) & (kSize - 1);
+  }
+  LocalFuzzyMap& map_;
+  LocalCell* cell_;
+  unsigned cx_, cy_;  // the cell's offsets in its tile
+};
+
 // A grid traversal (Amanatides & Woo) of the line from `pose` at angle a: the
 // current cell and the distances along the line to its next x and y cell
 // boundaries.
@@ -251,6 +338,24 @@ struct GridRay {
       tx += tdx, ix += sx;
     else
       ty += tdy, iy += sy;
+  }
+  // step(), with `cursor` following.
+  void step(CellCursor& cursor) {
+    if (tx < ty)
+      tx += tdx, ix += sx, cursor.stepX(ix, iy, sx);
+    else
+      ty += tdy, iy += sy, cursor.stepY(ix, iy, sy);
+  }
+  // step(cursor) if the line enters the next cell by `len`; false if not.
+  bool stepWithin(double len, CellCursor& cursor) {
+    if (tx < ty) {
+      if (tx > len) return false;
+      tx += tdx, ix += sx, cursor.stepX(ix, iy, sx);
+    } else {
+      if (ty > len) return false;
+      ty += tdy, iy += sy, cursor.stepY(ix, iy, sy);
+    }
+    return true;
   }
   // step() over every cell border before t, the sums as step() makes them:
   // the traversal as it stands where the line reaches t. Returns the steps;
@@ -325,6 +430,14 @@ void LocalMapBuilder::traverse(const Pose2D& pose, double a, double len, float v
                                LocalFuzzyMap& out, const TileMask* clip) const {
   const double res = options_.resolution;
   GridRay ray(pose, a, res);
+  if constexpr (!kClip) {  // every cell up to len
+    CellCursor cursor(out, ray.ix, ray.iy);
+    while (true) {
+      float& cell = cursor.cell().space;
+      cell = std::max(cell, value);
+      if (!ray.stepWithin(len, cursor)) return;
+    }
+  }
   ClipWalk<kClip> walk(clip, pose, a, res, len + res);
   double entered = 0.0;  // where the line entered the current cell (m)
   while (true) {
@@ -359,6 +472,41 @@ void LocalMapBuilder::traverseCounting(const Pose2D& pose, double a, double len,
   double entered = 0.0;  // where the line entered the current cell (m)
   // At most the steps between the two ends (rounding near the end cell).
   int left = std::abs(ex - ray.ix) + std::abs(ey - ray.iy);
+  // The cell the loop below stopped in, the reading's end and the rest of
+  // traverse()'s cells; next() steps on to the next cell up to len and
+  // returns it (nullptr: none).
+  auto finish = [&](LocalCell& cell, auto&& next) {
+    if (entered <= len) cell.space = std::max(cell.space, value);
+    LocalCell& end = ray.ix == ex && ray.iy == ey ? cell : out.at(ex, ey);
+    if (count.hit)
+      ++end.hits;
+    else if (entered < count.pass_len)
+      ++end.passes;
+    while (LocalCell* c = next()) c->space = std::max(c->space, value);
+  };
+  if constexpr (!kClip) {  // every cell, as below
+    // A step comes at most one cell nearer the end: the end cell is not
+    // reached while steps are left. Where the line entered its cell only
+    // grows: the cells within len and pass_len come first.
+    CellCursor cursor(out, ray.ix, ray.iy);
+    const double both = std::min(len, std::nextafter(count.pass_len, -1.0));
+    for (; left > 0 && entered <= both; --left) {
+      LocalCell& cell = cursor.cell();
+      cell.space = std::max(cell.space, value);
+      ++cell.passes;
+      entered = ray.next();
+      ray.step(cursor);
+    }
+    for (; left > 0; --left) {
+      LocalCell& cell = cursor.cell();
+      if (entered <= len) cell.space = std::max(cell.space, value);
+      if (entered < count.pass_len) ++cell.passes;
+      entered = ray.next();
+      ray.step(cursor);
+    }
+    finish(cursor.cell(), [&]() { return ray.stepWithin(len, cursor) ? &cursor.cell() : nullptr; });
+    return;
+  }
   while (left > 0 && (ray.ix != ex || ray.iy != ey)) {
     if (walk.open(entered)) {
       LocalCell& cell = out.at(ray.ix, ray.iy);
@@ -382,18 +530,11 @@ void LocalMapBuilder::traverseCounting(const Pose2D& pose, double a, double len,
     ray.step();
     --left;
   }
-  LocalCell& cell = out.at(ray.ix, ray.iy);
-  if (entered <= len) cell.space = std::max(cell.space, value);
-  LocalCell& end = ray.ix == ex && ray.iy == ey ? cell : out.at(ex, ey);
-  if (count.hit)
-    ++end.hits;
-  else if (entered < count.pass_len)
-    ++end.passes;
-  while (ray.next() <= len) {  // the rest of traverse()'s cells
+  finish(out.at(ray.ix, ray.iy), [&]() -> LocalCell* {
+    if (ray.next() > len) return nullptr;
     ray.step();
-    float& space = out.at(ray.ix, ray.iy).space;
-    space = std::max(space, value);
-  }
+    return &out.at(ray.ix, ray.iy);
+  });
 }
 
 }  // namespace fuzzy_slam
