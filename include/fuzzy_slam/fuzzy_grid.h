@@ -355,6 +355,11 @@ class GridWindow {
     return true;
   }
   double resolution() const { return res_; }
+  // The dense copy of the layer (row-major, denseWidth() cells a row, its
+  // cell (0, 0) at u = v = 0), nullptr when the window keeps none.
+  const float* denseCells() const { return dense_.empty() ? nullptr : dense_.data(); }
+  int denseWidth() const { return dense_width_; }
+  int denseHeight() const { return dense_height_; }
   // The box of cells the window reads (whole tiles): [minIx(), minIx() +
   // widthCells()) x [minIy(), minIy() + heightCells()).
   int minIx() const { return tx0_ * FuzzyGrid::kTileSize; }

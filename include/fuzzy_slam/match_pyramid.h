@@ -19,6 +19,7 @@
 #include "fuzzy_slam/fuzzy_grid.h"
 #include "fuzzy_slam/local_map_builder.h"
 #include "fuzzy_slam/pose2d.h"
+#include "fuzzy_slam/scan_registration.h"
 
 namespace fuzzy_slam {
 
@@ -43,7 +44,7 @@ class MatchPyramid {
   // Points prepared for scoring many poses (in single precision, split by
   // coordinate: the coarse search's hot loop).
   struct Points {
-    std::vector<WeightedPoint> points;
+    OverlapPoints fine;  // for level 0
     std::vector<float> x, y, w;
     double weight_sum = 0.0;
     bool unit_weights = true;  // every weight 1: the scores sum in integers

@@ -92,6 +92,16 @@ inline HitPositions hitPositionsFor(const RegistrationOptions& o) {
 // spread); all of them when there are no more than n.
 std::vector<WeightedPoint> uniformSubsample(const std::vector<WeightedPoint>& points, size_t n);
 
+// Points prepared for scoring many poses (ScanRegistration::overlapScore):
+// split by coordinate, with their weight sum, the score's denominator (summed
+// in the points' order, as scoring them one by one sums it).
+struct OverlapPoints {
+  std::vector<double> x, y, w;
+  double weight_sum = 0.0;
+  bool unit_weights = true;  // every weight 1: each product w * value is the value
+  explicit OverlapPoints(const std::vector<WeightedPoint>& points = {});
+};
+
 class ScanRegistration {
  public:
   explicit ScanRegistration(RegistrationOptions options = RegistrationOptions());
@@ -108,6 +118,8 @@ class ScanRegistration {
   static double overlapScore(const std::vector<WeightedPoint>& points, const DenseLayer& layer,
                              const Pose2D& pose);
   static double overlapScore(const std::vector<WeightedPoint>& points, const GridWindow& window,
+                             const Pose2D& pose);
+  static double overlapScore(const OverlapPoints& points, const GridWindow& window,
                              const Pose2D& pose);
 
   // Eq. (8): keep the points that, at the predicted pose, land on cells the

@@ -88,7 +88,7 @@ double MatchPyramid::read(int level, double x, double y) const {
 
 MatchPyramid::Points MatchPyramid::prepare(const std::vector<WeightedPoint>& points) {
   Points p;
-  p.points = points;
+  p.fine = OverlapPoints(points);
   for (const WeightedPoint& wp : points) {
     p.x.push_back(static_cast<float>(wp.p.x));
     p.y.push_back(static_cast<float>(wp.p.y));
@@ -157,7 +157,7 @@ double weightedSum(const MatchPyramid::Points& points, const std::array<float, 4
 }  // namespace
 
 double MatchPyramid::score(int level, const Points& points, const Pose2D& pose) const {
-  if (level == 0) return ScanRegistration::overlapScore(points.points, fine_, pose);
+  if (level == 0) return ScanRegistration::overlapScore(points.fine, fine_, pose);
   if (!(points.weight_sum > 0)) return 0.0;
   const Level& l = coarse_.at(static_cast<size_t>(level - 1));
   const int width = l.width;

@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace fuzzy_slam {
 
@@ -48,12 +49,70 @@ double ScanRegistration::overlapScore(const std::vector<WeightedPoint>& points,
 
 double ScanRegistration::overlapScore(const std::vector<WeightedPoint>& points,
                                       const GridWindow& window, const Pose2D& pose) {
-  // In the window's cell units: the hot loop of registration (hundreds of
-  // evaluations of hundreds of points per scan).
+  return overlapScore(OverlapPoints(points), window, pose);
+}
+
+OverlapPoints::OverlapPoints(const std::vector<WeightedPoint>& points) {
+  x.reserve(points.size()), y.reserve(points.size()), w.reserve(points.size());
+  for (const WeightedPoint& wp : points) {
+    x.push_back(wp.p.x), y.push_back(wp.p.y), w.push_back(wp.w);
+    weight_sum += wp.w;
+    unit_weights = unit_weights && wp.w == 1.f;
+  }
+}
+
+double ScanRegistration::overlapScore(const OverlapPoints& points, const GridWindow& window,
+                                      const Pose2D& pose) {
+  // overlapWith's sum in the window's cell units: the hot loop of
+  // registration (hundreds of evaluations of hundreds of points per scan).
+  if (!(points.weight_sum > 0)) return 0.0;
   const double inv = 1.0 / window.resolution();
-  return overlapWith(points, std::cos(pose.theta) * inv, std::sin(pose.theta) * inv,
-                     pose.x * inv - window.originU(), pose.y * inv - window.originV(),
-                     [&](double u, double v) { return window.bilinearLocal(u, v); });
+  const double c = std::cos(pose.theta) * inv, s = std::sin(pose.theta) * inv;
+  const double tx = pose.x * inv - window.originU(), ty = pose.y * inv - window.originV();
+  const double *px = points.x.data(), *py = points.y.data(), *pw = points.w.data();
+  const size_t n = points.x.size();
+  const bool unit = points.unit_weights;
+  double num = 0.0;
+  auto add = [&](size_t k, double value) { num += unit ? value : pw[k] * value; };
+  size_t k = 0;
+#if defined(__GNUC__)
+  // Four points at a time, each lane the scalar code's operations in its
+  // order (the same doubles, bit for bit), added to the sum point by point.
+  // Where the window is dense and the four reads lie inside it, the lanes
+  // read it directly (GridWindow::bilinearLocal's dense read), else one by one.
+  using D4 = double __attribute__((vector_size(32)));
+  using I4 = int __attribute__((vector_size(16)));
+  const float* cells = window.denseCells();
+  const int width = window.denseWidth();
+  const D4 zero = {0.0, 0.0, 0.0, 0.0}, one = zero + 1.0;
+  // u < width - 1 is (int)u + 1 < width for u >= 0.
+  const D4 hi_u = zero + (width - 1.0), hi_v = zero + (window.denseHeight() - 1.0);
+  for (; k + 4 <= n; k += 4) {
+    D4 x, y;
+    std::memcpy(&x, px + k, sizeof x);
+    std::memcpy(&y, py + k, sizeof y);
+    const D4 u = tx + c * x - s * y, v = ty + s * x + c * y;
+    const auto inside = (u >= zero) & (v >= zero) & (u < hi_u) & (v < hi_v);
+    D4 value;
+    if (cells && (inside[0] & inside[1] & inside[2] & inside[3])) {
+      const I4 i = __builtin_convertvector(u, I4), j = __builtin_convertvector(v, I4);
+      const D4 fx = u - __builtin_convertvector(i, D4), fy = v - __builtin_convertvector(j, D4);
+      D4 c00, c10, c01, c11;
+      for (int l = 0; l < 4; ++l) {
+        const float* p = cells + static_cast<ptrdiff_t>(j[l]) * width + i[l];
+        c00[l] = p[0], c10[l] = p[1], c01[l] = p[width], c11[l] = p[width + 1];
+      }
+      // bilinearBlend's operations.
+      value = (one - fy) * ((one - fx) * c00 + fx * c10) + fy * ((one - fx) * c01 + fx * c11);
+    } else {
+      for (int l = 0; l < 4; ++l) value[l] = window.bilinearLocal(u[l], v[l]);
+    }
+    for (int l = 0; l < 4; ++l) add(k + l, value[l]);
+  }
+#endif
+  for (; k < n; ++k)
+    add(k, window.bilinearLocal(tx + c * px[k] - s * py[k], ty + s * px[k] + c * py[k]));
+  return num / points.weight_sum;
 }
 
 GridWindow ScanRegistration::referenceWindow(const std::vector<WeightedPoint>& points,
@@ -237,6 +296,7 @@ RegistrationResult ScanRegistration::registerScan(const std::vector<WeightedPoin
   if (!options_.confidence_weights)
     for (WeightedPoint& wp : pts) wp.w = 1.f;
   res.points = pts.size();
+  const OverlapPoints scored(pts);
 
   auto poseOf = [&](const std::vector<double>& d) {
     return Pose2D(predicted.x + d[0], predicted.y + d[1], predicted.theta + d[2]);
@@ -252,7 +312,7 @@ RegistrationResult ScanRegistration::registerScan(const std::vector<WeightedPoin
   const CuckooResult cr = cs.minimize(
       [&](const std::vector<double>& d) {
         const Pose2D p = poseOf(d);
-        return -(smooth ? overlapScore(pts, ref.occupied, p) : overlapScore(pts, window, p)) +
+        return -(smooth ? overlapScore(pts, ref.occupied, p) : overlapScore(scored, window, p)) +
                prior(d);
       },
       {-wx, -wx, -wt}, {wx, wx, wt}, {0.0, 0.0, 0.0});
@@ -262,7 +322,7 @@ RegistrationResult ScanRegistration::registerScan(const std::vector<WeightedPoin
   // Short refinement on the sharp layer: coordinate descent, halving steps.
   auto sharpCost = [&](const std::vector<double>& d) {
     ++res.evaluations;
-    return -overlapScore(pts, window, poseOf(d)) + prior(d);
+    return -overlapScore(scored, window, poseOf(d)) + prior(d);
   };
   double best_cost = sharpCost(best);
   if (options_.refine_evaluations > 0) {
@@ -302,7 +362,7 @@ RegistrationResult ScanRegistration::registerScan(const std::vector<WeightedPoin
     }
   }
   res.pose = poseOf(best);
-  res.score = overlapScore(pts, window, res.pose);
+  res.score = overlapScore(scored, window, res.pose);
 
   // Covariance from the curvature of the cost 1 - score at the optimum
   // (finite differences), scaled by the residual misfit per point.
