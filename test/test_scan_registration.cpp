@@ -159,3 +159,51 @@ TEST(ScanRegistration, CropKeepsPointsJustBehindASeenWall) {
   EXPECT_EQ(kept(strict), (std::vector<double>{2.3, 2.5}));
   EXPECT_EQ(kept(tolerant), (std::vector<double>{2.3, 2.5, behind}));
 }
+
+namespace {
+// The fuzzy overlap as its definition sums it, point by point in the
+// window's cell units (what ScanRegistration::overlapScore must give exactly).
+double overlapPointByPoint(const std::vector<WeightedPoint>& points, const GridWindow& window,
+                           const Pose2D& pose) {
+  const double inv = 1.0 / window.resolution();
+  const double c = std::cos(pose.theta) * inv, s = std::sin(pose.theta) * inv;
+  const double tx = pose.x * inv - window.originU(), ty = pose.y * inv - window.originV();
+  double num = 0.0, den = 0.0;
+  for (const WeightedPoint& wp : points) {
+    num += wp.w * window.bilinearLocal(tx + c * wp.p.x - s * wp.p.y, ty + s * wp.p.x + c * wp.p.y);
+    den += wp.w;
+  }
+  return den > 0 ? num / den : 0.0;
+}
+}  // namespace
+
+TEST(ScanRegistration, OverlapScoreIsThePointByPointSumBitForBit) {
+  Fixture f;
+  const Pose2D at(0.3, -0.1, 0.25);
+  std::vector<WeightedPoint> pts = f.builder.hitPoints(makeScan(f.world, at, LaserSpec(), 0.01, 7));
+  // The registration's window (a dense copy of the layer) and a large one
+  // read from the tiles.
+  const GridWindow dense = ScanRegistration().referenceWindow(pts, f.grid, at);
+  const GridWindow tiled(f.grid, -80, -80, 700, 700);
+  // Points beyond the windows' edges, and a count that is no multiple of four.
+  pts.push_back({{-9.0, 0.2}, 1.f});
+  pts.push_back({{0.1, 40.0}, 1.f});
+  pts.push_back({{30.0, -30.0}, 1.f});
+  while (pts.size() % 4 != 3) pts.pop_back();
+  std::vector<WeightedPoint> weighted = pts;
+  for (size_t k = 0; k < weighted.size(); ++k) weighted[k].w = 0.3f + 0.01f * (k % 50);
+  ASSERT_NE(dense.denseCells(), nullptr);
+  ASSERT_EQ(tiled.denseCells(), nullptr);
+  for (const GridWindow* w : {&dense, &tiled})
+    for (const auto* p : {&pts, &weighted})
+      for (const Pose2D& pose : {at, Pose2D(0.33, -0.12, 0.27), Pose2D(-2.0, 1.5, 2.0)}) {
+        const double score = ScanRegistration::overlapScore(*p, *w, pose);
+        EXPECT_EQ(score, overlapPointByPoint(*p, *w, pose));
+        EXPECT_EQ(score, ScanRegistration::overlapScore(OverlapPoints(*p), *w, pose));
+      }
+  // At the scan's pose most points land on the walls they came from.
+  EXPECT_GT(ScanRegistration::overlapScore(pts, dense, at), 0.5);
+  EXPECT_EQ(ScanRegistration::overlapScore(pts, dense, at),
+            ScanRegistration::overlapScore(pts, tiled, at));
+  EXPECT_EQ(ScanRegistration::overlapScore(std::vector<WeightedPoint>(), dense, at), 0.0);
+}
