@@ -192,8 +192,8 @@ TEST(ScanRegistration, OverlapScoreIsThePointByPointSumBitForBit) {
   while (pts.size() % 4 != 3) pts.pop_back();
   std::vector<WeightedPoint> weighted = pts;
   for (size_t k = 0; k < weighted.size(); ++k) weighted[k].w = 0.3f + 0.01f * (k % 50);
-  ASSERT_NE(dense.denseCells(), nullptr);
-  ASSERT_EQ(tiled.denseCells(), nullptr);
+  ASSERT_TRUE(dense.dense());
+  ASSERT_FALSE(tiled.dense());
   for (const GridWindow* w : {&dense, &tiled})
     for (const auto* p : {&pts, &weighted})
       for (const Pose2D& pose : {at, Pose2D(0.33, -0.12, 0.27), Pose2D(-2.0, 1.5, 2.0)}) {

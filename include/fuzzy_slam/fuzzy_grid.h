@@ -325,27 +325,30 @@ class GridWindow {
   double originU() const { return origin_u_; }
   double originV() const { return origin_v_; }
   double bilinearLocal(double u, double v) const {
-    constexpr int S = FuzzyGrid::kTileSize;
     if (u >= 0.0 && v >= 0.0) {
       const int i = static_cast<int>(u), j = static_cast<int>(v);
-      const double fx = u - i, fy = v - j;
-      if (!dense_.empty()) {
-        if (i + 1 < dense_width_ && j + 1 < dense_height_)
-          return bilinearBlend(&dense_[static_cast<size_t>(j) * dense_width_ + i], dense_width_, fx,
-                               fy);
-      } else {
-        const int ci = i & (S - 1), cj = j & (S - 1);
-        if (ci < S - 1 && cj < S - 1) {  // the four cells share a tile (most reads)
-          const int a = i >> FuzzyGrid::kTileBits, b = j >> FuzzyGrid::kTileBits;
-          if (a >= tw_ || b >= th_) return 0.0;
-          const FuzzyGrid::Tile* t = tiles_[static_cast<size_t>(b) * tw_ + a];
-          if (!t) return 0.0;
-          return bilinearBlend(&(t->*values_)[cj * S + ci], S, fx, fy);
-        }
-      }
+      if (const float* c = block(i, j)) return bilinearBlend(c, blockRow(), u - i, v - j);
     }
     return acrossTiles(u, v);
   }
+  // The four cells a read at (u, v) >= 0 blends, cell (i, j) = ((int)u, (int)v)
+  // and the next ones up and right, where they lie in one array: cell (i, j),
+  // its rows blockRow() floats apart (zeros where the grid has no tile); nullptr
+  // where they do not (in different tiles, beyond the dense copy).
+  const float* block(int i, int j) const {
+    constexpr int S = FuzzyGrid::kTileSize;
+    if (!dense_.empty())
+      return i + 1 < dense_width_ && j + 1 < dense_height_
+                 ? &dense_[static_cast<size_t>(j) * dense_width_ + i]
+                 : nullptr;
+    const int ci = i & (S - 1), cj = j & (S - 1);
+    if (ci == S - 1 || cj == S - 1) return nullptr;
+    const int a = i >> FuzzyGrid::kTileBits, b = j >> FuzzyGrid::kTileBits;
+    if (a >= tw_ || b >= th_) return kZeros;
+    const FuzzyGrid::Tile* t = tiles_[static_cast<size_t>(b) * tw_ + a];
+    return t ? &(t->*values_)[cj * S + ci] : kZeros;
+  }
+  int blockRow() const { return dense_.empty() ? FuzzyGrid::kTileSize : dense_width_; }
   // The mean hit position of cell (i, j), if it holds any hit.
   bool hitMean(int i, int j, Point2D& m) const {
     const auto [t, k] = ref(i, j);
@@ -355,11 +358,8 @@ class GridWindow {
     return true;
   }
   double resolution() const { return res_; }
-  // The dense copy of the layer (row-major, denseWidth() cells a row, its
-  // cell (0, 0) at u = v = 0), nullptr when the window keeps none.
-  const float* denseCells() const { return dense_.empty() ? nullptr : dense_.data(); }
-  int denseWidth() const { return dense_width_; }
-  int denseHeight() const { return dense_height_; }
+  // Whether the window keeps a dense copy of its layer.
+  bool dense() const { return !dense_.empty(); }
   // The box of cells the window reads (whole tiles): [minIx(), minIx() +
   // widthCells()) x [minIy(), minIy() + heightCells()).
   int minIx() const { return tx0_ * FuzzyGrid::kTileSize; }
@@ -394,10 +394,6 @@ class GridWindow {
   FuzzyGrid::CellRef ref(int i, int j) const {
     return {tile(i >> FuzzyGrid::kTileBits, j >> FuzzyGrid::kTileBits), FuzzyGrid::cellOf(i, j)};
   }
-  float value(int i, int j) const {
-    const auto [t, k] = ref(i, j);
-    return t ? (t->*values_)[k] : 0.f;
-  }
   // The read whose four cells may lie in different tiles or outside.
   double acrossTiles(double u, double v) const;
 
@@ -412,7 +408,8 @@ class GridWindow {
   static constexpr long kDenseCells = 1L << 18;  // 1 MiB
   std::vector<float> dense_;
   int dense_width_ = 0, dense_height_ = 0;
-  float (FuzzyGrid::Tile::*values_)[FuzzyGrid::Tile::kCells];  // the layer read
+  static constexpr float kZeros[FuzzyGrid::kTileSize + 2] = {};  // block() of no tile
+  float (FuzzyGrid::Tile::*values_)[FuzzyGrid::Tile::kCells];    // the layer read
 };
 
 template <typename Write>

@@ -246,8 +246,20 @@ GridWindow::GridWindow(const FuzzyGrid& grid, int min_ix, int min_iy, int max_ix
 }
 
 double GridWindow::acrossTiles(double u, double v) const {
-  const int di = tx0_ * FuzzyGrid::kTileSize, dj = ty0_ * FuzzyGrid::kTileSize;
-  return bilinearRead(u, v, [&](int i, int j) { return value(i + di, j + dj); });
+  // bilinearRead's floor and blend, each cell from its own tile: window cell
+  // (i, j) is cell (i & (S - 1), j & (S - 1)) of the window's tile
+  // (i >> kTileBits, j >> kTileBits).
+  constexpr int S = FuzzyGrid::kTileSize, B = FuzzyGrid::kTileBits;
+  auto at = [&](int i, int j) -> float {
+    const unsigned a = static_cast<unsigned>(i >> B), b = static_cast<unsigned>(j >> B);
+    if (a >= static_cast<unsigned>(tw_) || b >= static_cast<unsigned>(th_)) return 0.f;
+    const FuzzyGrid::Tile* t = tiles_[static_cast<size_t>(b) * tw_ + a];
+    return t ? (t->*values_)[(j & (S - 1)) * S + (i & (S - 1))] : 0.f;
+  };
+  // The floor of u, v (truncation, less one below an integer).
+  int i = static_cast<int>(u), j = static_cast<int>(v);
+  i -= u < i, j -= v < j;
+  return bilinearBlend(at(i, j), at(i + 1, j), at(i, j + 1), at(i + 1, j + 1), u - i, v - j);
 }
 
 }  // namespace fuzzy_slam

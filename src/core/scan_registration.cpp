@@ -76,38 +76,36 @@ double ScanRegistration::overlapScore(const OverlapPoints& points, const GridWin
   auto add = [&](size_t k, double value) { num += unit ? value : pw[k] * value; };
   size_t k = 0;
 #if defined(__GNUC__)
-  // Four points at a time, each lane the scalar code's operations in its
-  // order (the same doubles, bit for bit), added to the sum point by point.
-  // Where the window is dense and the four reads lie inside it, the lanes
-  // read it directly (GridWindow::bilinearLocal's dense read), else one by one.
-  using D4 = double __attribute__((vector_size(32)));
-  using I4 = int __attribute__((vector_size(16)));
-  const float* cells = window.denseCells();
-  const int width = window.denseWidth();
-  const D4 zero = {0.0, 0.0, 0.0, 0.0}, one = zero + 1.0;
-  // u < width - 1 is (int)u + 1 < width for u >= 0.
-  const D4 hi_u = zero + (width - 1.0), hi_v = zero + (window.denseHeight() - 1.0);
-  for (; k + 4 <= n; k += 4) {
-    D4 x, y;
+  // Two points at a time (SSE2's doubles), each lane the scalar code's
+  // operations in its order (the same doubles, bit for bit), added to the sum
+  // point by point. A lane whose four cells are not in one array
+  // (GridWindow::block) is read on its own.
+  using D2 = double __attribute__((vector_size(16)));
+  using I2 = int __attribute__((vector_size(8)));
+  const D2 zero = {0.0, 0.0}, one = {1.0, 1.0};
+  const size_t row = static_cast<size_t>(window.blockRow());
+  for (; k + 2 <= n; k += 2) {
+    D2 x, y;
     std::memcpy(&x, px + k, sizeof x);
     std::memcpy(&y, py + k, sizeof y);
-    const D4 u = tx + c * x - s * y, v = ty + s * x + c * y;
-    const auto inside = (u >= zero) & (v >= zero) & (u < hi_u) & (v < hi_v);
-    D4 value;
-    if (cells && (inside[0] & inside[1] & inside[2] & inside[3])) {
-      const I4 i = __builtin_convertvector(u, I4), j = __builtin_convertvector(v, I4);
-      const D4 fx = u - __builtin_convertvector(i, D4), fy = v - __builtin_convertvector(j, D4);
-      D4 c00, c10, c01, c11;
-      for (int l = 0; l < 4; ++l) {
-        const float* p = cells + static_cast<ptrdiff_t>(j[l]) * width + i[l];
-        c00[l] = p[0], c10[l] = p[1], c01[l] = p[width], c11[l] = p[width + 1];
-      }
+    const D2 u = tx + c * x - s * y, v = ty + s * x + c * y;
+    const auto nonneg = (u >= zero) & (v >= zero);
+    const I2 i = __builtin_convertvector(u, I2), j = __builtin_convertvector(v, I2);
+    const float* p0 = nonneg[0] ? window.block(i[0], j[0]) : nullptr;
+    const float* p1 = nonneg[1] ? window.block(i[1], j[1]) : nullptr;
+    D2 value = zero;
+    if (p0 || p1) {
+      // A lane read alone blends the other's cells first.
+      const float *q0 = p0 ? p0 : p1, *q1 = p1 ? p1 : p0;
+      const D2 fx = u - __builtin_convertvector(i, D2), fy = v - __builtin_convertvector(j, D2);
+      const D2 c00 = {q0[0], q1[0]}, c10 = {q0[1], q1[1]};
+      const D2 c01 = {q0[row], q1[row]}, c11 = {q0[row + 1], q1[row + 1]};
       // bilinearBlend's operations.
       value = (one - fy) * ((one - fx) * c00 + fx * c10) + fy * ((one - fx) * c01 + fx * c11);
-    } else {
-      for (int l = 0; l < 4; ++l) value[l] = window.bilinearLocal(u[l], v[l]);
     }
-    for (int l = 0; l < 4; ++l) add(k + l, value[l]);
+    if (!p0) value[0] = window.bilinearLocal(u[0], v[0]);
+    if (!p1) value[1] = window.bilinearLocal(u[1], v[1]);
+    add(k, value[0]), add(k + 1, value[1]);
   }
 #endif
   for (; k < n; ++k)
