@@ -4,6 +4,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace fuzzy_slam {
 
@@ -75,36 +78,42 @@ double ScanRegistration::overlapScore(const OverlapPoints& points, const GridWin
   double num = 0.0;
   auto add = [&](size_t k, double value) { num += unit ? value : pw[k] * value; };
   size_t k = 0;
-#if defined(__GNUC__)
+#if defined(__GNUC__) && defined(__SSE2__)
   // Two points at a time (SSE2's doubles), each lane the scalar code's
   // operations in its order (the same doubles, bit for bit), added to the sum
-  // point by point. A lane whose four cells are not in one array
-  // (GridWindow::block) is read on its own.
+  // point by point. A pair with a lane whose four cells are not in one array
+  // (GridWindow::block) is read point by point.
   using D2 = double __attribute__((vector_size(16)));
   using I2 = int __attribute__((vector_size(8)));
   const D2 zero = {0.0, 0.0}, one = {1.0, 1.0};
   const size_t row = static_cast<size_t>(window.blockRow());
+  // The cells a[0], a[1] of lane 0 and b[0], b[1] of lane 1 as the lanes
+  // (a[0], b[0]) and (a[1], b[1]).
+  auto lanes = [](const float* a, const float* b, D2& first, D2& second) {
+    const __m128 t =
+        _mm_unpacklo_ps(_mm_loadl_pi(_mm_setzero_ps(), reinterpret_cast<const __m64*>(a)),
+                        _mm_loadl_pi(_mm_setzero_ps(), reinterpret_cast<const __m64*>(b)));
+    first = _mm_cvtps_pd(t), second = _mm_cvtps_pd(_mm_movehl_ps(t, t));
+  };
   for (; k + 2 <= n; k += 2) {
     D2 x, y;
     std::memcpy(&x, px + k, sizeof x);
     std::memcpy(&y, py + k, sizeof y);
     const D2 u = tx + c * x - s * y, v = ty + s * x + c * y;
-    const auto nonneg = (u >= zero) & (v >= zero);
+    const int nonneg = _mm_movemask_pd(_mm_and_pd(_mm_cmpge_pd(u, zero), _mm_cmpge_pd(v, zero)));
     const I2 i = __builtin_convertvector(u, I2), j = __builtin_convertvector(v, I2);
-    const float* p0 = nonneg[0] ? window.block(i[0], j[0]) : nullptr;
-    const float* p1 = nonneg[1] ? window.block(i[1], j[1]) : nullptr;
-    D2 value = zero;
-    if (p0 || p1) {
-      // A lane read alone blends the other's cells first.
-      const float *q0 = p0 ? p0 : p1, *q1 = p1 ? p1 : p0;
+    const float* p0 = nonneg & 1 ? window.block(i[0], j[0]) : nullptr;
+    const float* p1 = nonneg & 2 ? window.block(i[1], j[1]) : nullptr;
+    D2 value;
+    if (p0 && p1) {
       const D2 fx = u - __builtin_convertvector(i, D2), fy = v - __builtin_convertvector(j, D2);
-      const D2 c00 = {q0[0], q1[0]}, c10 = {q0[1], q1[1]};
-      const D2 c01 = {q0[row], q1[row]}, c11 = {q0[row + 1], q1[row + 1]};
+      D2 c00, c10, c01, c11;
+      lanes(p0, p1, c00, c10), lanes(p0 + row, p1 + row, c01, c11);
       // bilinearBlend's operations.
       value = (one - fy) * ((one - fx) * c00 + fx * c10) + fy * ((one - fx) * c01 + fx * c11);
+    } else {
+      value[0] = window.bilinearLocal(u[0], v[0]), value[1] = window.bilinearLocal(u[1], v[1]);
     }
-    if (!p0) value[0] = window.bilinearLocal(u[0], v[0]);
-    if (!p1) value[1] = window.bilinearLocal(u[1], v[1]);
     add(k, value[0]), add(k + 1, value[1]);
   }
 #endif
