@@ -87,6 +87,12 @@ double ScanRegistration::overlapScore(const OverlapPoints& points, const GridWin
   using I2 = int __attribute__((vector_size(8)));
   const D2 zero = {0.0, 0.0}, one = {1.0, 1.0};
   const size_t row = static_cast<size_t>(window.blockRow());
+  // A dense window: its cells from cell (0, 0) on, and where a read's four
+  // cells lie inside it (u < width - 1 is (int)u + 1 < width for u >= 0).
+  const bool dense = window.dense();
+  const float* cells = dense ? window.block(0, 0) : nullptr;
+  const D2 width = zero + static_cast<double>(row);
+  const D2 hi_u = width - one, hi_v = zero + (window.heightCells() - 1.0);
   // The cells a[0], a[1] of lane 0 and b[0], b[1] of lane 1 as the lanes
   // (a[0], b[0]) and (a[1], b[1]).
   auto lanes = [](const float* a, const float* b, D2& first, D2& second) {
@@ -100,13 +106,24 @@ double ScanRegistration::overlapScore(const OverlapPoints& points, const GridWin
     std::memcpy(&x, px + k, sizeof x);
     std::memcpy(&y, py + k, sizeof y);
     const D2 u = tx + c * x - s * y, v = ty + s * x + c * y;
-    const int nonneg = _mm_movemask_pd(_mm_and_pd(_mm_cmpge_pd(u, zero), _mm_cmpge_pd(v, zero)));
+    const __m128d nonneg = _mm_and_pd(_mm_cmpge_pd(u, zero), _mm_cmpge_pd(v, zero));
     const I2 i = __builtin_convertvector(u, I2), j = __builtin_convertvector(v, I2);
-    const float* p0 = nonneg & 1 ? window.block(i[0], j[0]) : nullptr;
-    const float* p1 = nonneg & 2 ? window.block(i[1], j[1]) : nullptr;
+    const D2 di = __builtin_convertvector(i, D2), dj = __builtin_convertvector(j, D2);
+    const float *p0, *p1;
+    if (dense) {
+      // block()'s test and index in both lanes at once (whole numbers, exact).
+      const int in = _mm_movemask_pd(
+          _mm_and_pd(nonneg, _mm_and_pd(_mm_cmplt_pd(u, hi_u), _mm_cmplt_pd(v, hi_v))));
+      const I2 at = __builtin_convertvector(dj * width + di, I2);
+      p0 = in & 1 ? cells + at[0] : nullptr, p1 = in & 2 ? cells + at[1] : nullptr;
+    } else {
+      const int in = _mm_movemask_pd(nonneg);
+      p0 = in & 1 ? window.block(i[0], j[0]) : nullptr;
+      p1 = in & 2 ? window.block(i[1], j[1]) : nullptr;
+    }
     D2 value;
     if (p0 && p1) {
-      const D2 fx = u - __builtin_convertvector(i, D2), fy = v - __builtin_convertvector(j, D2);
+      const D2 fx = u - di, fy = v - dj;
       D2 c00, c10, c01, c11;
       lanes(p0, p1, c00, c10), lanes(p0 + row, p1 + row, c01, c11);
       // bilinearBlend's operations.
