@@ -3,6 +3,10 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace fuzzy_slam {
 
@@ -48,12 +52,91 @@ double ScanRegistration::overlapScore(const std::vector<WeightedPoint>& points,
 
 double ScanRegistration::overlapScore(const std::vector<WeightedPoint>& points,
                                       const GridWindow& window, const Pose2D& pose) {
-  // In the window's cell units: the hot loop of registration (hundreds of
-  // evaluations of hundreds of points per scan).
+  return overlapScore(OverlapPoints(points), window, pose);
+}
+
+OverlapPoints::OverlapPoints(const std::vector<WeightedPoint>& points) {
+  x.reserve(points.size()), y.reserve(points.size()), w.reserve(points.size());
+  for (const WeightedPoint& wp : points) {
+    x.push_back(wp.p.x), y.push_back(wp.p.y), w.push_back(wp.w);
+    weight_sum += wp.w;
+    unit_weights = unit_weights && wp.w == 1.f;
+  }
+}
+
+double ScanRegistration::overlapScore(const OverlapPoints& points, const GridWindow& window,
+                                      const Pose2D& pose) {
+  // overlapWith's sum in the window's cell units: the hot loop of
+  // registration (hundreds of evaluations of hundreds of points per scan).
+  if (!(points.weight_sum > 0)) return 0.0;
   const double inv = 1.0 / window.resolution();
-  return overlapWith(points, std::cos(pose.theta) * inv, std::sin(pose.theta) * inv,
-                     pose.x * inv - window.originU(), pose.y * inv - window.originV(),
-                     [&](double u, double v) { return window.bilinearLocal(u, v); });
+  const double c = std::cos(pose.theta) * inv, s = std::sin(pose.theta) * inv;
+  const double tx = pose.x * inv - window.originU(), ty = pose.y * inv - window.originV();
+  const double *px = points.x.data(), *py = points.y.data(), *pw = points.w.data();
+  const size_t n = points.x.size();
+  const bool unit = points.unit_weights;
+  double num = 0.0;
+  auto add = [&](size_t k, double value) { num += unit ? value : pw[k] * value; };
+  size_t k = 0;
+#if defined(__GNUC__) && defined(__SSE2__)
+  // Two points at a time (SSE2's doubles), each lane the scalar code's
+  // operations in its order (the same doubles, bit for bit), added to the sum
+  // point by point. A pair with a lane whose four cells are not in one array
+  // (GridWindow::block) is read point by point.
+  using D2 = double __attribute__((vector_size(16)));
+  using I2 = int __attribute__((vector_size(8)));
+  const D2 zero = {0.0, 0.0}, one = {1.0, 1.0};
+  const size_t row = static_cast<size_t>(window.blockRow());
+  // A dense window: its cells from cell (0, 0) on, and where a read's four
+  // cells lie inside it (u < width - 1 is (int)u + 1 < width for u >= 0).
+  const bool dense = window.dense();
+  const float* cells = dense ? window.block(0, 0) : nullptr;
+  const D2 width = zero + static_cast<double>(row);
+  const D2 hi_u = width - one, hi_v = zero + (window.heightCells() - 1.0);
+  // The cells a[0], a[1] of lane 0 and b[0], b[1] of lane 1 as the lanes
+  // (a[0], b[0]) and (a[1], b[1]).
+  auto lanes = [](const float* a, const float* b, D2& first, D2& second) {
+    const __m128 t =
+        _mm_unpacklo_ps(_mm_loadl_pi(_mm_setzero_ps(), reinterpret_cast<const __m64*>(a)),
+                        _mm_loadl_pi(_mm_setzero_ps(), reinterpret_cast<const __m64*>(b)));
+    first = _mm_cvtps_pd(t), second = _mm_cvtps_pd(_mm_movehl_ps(t, t));
+  };
+  for (; k + 2 <= n; k += 2) {
+    D2 x, y;
+    std::memcpy(&x, px + k, sizeof x);
+    std::memcpy(&y, py + k, sizeof y);
+    const D2 u = tx + c * x - s * y, v = ty + s * x + c * y;
+    const __m128d nonneg = _mm_and_pd(_mm_cmpge_pd(u, zero), _mm_cmpge_pd(v, zero));
+    const I2 i = __builtin_convertvector(u, I2), j = __builtin_convertvector(v, I2);
+    const D2 di = __builtin_convertvector(i, D2), dj = __builtin_convertvector(j, D2);
+    const float *p0, *p1;
+    if (dense) {
+      // block()'s test and index in both lanes at once (whole numbers, exact).
+      const int in = _mm_movemask_pd(
+          _mm_and_pd(nonneg, _mm_and_pd(_mm_cmplt_pd(u, hi_u), _mm_cmplt_pd(v, hi_v))));
+      const I2 at = __builtin_convertvector(dj * width + di, I2);
+      p0 = in & 1 ? cells + at[0] : nullptr, p1 = in & 2 ? cells + at[1] : nullptr;
+    } else {
+      const int in = _mm_movemask_pd(nonneg);
+      p0 = in & 1 ? window.block(i[0], j[0]) : nullptr;
+      p1 = in & 2 ? window.block(i[1], j[1]) : nullptr;
+    }
+    D2 value;
+    if (p0 && p1) {
+      const D2 fx = u - di, fy = v - dj;
+      D2 c00, c10, c01, c11;
+      lanes(p0, p1, c00, c10), lanes(p0 + row, p1 + row, c01, c11);
+      // bilinearBlend's operations.
+      value = (one - fy) * ((one - fx) * c00 + fx * c10) + fy * ((one - fx) * c01 + fx * c11);
+    } else {
+      value[0] = window.bilinearLocal(u[0], v[0]), value[1] = window.bilinearLocal(u[1], v[1]);
+    }
+    add(k, value[0]), add(k + 1, value[1]);
+  }
+#endif
+  for (; k < n; ++k)
+    add(k, window.bilinearLocal(tx + c * px[k] - s * py[k], ty + s * px[k] + c * py[k]));
+  return num / points.weight_sum;
 }
 
 GridWindow ScanRegistration::referenceWindow(const std::vector<WeightedPoint>& points,
@@ -237,6 +320,7 @@ RegistrationResult ScanRegistration::registerScan(const std::vector<WeightedPoin
   if (!options_.confidence_weights)
     for (WeightedPoint& wp : pts) wp.w = 1.f;
   res.points = pts.size();
+  const OverlapPoints scored(pts);
 
   auto poseOf = [&](const std::vector<double>& d) {
     return Pose2D(predicted.x + d[0], predicted.y + d[1], predicted.theta + d[2]);
@@ -252,7 +336,7 @@ RegistrationResult ScanRegistration::registerScan(const std::vector<WeightedPoin
   const CuckooResult cr = cs.minimize(
       [&](const std::vector<double>& d) {
         const Pose2D p = poseOf(d);
-        return -(smooth ? overlapScore(pts, ref.occupied, p) : overlapScore(pts, window, p)) +
+        return -(smooth ? overlapScore(pts, ref.occupied, p) : overlapScore(scored, window, p)) +
                prior(d);
       },
       {-wx, -wx, -wt}, {wx, wx, wt}, {0.0, 0.0, 0.0});
@@ -262,7 +346,7 @@ RegistrationResult ScanRegistration::registerScan(const std::vector<WeightedPoin
   // Short refinement on the sharp layer: coordinate descent, halving steps.
   auto sharpCost = [&](const std::vector<double>& d) {
     ++res.evaluations;
-    return -overlapScore(pts, window, poseOf(d)) + prior(d);
+    return -overlapScore(scored, window, poseOf(d)) + prior(d);
   };
   double best_cost = sharpCost(best);
   if (options_.refine_evaluations > 0) {
@@ -302,7 +386,7 @@ RegistrationResult ScanRegistration::registerScan(const std::vector<WeightedPoin
     }
   }
   res.pose = poseOf(best);
-  res.score = overlapScore(pts, window, res.pose);
+  res.score = overlapScore(scored, window, res.pose);
 
   // Covariance from the curvature of the cost 1 - score at the optimum
   // (finite differences), scaled by the residual misfit per point.
