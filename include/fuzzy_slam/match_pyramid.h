@@ -44,10 +44,8 @@ class MatchPyramid {
   // Points prepared for scoring many poses (in single precision, split by
   // coordinate: the coarse search's hot loop).
   struct Points {
-    OverlapPoints fine;  // for level 0
+    OverlapPoints fine;  // for level 0; also their weight sum and unit_weights
     std::vector<float> x, y, w;
-    double weight_sum = 0.0;
-    bool unit_weights = true;  // every weight 1: the scores sum in integers
   };
   static Points prepare(const std::vector<WeightedPoint>& points);
 

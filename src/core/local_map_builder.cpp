@@ -348,13 +348,8 @@ struct GridRay {
   }
   // step(cursor) if the line enters the next cell by `len`; false if not.
   bool stepWithin(double len, CellCursor& cursor) {
-    if (tx < ty) {
-      if (tx > len) return false;
-      tx += tdx, ix += sx, cursor.stepX(ix, iy, sx);
-    } else {
-      if (ty > len) return false;
-      ty += tdy, iy += sy, cursor.stepY(ix, iy, sy);
-    }
+    if ((tx < ty ? tx : ty) > len) return false;
+    step(cursor);
     return true;
   }
   // step() over every cell border before t, the sums as step() makes them:

@@ -93,8 +93,6 @@ MatchPyramid::Points MatchPyramid::prepare(const std::vector<WeightedPoint>& poi
     p.x.push_back(static_cast<float>(wp.p.x));
     p.y.push_back(static_cast<float>(wp.p.y));
     p.w.push_back(wp.w);
-    p.weight_sum += wp.w;
-    p.unit_weights = p.unit_weights && wp.w == 1.f;
   }
   return p;
 }
@@ -119,7 +117,7 @@ double weightedSum(const MatchPyramid::Points& points, const std::array<float, 4
   const auto [c, s, tx, ty] = in_cells;
   const float *px = points.x.data(), *py = points.y.data(), *pw = points.w.data();
   const size_t n = points.x.size();
-  const bool unit = points.unit_weights;
+  const bool unit = points.fine.unit_weights;  // the scores sum in integers
   int isum = 0;
   float fsum = 0.f;
   auto add = [&](size_t k, int cell) {
@@ -158,7 +156,7 @@ double weightedSum(const MatchPyramid::Points& points, const std::array<float, 4
 
 double MatchPyramid::score(int level, const Points& points, const Pose2D& pose) const {
   if (level == 0) return ScanRegistration::overlapScore(points.fine, fine_, pose);
-  if (!(points.weight_sum > 0)) return 0.0;
+  if (!(points.fine.weight_sum > 0)) return 0.0;
   const Level& l = coarse_.at(static_cast<size_t>(level - 1));
   const int width = l.width;
   const uint8_t* cells = l.cells.data();
@@ -167,11 +165,11 @@ double MatchPyramid::score(int level, const Points& points, const Pose2D& pose) 
   const double num =
       weightedSum(points, inCells(level, pose), static_cast<float>(width - 1),
                   static_cast<float>(l.height - 1), width, [&](int i) -> int { return cells[i]; });
-  return num / (255.0 * points.weight_sum);
+  return num / (255.0 * points.fine.weight_sum);
 }
 
 double MatchPyramid::regionScore(int level, const Points& points, const Pose2D& pose) const {
-  if (!(points.weight_sum > 0)) return 0.0;
+  if (!(points.fine.weight_sum > 0)) return 0.0;
   const Level& l = coarse_.at(static_cast<size_t>(level - 1));
   const int width = l.width;
   const uint8_t* cells = l.cells.data();
@@ -183,7 +181,7 @@ double MatchPyramid::regionScore(int level, const Points& points, const Pose2D& 
                     const uint8_t* p = cells + i;
                     return std::max(std::max(p[0], p[1]), std::max(p[width], p[width + 1]));
                   });
-  return num / (255.0 * points.weight_sum);
+  return num / (255.0 * points.fine.weight_sum);
 }
 
 }  // namespace fuzzy_slam
