@@ -58,9 +58,15 @@ LOGS = {
                       'the base (its truth holds the base)'),
     'sim': dict(sensor='urg04lx', args=[], laser_on_base=[0.145, 0.0, 0.0],
                 why='scripts/fuzzy_slam_sim\'s URG-04LX, 0.145 m ahead of the base'),
+    'sim_campus': dict(sensor='sick_lms', args=[], laser_on_base=[0.2, 0.0, 0.0],
+                       why='scripts/fuzzy_slam_sim\'s SICK LMS on the campus: 361 beams, PARAM '
+                           'laser_front_laser_resolution 0.5 and fov 180; no-return 81.91 m; PARAM '
+                           'robot_frontlaser_offset 0.2'),
 }
 
 SHARED = ['intel', 'infinite_corridor', 'belgioioso', 'freiburg_101', 'orebro', 'seattle', 'urg', 'simul']
+# The cases whose loop-closure-off twin runs by default: the shared logs and the campus.
+OFF_TWINS = SHARED + ['sim_campus']
 LAPS, PASSES = 10, 5
 
 
@@ -143,11 +149,18 @@ def cases(data, derived):
         derived + '/ic_odom2.log.gz', ic[1], derived + '/ic_odom2.odom.tum', targets=[T_NO_WRONG_LOOP],
         make=(['double_odometry_error.py', ic[0], ic[1], derived + '/ic_odom2.log.gz'],
               [ic[0], ic[1]], ['.log.gz', '.odom.tum']))
+    # The simulated logs are made by the simulator and bench/sim_log.py.
+    sim_sources = glob.glob(os.path.join(REPO, 'scripts', 'fuzzy_slam_sim', '*.py')) + \
+        [os.path.join(REPO, 'bench', 'sim_log.py')]
     sim = derived + '/sim_loop%d' % LAPS
     add('sim_loop', 'simulated corridor loop, %d laps' % LAPS, 'sim', sim + '.log.gz', sim + '.gt.tum',
         sim + '.odom.tum', targets=[T_NO_WRONG_LOOP],
-        make=(['sim_long_loop.py', sim, '--laps', str(LAPS), '--odometry-error', '2'],
-              glob.glob(os.path.join(REPO, 'scripts', 'fuzzy_slam_sim', '*.py')), ['.log.gz', '.gt.tum', '.odom.tum']))
+        make=(['sim_long_loop.py', sim, '--laps', str(LAPS), '--odometry-error', '2'], sim_sources,
+              ['.log.gz', '.gt.tum', '.odom.tum']))
+    campus = derived + '/sim_campus'
+    add('sim_campus', 'simulated outdoor campus, SICK LMS 80 m, 1.6 km', 'sim_campus', campus + '.log.gz',
+        campus + '.gt.tum', campus + '.odom.tum', targets=[t_ate_median(0.3), t_rss(300), t_cpu(1.5), T_NO_WRONG_LOOP],
+        make=(['sim_campus.py', campus, '--seed', '1'], sim_sources, ['.log.gz', '.gt.tum', '.odom.tum']))
     x5 = derived + '/intel_x%d' % PASSES
     add('intel_x5', 'intel played %d times in a row' % PASSES, 'intel', x5 + '.log.gz', x5 + '.gt.tum',
         x5 + '.odom.tum', targets=[t_memory_ratio(1.3), T_NO_WRONG_LOOP],
@@ -251,7 +264,7 @@ def main():
     ap.add_argument('--command', default='bash bench/run_scale.sh')
     ap.add_argument('--section', default=SECTION, help='heading of the section written')
     ap.add_argument('--cases', default='', help='case names to run (default: every loop closure case and '
-                    'the loop-closure-off twins of the shared logs)')
+                    'the loop-closure-off twins of the shared logs and the campus)')
     a = ap.parse_args()
     commit = code_version()
     load_start = os.getloadavg()[0]
@@ -259,7 +272,7 @@ def main():
     derived = os.path.join(a.out, 'derived')
     every = with_twins(cases(a.data, derived))
     wanted = a.cases.split() or [c['name'] for c in every if not c['name'].endswith('_off')] + \
-        [n + '_off' for n in SHARED]
+        [n + '_off' for n in OFF_TWINS]
     unknown = sorted(set(wanted) - {c['name'] for c in every})
     if unknown:
         sys.exit('run_scale.py: unknown case(s) %s (known: %s)' % (' '.join(unknown),
@@ -394,6 +407,7 @@ def main():
     lines += ['', 'Harder cases, made from the data under bench/out (never committed): every second scan dropped '
               '(`--keep-every 2`); the odometry error doubled (`bench/double_odometry_error.py`); %d laps of the '
               'simulated corridor loop with twice the simulator\'s odometry error (`bench/sim_long_loop.py`); '
+              'a 1.6 km figure-of-eight drive on a simulated outdoor campus seen by a SICK LMS (`bench/sim_campus.py`); '
               'intel played %d times in a row (`bench/repeat_log.py`: the same scans, the odometry carried on '
               'across the joins). The accepted edges on the map: loops.png in each run\'s directory, e.g. '
               'bench/out/scale/infinite_corridor/seed1/loops.png.' % (LAPS, PASSES),

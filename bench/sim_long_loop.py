@@ -10,17 +10,17 @@ Writes OUT_PREFIX.log.gz (CARMEN ROBOTLASER1 lines: ranges, laser and robot pose
 odometry), OUT_PREFIX.gt.tum (true laser poses) and OUT_PREFIX.odom.tum (laser poses by
 odometry)."""
 import argparse
-import dataclasses
 import gzip
 import os
 import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', 'scripts'))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import sim_log  # noqa: E402
 from fuzzy_slam_sim.laser_model import beam_angles  # noqa: E402
-from fuzzy_slam_sim.odometry import OdometryNoiseParams  # noqa: E402
+from fuzzy_slam_sim.odometry import OdometryNoiseParams, scaled_noise  # noqa: E402
 from fuzzy_slam_sim.route import RouteParams  # noqa: E402
-from fuzzy_slam_sim.simulation import SimParams, Simulation, compose  # noqa: E402
-from fuzzy_slam_sim.tum import TumWriter  # noqa: E402
+from fuzzy_slam_sim.simulation import SimParams, Simulation  # noqa: E402
 
 
 def main():
@@ -30,38 +30,22 @@ def main():
     ap.add_argument('--odometry-error', type=float, default=2.0)
     ap.add_argument('--seed', type=int, default=1)
     a = ap.parse_args()
-    base = OdometryNoiseParams()
-    odo = dataclasses.replace(
-        base, track_scale=1.0 + a.odometry_error * (base.track_scale - 1.0),
-        left_scale=1.0 + a.odometry_error * (base.left_scale - 1.0),
-        right_scale=1.0 + a.odometry_error * (base.right_scale - 1.0),
-        slip_sigma=a.odometry_error * base.slip_sigma)
+    odo = scaled_noise(OdometryNoiseParams(), a.odometry_error)
     sim = Simulation(SimParams(seed=a.seed, route=RouteParams(laps=a.laps), odometry_noise=odo))
     angles = beam_angles(sim.spec)
     step = angles[1] - angles[0]
-    os.makedirs(os.path.dirname(os.path.abspath(a.out_prefix)), exist_ok=True)
-    gt, odom_tum = TumWriter(a.out_prefix + '.gt.tum'), TumWriter(a.out_prefix + '.odom.tum')
     n = 0
     with gzip.open(a.out_prefix + '.log.gz', 'wt') as f:
         f.write('# simulated corridor loop, %g laps, odometry error x%g, seed %d\n'
                 % (a.laps, a.odometry_error, a.seed))
-        while not sim.finished:
-            state = sim.tick()
-            if not sim.sweep_due:
-                continue
-            ranges = sim.render(state.true_pose) / 1000.0
-            laser_odom = sim.laser_pose(state.odom_pose)
-            t = state.sim_time
+        for t, state, ranges_mm, laser_odom in sim_log.sweeps(sim, a.out_prefix):
+            ranges = ranges_mm / 1000.0
             f.write('ROBOTLASER1 0 %.9f %.9f %.9f 5.6 0.01 0 %d %s 0 %.6f %.6f %.6f %.6f %.6f %.6f '
                     '0 0 0 0 0 %.6f sim %.6f\n'
                     % (angles[0], angles[-1] - angles[0] + step, step, len(ranges),
                        ' '.join('%.3f' % r for r in ranges), laser_odom[0], laser_odom[1], laser_odom[2],
                        state.odom_pose[0], state.odom_pose[1], state.odom_pose[2], t, t))
-            gt.write(t, compose(state.true_pose, sim.params.laser_mount))
-            odom_tum.write(t, laser_odom)
             n += 1
-    gt.close()
-    odom_tum.close()
     print('%s: %d scans, route %.1f m' % (a.out_prefix, n, sim.route.length))
 
 

@@ -1,7 +1,7 @@
 // Runs the unit tests of bench/score.py (self-check against itself and a
-// rigidly moved copy, known errors) and of bench/repeat_log.py inside the
-// gtest suite, and the scorer's own --self-check on the intel reference when
-// the data is there.
+// rigidly moved copy, known errors), of bench/repeat_log.py and of the
+// simulated campus (bench/test_sim_campus.py) inside the gtest suite, and
+// the scorer's own --self-check on the intel reference when the data is there.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -23,6 +23,10 @@ TEST(BenchScorer, PythonUnitTests) {
 
 TEST(BenchScorer, RepeatLogUnitTests) {
   EXPECT_EQ(run("/usr/bin/python3 " + kSource + "/bench/test_repeat_log.py"), 0);
+}
+
+TEST(BenchScorer, SimCampusUnitTests) {
+  EXPECT_EQ(run("/usr/bin/python3 " + kSource + "/bench/test_sim_campus.py"), 0);
 }
 
 TEST(BenchScorer, SelfCheckOnIntelReference) {

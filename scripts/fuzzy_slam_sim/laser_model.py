@@ -49,3 +49,43 @@ def render_sweep(world, laser_pose, rng, noise: UrgNoiseParams = UrgNoiseParams(
     dropped = rng.random(r.shape) < p_drop
     valid = hit & ~dropped & (measured >= noise.min_range_mm) & (measured <= noise.max_range_mm)
     return np.where(valid, measured, 0)
+
+
+@dataclass
+class SickSpec:
+    """A SICK LMS 291 as CARMEN logs it: `beams` readings over `fov_deg` in front, the first
+    at -fov/2 (right), ranges in metres; a beam without an echo within `max_range` reads
+    `no_return` (the 8191 cm the device reports, 81.91 m in the logs)."""
+
+    beams: int = 361
+    fov_deg: float = 180.0
+    max_range: float = 80.0
+    no_return: float = 81.91
+    sigma: float = 0.012  # m, Gaussian range noise (mm mode: ~1 cm statistical + systematic)
+    dropout_probability: float = 0.002  # per beam, anywhere
+    far_dropout_start: float = 50.0  # m: beyond, weak echoes are lost more and more often
+    far_dropout_at_max: float = 0.3  # the dropout probability at max_range
+    grazing_cos: float = 0.1  # below this |cos(incidence)| (~84 deg) echoes get weak
+    grazing_dropout_probability: float = 0.5
+
+
+def sick_beam_angles(spec: SickSpec = SickSpec()):
+    """Angle of each beam relative to the sensor's x axis (radians), right to left."""
+    half = math.radians(spec.fov_deg) / 2.0
+    return np.linspace(-half, half, spec.beams)
+
+
+def render_sick_sweep(world, laser_pose, rng, spec: SickSpec = SickSpec()):
+    """Ranges in metres (float array, one per beam) seen from laser_pose (x, y, yaw); beams
+    without an echo (nothing within max_range, or the echo lost) read spec.no_return."""
+    x, y, yaw = laser_pose
+    r, cos_inc = world.cast((x, y), sick_beam_angles(spec) + yaw, spec.max_range)
+    hit = np.isfinite(r)
+    r = np.where(hit, r, 0.0)
+    measured = r + rng.normal(0.0, spec.sigma, size=r.shape)
+    far = np.clip((r - spec.far_dropout_start) / (spec.max_range - spec.far_dropout_start), 0.0, 1.0)
+    p_drop = spec.dropout_probability + far * spec.far_dropout_at_max
+    p_drop = np.where(cos_inc < spec.grazing_cos, spec.grazing_dropout_probability, p_drop)
+    dropped = rng.random(r.shape) < p_drop
+    valid = hit & ~dropped & (measured > 0.0) & (measured < spec.max_range)
+    return np.where(valid, measured, spec.no_return)

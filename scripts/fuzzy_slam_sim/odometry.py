@@ -5,6 +5,7 @@ way encoders are (slightly wrong wheel radii and track width = systematic drift,
 random slip growing with the distance rolled), and integrated back into a pose. Seeded,
 so a run is reproducible."""
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -18,6 +19,14 @@ class OdometryNoiseParams:
     right_scale: float = 0.9992
     track_scale: float = 1.02  # effective track / nominal: turns come out ~2 % short
     slip_sigma: float = 0.003  # m per sqrt(m) rolled, each wheel
+
+
+def scaled_noise(base: OdometryNoiseParams, factor):
+    """base with every error (wheel radii, track width, slip) `factor` times as large."""
+    return dataclasses.replace(
+        base, track_scale=1.0 + factor * (base.track_scale - 1.0),
+        left_scale=1.0 + factor * (base.left_scale - 1.0),
+        right_scale=1.0 + factor * (base.right_scale - 1.0), slip_sigma=factor * base.slip_sigma)
 
 
 def relative_motion(p0, p1):

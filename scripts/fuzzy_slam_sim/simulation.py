@@ -1,5 +1,5 @@
 """The simulated robot run: exact motion along the scripted route, wheel odometry, and
-URG sweeps of the world from the true laser pose, paced against wall time (no /clock).
+laser sweeps (URG-04LX, or SICK LMS: SimParams.laser) of the world from the true laser pose, paced against wall time (no /clock).
 
 `SimulationRun.run` drives everything; callers hook in through `on_tick` (every physics
 step: publish odometry/tf/truth) and `on_sweep` (every scan: hand it to the emulator).
@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .laser_model import UrgNoiseParams, render_sweep
+from .laser_model import SickSpec, UrgNoiseParams, render_sick_sweep, render_sweep
 from .odometry import OdometryNoiseParams, WheelOdometry
 from .route import Route, RouteDriver, RouteParams
 from .urg_device import Sweep, UrgSpec
@@ -30,6 +30,8 @@ class SimParams:
     laser_mount: tuple = (0.145, 0.0, 0.0)  # laser pose in base_link (x, y, yaw)
     route: RouteParams = field(default_factory=RouteParams)
     laser_noise: UrgNoiseParams = field(default_factory=UrgNoiseParams)
+    laser: str = "urg04lx"  # or "sick_lms" (render gives metres, `sick` its geometry and noise)
+    sick: SickSpec = field(default_factory=SickSpec)
     odometry_noise: OdometryNoiseParams = field(default_factory=OdometryNoiseParams)
 
 
@@ -53,12 +55,14 @@ class Simulation:
     """Deterministic given the seed: same params, same truth, odometry and scans."""
 
     def __init__(self, params: SimParams = SimParams()):
+        if params.laser not in ("urg04lx", "sick_lms"):
+            raise ValueError("unknown laser %r (known: urg04lx, sick_lms)" % params.laser)
         if params.world not in WORLDS:
             raise ValueError("unknown world %r (known: %s)" % (params.world, ", ".join(WORLDS)))
         self.params = params
         self.spec = UrgSpec()
         self.world = WORLDS[params.world]()
-        self.route = Route(self.world.route_waypoints, (0.0, 0.0), params.route)
+        self.route = Route(self.world.route_waypoints, self.world.route_start, params.route)
         self.driver = RouteDriver(self.route)
         self.true_pose = self.route.pose_at(0.0)
         self.odometry = WheelOdometry(self.true_pose, params.odometry_noise, seed=params.seed)
@@ -99,7 +103,11 @@ class Simulation:
         return compose(base_pose, self.params.laser_mount)
 
     def render(self, base_pose):
-        """682 ranges (mm) the URG measures from the robot at base_pose."""
+        """What the laser measures from the robot at base_pose: the URG's 682 ranges (mm), or
+        the SICK's beams (metres, no-return = its no_return value)."""
+        if self.params.laser == "sick_lms":
+            return render_sick_sweep(self.world, self.laser_pose(base_pose), self._laser_rng,
+                                     self.params.sick)
         return render_sweep(self.world, self.laser_pose(base_pose), self._laser_rng,
                             self.params.laser_noise, self.spec)
 

@@ -1,6 +1,7 @@
-"""The simulated building: a closed rectangular passage (a corridor loop) with boxes,
-cabinets, pillars and door recesses along its walls, like the corridor with obstacles
-and the closed passage of the paper's experiments (its Figures 11-13).
+"""The simulated worlds. The building: a closed rectangular passage (a corridor loop) with
+boxes, cabinets, pillars and door recesses along its walls, like the corridor with obstacles
+and the closed passage of the paper's experiments (its Figures 11-13). The campus: an outdoor
+site of buildings, fences, trees and open squares for a long-range laser (campus_world).
 
 Geometry is a set of wall segments plus circular pillars; `cast` intersects many rays at
 once (numpy) and returns the range and the incidence cosine of each hit.
@@ -17,6 +18,7 @@ class World:
     circles: np.ndarray  # (K, 3): cx cy r
     route_waypoints: list = field(default_factory=list)  # corridor centre line (closed)
     name: str = "world"
+    route_start: tuple = (0.0, 0.0)  # where the drive starts, on the first leg
 
     def cast(self, origin, angles, max_range):
         """Ranges (inf = no hit within max_range) and |cos incidence| for rays from
@@ -141,4 +143,99 @@ def corridor_loop_world(bay=False):
                  "corridor_bay" if bay else "corridor_loop")
 
 
-WORLDS = {"corridor_loop": corridor_loop_world, "corridor_bay": lambda: corridor_loop_world(bay=True)}
+def _regular_polygon(cx, cy, radius, sides, rotation=0.0):
+    a = rotation + 2.0 * np.pi * np.arange(sides) / sides
+    return list(zip(cx + radius * np.cos(a), cy + radius * np.sin(a)))
+
+
+def _rotated_box(cx, cy, length, width, yaw):
+    c, s = np.cos(yaw), np.sin(yaw)
+    corners = [(-length / 2, -width / 2), (length / 2, -width / 2), (length / 2, width / 2),
+               (-length / 2, width / 2)]
+    return [(cx + c * x - s * y, cy + s * x + c * y) for x, y in corners]
+
+
+# The campus's road grid: centre lines x = CAMPUS_ROADS_X, y = CAMPUS_ROADS_Y (metres), each
+# road's half width; the route drives on the centre lines.
+CAMPUS_ROADS_X = ((0.0, 5.0), (130.0, 8.0), (260.0, 6.0), (390.0, 4.0))
+CAMPUS_ROADS_Y = ((0.0, 7.0), (120.0, 10.0), (240.0, 6.0))
+# The open square: the block between the roads x = 130..260, y = 0..120 holds only a
+# pavilion, trees and lamp posts.
+CAMPUS_SQUARE = (130.0, 0.0, 260.0, 120.0)
+CAMPUS_PAVILION = (190.0, 55.0, 200.0, 65.0)
+
+
+def campus_buildings():
+    """The buildings as polygons (10-60 m sides): two to four per block, none on the square."""
+    return [
+        # Block x 0..130, y 0..120.
+        [(12, 14), (62, 14), (62, 34), (34, 34), (34, 62), (12, 62)],  # L
+        [(78, 16), (116, 16), (116, 48), (78, 48)],
+        _regular_polygon(88, 84, 17, 6),  # hexagon
+        [(14, 80), (40, 80), (40, 104), (14, 104)],
+        # Block x 260..390, y 0..120.
+        [(272, 14), (332, 14), (332, 56), (318, 56), (318, 30), (286, 30), (286, 56), (272, 56)],  # U
+        _rotated_box(352, 84, 40, 18, np.radians(25)),
+        _regular_polygon(296, 88, 15, 5, np.radians(90)),  # pentagon
+        # Block x 0..130, y 120..240.
+        [(12, 134), (68, 134), (68, 164), (12, 164)],
+        _rotated_box(96, 200, 25, 25, np.radians(30)),
+        [(14, 186), (46, 186), (46, 226), (14, 226)],
+        # Block x 130..260, y 120..240.
+        [(146, 140), (206, 140), (206, 158), (184, 158), (184, 200), (168, 200), (168, 158),
+         (146, 158)],  # T
+        _regular_polygon(230, 205, 16, 8, np.radians(22.5)),  # octagon
+        # Block x 260..390, y 120..240 (the route drives round it).
+        [(274, 136), (334, 136), (334, 156), (274, 156)],
+        [(346, 136), (380, 136), (380, 196), (364, 196), (364, 152), (346, 152)],  # L
+        [(276, 178), (318, 178), (318, 226), (276, 226)],
+    ]
+
+
+def campus_world():
+    """An outdoor campus some 420 m x 270 m for a SICK LMS (80 m): fifteen buildings in six
+    blocks between a grid of roads 8-20 m wide, an open square, fences and walls along parts
+    of the edge (beyond it nothing: beams find no return), rows of trees along the main avenue
+    (y = 120), lamp posts along the road x = 130 and trees scattered over the square.
+
+    The route (CCW corners, 1500 m a lap) is a figure of eight on the road centre lines: east
+    along y = 0, north on x = 260, round the block x 260..390, y 120..240, west along the
+    avenue (crossing its own path at (260, 120) 500 m after it first passed there), north on
+    x = 130, west along y = 240 and south on x = 0 back to the start at (20, 0)."""
+    segments = []
+    for polygon in campus_buildings():
+        segments += _polygon_segments(polygon)
+    segments += _box(*CAMPUS_PAVILION)
+    # Fences, walls and hedges (open line strings) along parts of the edge, with gates; a
+    # garden wall on the square. The south-east and the far east stay open.
+    for x0, y0, x1, y1 in [(-20, -16, 200, -16), (215, -16, 330, -16), (-12, 20, -12, 104),
+                           (-12, 136, -12, 230), (-12, 256, 90, 256), (100, 256, 200, 256),
+                           (210, 256, 300, 256), (405, 150, 405, 250), (150, 100, 205, 100)]:
+        segments.append((x0, y0, x1, y1))
+    trees = []
+    # The avenue's two rows of trees, 12 m either side of its centre line, every 15 m,
+    # none on a crossing.
+    for x in np.arange(15.0, 385.0, 15.0):
+        if min(abs(x - rx) for rx, _ in CAMPUS_ROADS_X) > 12.0:
+            trees += [(x, 108.0, 0.3), (x, 132.0, 0.3)]
+    # Lamp posts along the road x = 130, 10 m east of its centre line.
+    for y in np.arange(20.0, 240.0, 25.0):
+        if abs(y - 120.0) > 14.0:
+            trees.append((140.0, y, 0.1))
+    # Trees scattered over the square (fixed: the world does not depend on the seed).
+    rng = np.random.default_rng(20)
+    x0, y0, x1, y1 = CAMPUS_SQUARE
+    while len(trees) < 90:
+        x, y = rng.uniform(x0 + 15, x1 - 15), rng.uniform(y0 + 15, y1 - 25)
+        px0, py0, px1, py1 = CAMPUS_PAVILION
+        if px0 - 5 < x < px1 + 5 and py0 - 5 < y < py1 + 5:
+            continue
+        trees.append((x, y, rng.uniform(0.2, 0.5)))
+    waypoints = [(0, 0), (260, 0), (260, 240), (390, 240), (390, 120), (130, 120), (130, 240),
+                 (0, 240)]
+    return World(np.array(segments, dtype=float), np.array(trees, dtype=float), waypoints,
+                 "campus", route_start=(20.0, 0.0))
+
+
+WORLDS = {"corridor_loop": corridor_loop_world, "corridor_bay": lambda: corridor_loop_world(bay=True),
+          "campus": campus_world}
