@@ -263,6 +263,8 @@ def main():
     ap.add_argument('--jobs', type=int, default=1)
     ap.add_argument('--command', default='bash bench/run_scale.sh')
     ap.add_argument('--section', default=SECTION, help='heading of the section written')
+    ap.add_argument('--extra-args', default='', help='arguments added to every run, e.g. '
+                    '"--param registration/prior_weight=0.1" (default: none)')
     ap.add_argument('--cases', default='', help='case names to run (default: every loop closure case and '
                     'the loop-closure-off twins of the shared logs and the campus)')
     a = ap.parse_args()
@@ -291,6 +293,7 @@ def main():
             make_derived(c)
         if a.seeds:
             c['seeds'] = [int(s) for s in a.seeds.split()]
+        c['args'] = c['args'] + a.extra_args.split()
         todo.append(c)
 
     # Every run, one at a time unless --jobs; the first pass of a repeated log alone as well.
