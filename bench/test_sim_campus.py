@@ -21,7 +21,7 @@ import score  # noqa: E402
 import sim_campus  # noqa: E402
 from fuzzy_slam_sim.laser_model import SickSpec, render_sick_sweep, sick_beam_angles  # noqa: E402
 from fuzzy_slam_sim.simulation import SimParams, Simulation  # noqa: E402
-from fuzzy_slam_sim.world import CAMPUS_PAVILION, WORLDS, campus_world  # noqa: E402
+from fuzzy_slam_sim.world import CAMPUS_PAVILION, CAMPUS_ROADS_X, CAMPUS_ROADS_Y, WORLDS, campus_world  # noqa: E402
 
 # sha256 of the corridor worlds' geometry and of their first 60 sweeps and odometry poses at seed 1,
 # taken from the simulator before the campus was added (commit aa84067).
@@ -106,6 +106,22 @@ class CampusRouteTest(unittest.TestCase):
         for x, y, _ in poses[::20]:
             r, _ = world.cast((x, y), angles, 3.0)
             self.assertGreater(r.min(), 2.5, 'too close to something at (%.1f, %.1f)' % (x, y))
+
+
+    def test_roads_are_clear_to_their_half_width(self):
+        world = campus_world()
+        widths = [2 * hw for _, hw in CAMPUS_ROADS_X + CAMPUS_ROADS_Y]
+        self.assertGreaterEqual(min(widths), 8.0)
+        self.assertLessEqual(max(widths), 20.0)
+        across = np.array([0.0, math.pi])
+        for rx, hw in CAMPUS_ROADS_X:
+            for y in np.arange(0.0, 240.1, 2.0):
+                r, _ = world.cast((rx, y), across, hw)
+                self.assertTrue(np.isinf(r).all(), 'road x = %g blocked at y = %g' % (rx, y))
+        for ry, hw in CAMPUS_ROADS_Y:
+            for x in np.arange(0.0, 390.1, 2.0):
+                r, _ = world.cast((x, ry), across + math.pi / 2, hw)
+                self.assertTrue(np.isinf(r).all(), 'road y = %g blocked at x = %g' % (ry, x))
 
 
 class CampusLogTest(unittest.TestCase):

@@ -1,5 +1,6 @@
 """The simulated robot run: exact motion along the scripted route, wheel odometry, and
-laser sweeps (URG-04LX, or SICK LMS: SimParams.laser) of the world from the true laser pose, paced against wall time (no /clock).
+laser sweeps (URG-04LX, or SICK LMS: SimParams.laser) of the world from the true laser pose,
+paced against wall time (no /clock).
 
 `SimulationRun.run` drives everything; callers hook in through `on_tick` (every physics
 step: publish odometry/tf/truth) and `on_sweep` (every scan: hand it to the emulator).
