@@ -3,6 +3,7 @@
 #include <mrpt/obs/CObservation2DRangeScan.h>
 #include <pluginlib/class_list_macros.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -29,6 +30,9 @@ constexpr size_t kStalledScans = 5;
 constexpr const char* kSimTimeFix =
     "/use_sim_time is true (left by a bag replay?) and no /clock advances it; in driver mode run "
     "`rosparam set /use_sim_time false` and restart fuzzy_slam";
+double msSince(const ros::WallTime& t) {
+  return (ros::WallTime::now() - t).toSec() * 1e3;
+}
 }  // namespace
 
 FuzzySlamNodelet::~FuzzySlamNodelet() {
@@ -199,6 +203,12 @@ void FuzzySlamNodelet::cmdVelCallback(const geometry_msgs::Twist::ConstPtr& msg)
 void FuzzySlamNodelet::scanCallback(const sensor_msgs::LaserScan::ConstPtr& msg) {
   {
     std::lock_guard<std::mutex> lock(stats_mutex_);
+    // A publisher numbers its messages: a jump forward is scans lost on the
+    // way (a seq that does not advance says nothing: a restart, or no numbers).
+    const uint32_t seq = msg->header.seq;
+    if (stats_.last_seq && seq > *stats_.last_seq + 1)
+      stats_.scans_lost += seq - *stats_.last_seq - 1;
+    stats_.last_seq = seq;
     ++stats_.received;
     ++stats_.window_count;
     stats_.last_scan_wall = ros::WallTime::now();
@@ -295,7 +305,13 @@ bool FuzzySlamNodelet::processScan(Scan scan, const std::string& laser_frame,
     stats_.consecutive_tf_skipped = 0;
   }
 
+  const ros::WallTime asked = ros::WallTime::now();
   std::lock_guard<std::mutex> lock(mapper_mutex_);
+  {
+    const double waited = (ros::WallTime::now() - asked).toSec() * 1e3;
+    std::lock_guard<std::mutex> slock(stats_mutex_);
+    stats_.scan_wait_max_ms = std::max(stats_.scan_wait_max_ms, waited);
+  }
   if (!checkTime(scan.stamp)) return false;
   last_stamp_ = scan.stamp;
   // The command as the scan arrives (a scan that waits for the sensor keeps it).
@@ -420,8 +436,14 @@ bool FuzzySlamNodelet::mapScan(PendingScan in) {
     // unless one went out less than map_update_interval ago (the timer sends
     // it then: the rate of `map` stays bounded when loops close often).
     optimizations_seen_ = mapper_->submapGraph().optimizations();
-    if ((ros::WallTime::now() - map_sent_at_).toSec() >= options_.map_update_interval)
-      publishMaps(true);
+    if ((ros::WallTime::now() - map_sent_at_).toSec() >= options_.map_update_interval) {
+      LockHold hold;
+      hold.by = "scan callback after a loop closed";
+      const ros::WallTime t0 = ros::WallTime::now();
+      publishMaps(true, &hold);
+      hold.total_ms = msSince(t0);
+      noteHold(hold);
+    }
     tf_->broadcast(ros::Time::now(), ros::Duration(options_.transform_publish_period));
   }
   if (!map_published_ && r.map_updated) publishMaps(true);
@@ -542,15 +564,38 @@ void FuzzySlamNodelet::publishTransform(const ros::WallTimerEvent&) {
 }
 
 void FuzzySlamNodelet::publishMapsTimer(const ros::WallTimerEvent&) {
+  LockHold hold;
+  hold.by = "map timer";
+  const ros::WallTime t0 = ros::WallTime::now();
   std::lock_guard<std::mutex> lock(mapper_mutex_);
-  publishMaps(false);
+  publishMaps(false, &hold);
+  hold.total_ms = (ros::WallTime::now() - t0).toSec() * 1e3;
+  noteHold(hold);
 }
 
-void FuzzySlamNodelet::publishMaps(bool force) {
+std::string FuzzySlamNodelet::LockHold::text() const {
+  char buf[200];
+  std::snprintf(buf, sizeof(buf),
+                "%s: %.1f ms (drawing %.1f, copying %.1f, converting %.1f, publishing %.1f)", by,
+                total_ms, draw_ms, copy_ms, convert_ms, publish_ms);
+  return buf;
+}
+
+void FuzzySlamNodelet::noteHold(const LockHold& hold) {
+  std::lock_guard<std::mutex> lock(stats_mutex_);
+  if (hold.total_ms > stats_.longest_hold.total_ms) stats_.longest_hold = hold;
+}
+
+void FuzzySlamNodelet::publishMaps(bool force, LockHold* hold) {
   // Caller holds mapper_mutex_.
   // What goes out shows every submap where the graph puts it: the parts a
   // loop correction left away from the robot are drawn first.
+  LockHold scratch;
+  if (!hold) hold = &scratch;
+  ros::WallTime t = ros::WallTime::now();
   mapper_->drawStale();
+  hold->draw_ms += msSince(t);
+  t = ros::WallTime::now();
   const ros::Time stamp = ros::Time::now();
   const FuzzyGrid& grid = mapper_->map();
   const uint64_t version = mapper_->mapVersion();
@@ -560,6 +605,8 @@ void FuzzySlamNodelet::publishMaps(bool force) {
     nav_msgs::OccupancyGrid map =
         toOccupancyGrid(*mapper_, options_.map_frame, stamp,
                         io::occupancyStep(grid, static_cast<size_t>(options_.map_max_cells)));
+    hold->convert_ms += msSince(t);
+    t = ros::WallTime::now();
     map_pub_.publish(map);
     map_sent_at_ = ros::WallTime::now();
     map_metadata_pub_.publish(map.info);
@@ -582,7 +629,12 @@ void FuzzySlamNodelet::publishMaps(bool force) {
       continue;
     }
     if (!changed && out.sent == version) continue;
-    out.pub.publish(toFuzzyLayerGrid(grid, out.layer, options_.map_frame, stamp));
+    hold->publish_ms += msSince(t);
+    t = ros::WallTime::now();
+    nav_msgs::OccupancyGrid msg = toFuzzyLayerGrid(grid, out.layer, options_.map_frame, stamp);
+    hold->convert_ms += msSince(t);
+    t = ros::WallTime::now();
+    out.pub.publish(msg);
     out.sent = version;
   }
   if (graph_pub_) {
@@ -592,6 +644,7 @@ void FuzzySlamNodelet::publishMaps(bool force) {
       graph_sent_ = version;
     }
   }
+  hold->publish_ms += msSince(t);
   published_version_ = version;
   map_dirty_ = false;
   map_published_ = !grid.empty();
@@ -600,9 +653,17 @@ void FuzzySlamNodelet::publishMaps(bool force) {
 // ----------------------------------------------------------------- services
 
 bool FuzzySlamNodelet::dynamicMap(nav_msgs::GetMap::Request&, nav_msgs::GetMap::Response& res) {
+  LockHold hold;
+  hold.by = "dynamic_map";
+  const ros::WallTime t0 = ros::WallTime::now();
   std::lock_guard<std::mutex> lock(mapper_mutex_);
   mapper_->refreshMap();  // the whole map where the graph puts it, at full resolution
+  hold.draw_ms = msSince(t0);
+  const ros::WallTime t1 = ros::WallTime::now();
   res.map = toOccupancyGrid(*mapper_, options_.map_frame, ros::Time::now());
+  hold.convert_ms = msSince(t1);
+  hold.total_ms = msSince(t0);
+  noteHold(hold);
   return true;
 }
 
@@ -611,8 +672,14 @@ bool FuzzySlamNodelet::saveMap(fuzzy_slam::SaveMap::Request& req,
   const std::string prefix = req.path.empty() ? options_.map_file_prefix : req.path;
   std::lock_guard<std::mutex> lock(mapper_mutex_);
   try {
-    if (mapper_->refreshMap()) publishMaps(true);  // saved and published: the latest corrections
+    LockHold hold;
+    hold.by = "save_map";
+    const ros::WallTime t0 = ros::WallTime::now();
+    if (mapper_->refreshMap())
+      publishMaps(true, &hold);  // saved and published: the latest corrections
     res.files = saveMapFiles(*mapper_, prefix);
+    hold.total_ms = msSince(t0);
+    noteHold(hold);
     res.success = true;
     res.message = "wrote " + std::to_string(res.files.size()) + " files with prefix " + prefix;
     NODELET_INFO("fuzzy_slam: %s", res.message.c_str());
@@ -728,6 +795,7 @@ void FuzzySlamNodelet::diagnoseInput(diagnostic_updater::DiagnosticStatusWrapper
   stat.add("consecutive scans skipped (tf)", stats_.consecutive_tf_skipped);
   stat.add("time resets", stats_.time_resets);
   stat.add("scans with a stamp that did not advance", stats_.stalled_stamps);
+  stat.add("scans lost (header.seq gaps)", stats_.scans_lost);
   stat.add("clock problem", stats_.clock_problem);
   stat.add("last problem", stats_.last_problem);
 }
@@ -762,6 +830,9 @@ void FuzzySlamNodelet::diagnoseMapping(diagnostic_updater::DiagnosticStatusWrapp
   stat.add("processing time mean (ms)",
            processed ? stats_.total_processing_ms / static_cast<double>(processed) : 0.0);
   stat.add("registration score", stats_.last_score);
+  stat.add("longest wait of a scan for the mapper (ms)", stats_.scan_wait_max_ms);
+  stat.add("longest hold of the mapper by an output (ms)", stats_.longest_hold.total_ms);
+  stat.add("longest hold of the mapper by an output", stats_.longest_hold.text());
   stat.add("paused", paused_ ? "true" : "false");
 }
 

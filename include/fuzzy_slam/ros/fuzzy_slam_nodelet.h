@@ -86,7 +86,15 @@ class FuzzySlamNodelet : public nodelet::Nodelet {
 
   void publishTransform(const ros::WallTimerEvent&);
   void publishMapsTimer(const ros::WallTimerEvent&);
-  void publishMaps(bool force);
+  // How long an output (the map timer, a service) held the mapper lock, and
+  // on what (ms): diagnostics "mapping" keeps the longest.
+  struct LockHold {
+    const char* by = "";
+    double total_ms = 0.0, draw_ms = 0.0, copy_ms = 0.0, convert_ms = 0.0, publish_ms = 0.0;
+    std::string text() const;
+  };
+  void noteHold(const LockHold& hold);
+  void publishMaps(bool force, LockHold* hold = nullptr);
   void publishPose(const MapperResult& r, const ros::Time& stamp);
 
   bool dynamicMap(nav_msgs::GetMap::Request& req, nav_msgs::GetMap::Response& res);
@@ -195,6 +203,13 @@ class FuzzySlamNodelet : public nodelet::Nodelet {
     size_t relocalizations = 0;
     Pose2D relocalized_at;
     int global_search_bounds = 0;
+    // Scans lost before the callback (header.seq gaps: the subscription queue
+    // overflowed, or the publisher dropped them), and the last seq seen.
+    size_t scans_lost = 0;
+    std::optional<uint32_t> last_seq;
+    // The mapper lock: a scan's longest wait for it, an output's longest hold.
+    double scan_wait_max_ms = 0.0;
+    LockHold longest_hold;
   } stats_;
 };
 
