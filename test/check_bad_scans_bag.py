@@ -3,7 +3,9 @@
 simulated robot (a URG-04LX's LaserScans, odometry on /tf) with ten malformed scans
 (angle_increment 0 or NaN, a wrong range count, inverted range limits) is mapped by
 fuzzy_slam_offline and played with /clock into the nodelet: both reject the same ten scans
-for the same reasons, and count them as rejected scans, not registration failures."""
+for the same reasons, and count them as rejected scans, not registration failures. The bag's
+scans are numbered (header.seq) with a jump of LOST after scan SEQ_JUMP, as a queue that dropped
+scans on the way leaves them: the nodelet counts exactly LOST scans lost."""
 
 import json
 import math
@@ -29,6 +31,7 @@ from fuzzy_slam_sim.simulation import SimParams, Simulation  # noqa: E402
 SCANS = 100
 BAD = range(40, 50)  # scan indices spoilt
 T0 = 1000.0  # bag time of the simulation's start
+SEQ_JUMP, LOST = 70, 3  # header.seq skips LOST numbers before scan SEQ_JUMP
 
 
 def spoil(i, m):
@@ -63,6 +66,7 @@ def write_bag(path):
             m = LaserScan()
             m.header.stamp = stamp
             m.header.frame_id = "laser"
+            m.header.seq = scans + (LOST if scans >= SEQ_JUMP else 0)
             m.angle_min, m.angle_max = float(angles[0]), float(angles[-1])
             m.angle_increment = 2.0 * math.pi / sim.spec.ares
             m.range_min, m.range_max = 0.02, 5.6
@@ -117,6 +121,7 @@ class BadScansBag(unittest.TestCase):
         self.diag.wait_fresh()
         self.assertEqual(self.diag.number("scan input", "scans rejected (malformed)"), len(BAD))
         self.assertEqual(self.diag.value("scan input", "last problem"), offline[BAD[-1] + 1])
+        self.assertEqual(self.diag.number("scan input", "scans lost (header.seq gaps)"), 0)
         # ... then the rest, time going on.
         play = subprocess.run(PLAY + ["-r", "2", "-s", cut, bag], stdout=subprocess.PIPE,
                               stderr=subprocess.STDOUT, universal_newlines=True, timeout=600)
@@ -125,6 +130,7 @@ class BadScansBag(unittest.TestCase):
                               lambda v: v >= SCANS - len(BAD) - 5, timeout=120)
         self.diag.wait_fresh()
         self.assertEqual(self.diag.number("scan input", "scans rejected (malformed)"), len(BAD))
+        self.assertEqual(self.diag.number("scan input", "scans lost (header.seq gaps)"), LOST)
         placed = self.diag.number("mapping", "scans placed")
         print("offline: %d rejected, %d used, %d registration failures; nodelet: %d rejected, "
               "%d placed" % (summary["scans_rejected"], summary["scans_used"],

@@ -428,3 +428,76 @@ TEST(SubmapGraph, ARedrawDrawsAgainOnlyTheSubmapsThatMoved) {
   EXPECT_GT(some.worst_live, 0.0) << "some submap moved and was left where it was drawn";
   EXPECT_LE(some.worst_final, 0.005 + 1e-12);
 }
+
+namespace {
+// The two laps with what a loop correction left stale drawn after each scan
+// by `draw` (the map, whether it is stale), the trajectory and map out.
+template <typename Draw>
+std::pair<std::vector<TrajectoryEntry>, size_t> lapsDrawnBy(Mapper& m, Draw&& draw) {
+  size_t corrections = 0;
+  driveTwoLaps(m, [&] {
+    if (!m.submapGraph().stale()) return;
+    ++corrections;
+    draw(m);
+  });
+  while (m.drawStalePart(2)) {
+  }
+  return {m.trajectory(), corrections};
+}
+void expectSamePath(const std::vector<TrajectoryEntry>& a, const std::vector<TrajectoryEntry>& b) {
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a[i].base_pose.x, b[i].base_pose.x) << i;
+    ASSERT_EQ(a[i].base_pose.y, b[i].base_pose.y) << i;
+    ASSERT_EQ(a[i].base_pose.theta, b[i].base_pose.theta) << i;
+  }
+}
+}  // namespace
+
+TEST(SubmapGraph, ARebuildDrawnInSquaresIsTheRebuildDrawnAtOnce) {
+  // What an output draws with pauses for scans between (drawStalePart, two
+  // tiles a side: many parts) ends, cell for cell, as drawStale() at once:
+  // drawn in a row after a correction, and with the next scans mapped
+  // between the parts (one part per scan); the scans register on the same
+  // map, so the trajectories are the same bit for bit.
+  const MapperOptions o = twoLapOptions(0.0);
+  Mapper whole(o), parts(o), between(o);
+  const auto [whole_path, corrections] = lapsDrawnBy(whole, [](Mapper& m) { m.drawStale(); });
+  size_t drawn_in_a_row = 0, drawn_between = 0;
+  const auto parts_path = lapsDrawnBy(parts, [&](Mapper& m) {
+                            while (m.drawStalePart(2)) ++drawn_in_a_row;
+                            EXPECT_FALSE(m.submapGraph().stale());
+                          }).first;
+  size_t stale_while_mapping = 0;
+  const auto between_path = lapsDrawnBy(between, [&](Mapper& m) {
+                              drawn_between += m.drawStalePart(2);
+                              stale_while_mapping += m.submapGraph().stale();
+                            }).first;
+  std::printf("%zu corrections; %zu parts in a row, %zu between scans (%zu scans mapped then)\n",
+              corrections, drawn_in_a_row, drawn_between, stale_while_mapping);
+  ASSERT_GT(corrections, 0u);
+  EXPECT_GT(drawn_in_a_row, 2 * corrections) << "a correction drawn in several parts";
+  EXPECT_GT(stale_while_mapping, 0u) << "scans mapped between the parts";
+  for (const Mapper* m : {&parts, &between}) {
+    EXPECT_FALSE(m->submapGraph().stale());
+    EXPECT_EQ(m->map().tileCount(), whole.map().tileCount());
+    expectSameMap(m->map(), whole.map());
+  }
+  expectSamePath(parts_path, whole_path);
+  expectSamePath(between_path, whole_path);
+  // And the map is every scan drawn at the optimized poses.
+  FuzzyGrid all(o.local_map.resolution, o.unknown_level);
+  const_cast<SubmapGraph&>(between.submapGraph()).render(all);
+  expectSameMap(between.map(), all);
+}
+
+TEST(FuzzyGrid, ACopyHoldsEveryCellOfTheOriginal) {
+  // What an output converts away from the mapper (FuzzyGrid::copy).
+  const MapperOptions o = twoLapOptions(0.0);
+  Mapper m(o);
+  driveTwoLaps(m, [] {});
+  const FuzzyGrid c = m.map().copy();
+  EXPECT_EQ(c.tileCount(), m.map().tileCount());
+  EXPECT_EQ(c.resolution(), m.map().resolution());
+  expectSameMap(c, m.map());
+}

@@ -193,6 +193,8 @@ class FuzzyGrid {
   }
 
   void clear();
+  // A deep copy: an output converts it while the mapper goes on writing this one.
+  FuzzyGrid copy() const;
   bool empty() const { return tiles_.empty(); }
   friend class GridWindow;
   size_t tileCount() const { return tiles_.size(); }

@@ -213,6 +213,13 @@ class Mapper {
   // robot), without refreshMap's redraw of the smaller moves: what a published
   // map needs to show every submap where the graph puts it. Returns whether it drew.
   bool drawStale();
+  // refreshMap() for an output that lets scans in between: markRefresh()
+  // marks what refreshMap() draws, and drawStalePart() draws what is stale
+  // one square of part_tiles x part_tiles tiles per call
+  // (SubmapGraph::renderStalePart), the map ending as drawStale() leaves it;
+  // it returns whether it drew a part (false: nothing was left).
+  void markRefresh();
+  bool drawStalePart(int part_tiles);
 
   const FuzzyGrid& map() const { return grid_; }
   const std::vector<TrajectoryEntry>& trajectory() const { return trajectory_; }

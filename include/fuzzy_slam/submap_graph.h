@@ -115,6 +115,14 @@ class SubmapGraph {
   void markMoved(const FuzzyGrid& map, double min_shift);
   bool renderNear(FuzzyGrid& map, const Box& need);
   bool renderStale(FuzzyGrid& map);
+  // renderStale() in parts, one per call: the stale part of one square of
+  // part_tiles x part_tiles tiles (squares aligned on multiples of it, in
+  // order of rows), so that an output can let scans in between. Each tile is
+  // drawn once, from the same scans in the same order, so the map ends cell
+  // for cell as renderStale() leaves it, also with scans mapped in between
+  // (they draw what they need with renderNear). Returns whether it drew a
+  // part (false: nothing is left, as after renderStale()).
+  bool renderStalePart(FuzzyGrid& map, int part_tiles);
   bool stale() const { return pending_; }
 
   const std::vector<Submap>& submaps() const { return submaps_; }

@@ -198,6 +198,23 @@ void FuzzyGrid::clear() {
   max_tx_ = max_ty_ = -1;
 }
 
+FuzzyGrid FuzzyGrid::copy() const {
+  FuzzyGrid g(resolution_, unknown_, keep_hits_ ? HitPositions::Kept : HitPositions::Dropped);
+  g.tiles_.reserve(tiles_.size());
+  for (const auto& [key, t] : tiles_) {
+    auto c = std::make_unique<Tile>();
+    auto same = [](const auto& from, auto& to) { std::copy(std::begin(from), std::end(from), to); };
+    same(t->occ_peak, c->occ_peak), same(t->space_peak, c->space_peak);
+    same(t->occ_evidence, c->occ_evidence), same(t->space_evidence, c->space_evidence);
+    same(t->occ_count, c->occ_count), same(t->occ_mean, c->occ_mean);
+    same(t->hit_count, c->hit_count), same(t->pass_count, c->pass_count);
+    if (t->hits) c->hits = std::make_unique<Tile::HitSums>(*t->hits);
+    g.tiles_.emplace(key, std::move(c));
+  }
+  g.min_tx_ = min_tx_, g.min_ty_ = min_ty_, g.max_tx_ = max_tx_, g.max_ty_ = max_ty_;
+  return g;
+}
+
 size_t FuzzyGrid::memoryBytes() const {
   // Per tile its cells, its hash node (key, pointer, link) and the
   // allocator's headers of both; the bucket array.

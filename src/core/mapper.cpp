@@ -115,13 +115,24 @@ bool Mapper::finish() {
 
 bool Mapper::refreshMap() {
   if (!options_.loop_closure.enabled) return false;
+  markRefresh();
+  return drawStale();
+}
+
+void Mapper::markRefresh() {
+  if (!options_.loop_closure.enabled) return;
   const double final_shift = std::min(kFinalRebuildShift, options_.loop_closure.redraw_shift);
   if (graph_.staleness() > final_shift) graph_.markMoved(grid_, final_shift);
-  return drawStale();
 }
 
 bool Mapper::drawStale() {
   if (!options_.loop_closure.enabled || !graph_.renderStale(grid_)) return false;
+  ++map_version_;
+  return true;
+}
+
+bool Mapper::drawStalePart(int part_tiles) {
+  if (!options_.loop_closure.enabled || !graph_.renderStalePart(grid_, part_tiles)) return false;
   ++map_version_;
   return true;
 }

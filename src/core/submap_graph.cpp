@@ -6,6 +6,7 @@
 #include <ctime>
 #include <limits>
 #include <optional>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <unordered_map>
@@ -451,6 +452,52 @@ bool SubmapGraph::renderStale(FuzzyGrid& map) {
   parts_.clear();
   pending_ = false;
   return true;
+}
+
+bool SubmapGraph::renderStalePart(FuzzyGrid& map, int part_tiles) {
+  if (!pending_) return false;
+  const int n = std::max(1, part_tiles);
+  const double tile = FuzzyGrid::kTileSize * map.resolution();
+  auto square = [n](int t) { return t >= 0 ? t / n : -((-t - 1) / n) - 1; };  // floor(t / n)
+  auto range = [n](int sx, int sy) {
+    return TileRange{sx * n, sy * n, sx * n + n - 1, sy * n + n - 1};
+  };
+  // The squares with stale tiles (drawn first), then those a moved submap's
+  // scans reach (tiles they make where the map had none), each (row, column).
+  std::set<std::pair<int, int>> stale, reached;
+  for (const int64_t k : stale_)
+    stale.emplace(square(static_cast<int32_t>(k & 0xffffffff)), square(static_cast<int>(k >> 32)));
+  for (const Submap& s : submaps_) {
+    if (!s.redraw || s.extent.empty()) continue;
+    const Box e = s.extent.moved(s.rendered_correction);
+    const int sx0 = square(static_cast<int>(std::floor(e.x0 / tile)));
+    const int sx1 = square(static_cast<int>(std::floor(e.x1 / tile)));
+    const int sy0 = square(static_cast<int>(std::floor(e.y0 / tile)));
+    const int sy1 = square(static_cast<int>(std::floor(e.y1 / tile)));
+    for (int sy = sy0; sy <= sy1; ++sy)
+      for (int sx = sx0; sx <= sx1; ++sx) reached.emplace(sy, sx);
+  }
+  if (!stale.empty()) {
+    const auto [sy, sx] = *stale.begin();
+    const TileRange r = range(sx, sy);
+    renderRegion(map, &r);
+    return true;
+  }
+  for (const auto& [sy, sx] : reached) {
+    const TileRange r = range(sx, sy);
+    // Drawn since the last mark: nothing of it is left (and it is not drawn twice).
+    const Box b = r.box(map.resolution());
+    bool drawn = false;
+    for (const auto& [part, mark] : parts_) drawn = drawn || (mark == marks_ && part.contains(b));
+    if (drawn || scansToDraw(&r, map.resolution()).empty()) continue;
+    renderRegion(map, &r);
+    return true;
+  }
+  // Every square drawn: what renderStale() would still draw writes nothing.
+  for (Submap& s : submaps_) s.redraw = false;
+  parts_.clear();
+  pending_ = false;
+  return false;
 }
 
 Box SubmapGraph::TileRange::box(double resolution) const {

@@ -4,9 +4,11 @@
 #include <pluginlib/class_list_macros.hpp>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
+#include <thread>
 
 #include <unistd.h>
 
@@ -116,6 +118,11 @@ void FuzzySlamNodelet::onInit() {
                                     &FuzzySlamNodelet::publishTransform, this);
   map_timer_ = mt_nh.createWallTimer(ros::WallDuration(options_.map_update_interval),
                                      &FuzzySlamNodelet::publishMapsTimer, this);
+  // The output a scan asks for (the first map, a closed loop), on the same
+  // threads: started by requestMaps.
+  map_now_timer_ = mt_nh.createWallTimer(
+      ros::WallDuration(0.001),
+      [this](const ros::WallTimerEvent&) { publishMaps(false, "after a scan"); }, true, false);
 
   diagnostics_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
   diagnostics_->setHardwareID(options_.input_mode == InputMode::Driver
@@ -172,7 +179,9 @@ void FuzzySlamNodelet::driverScan(const mrpt::obs::CObservation2DRangeScan& obs)
     NODELET_WARN_THROTTLE(kWarnPeriod, "fuzzy_slam: driver scan dropped: %s", c.error.c_str());
     return;
   }
-  scan_pub_.publish(toLaserScan(c.scan, options_.laser_frame, stamp));
+  sensor_msgs::LaserScan msg = toLaserScan(c.scan, options_.laser_frame, stamp);
+  msg.header.seq = driver_seq_++;  // numbered: a scan lost on the way shows (scanCallback)
+  scan_pub_.publish(msg);
 }
 
 void FuzzySlamNodelet::driverState(const HokuyoDriver::Status& s) {
@@ -206,8 +215,15 @@ void FuzzySlamNodelet::scanCallback(const sensor_msgs::LaserScan::ConstPtr& msg)
     // A publisher numbers its messages: a jump forward is scans lost on the
     // way (a seq that does not advance says nothing: a restart, or no numbers).
     const uint32_t seq = msg->header.seq;
-    if (stats_.last_seq && seq > *stats_.last_seq + 1)
+    if (stats_.last_seq && seq > *stats_.last_seq + 1) {
       stats_.scans_lost += seq - *stats_.last_seq - 1;
+      NODELET_WARN_THROTTLE(kWarnPeriod,
+                            "fuzzy_slam: %u scans lost before mapping (header.seq %u after %u; "
+                            "%zu so far): the scan queue (~scan_queue_size %d) overflowed, or the "
+                            "publisher dropped them",
+                            seq - *stats_.last_seq - 1, seq, *stats_.last_seq, stats_.scans_lost,
+                            options_.scan_queue_size);
+    }
     stats_.last_seq = seq;
     ++stats_.received;
     ++stats_.window_count;
@@ -305,13 +321,7 @@ bool FuzzySlamNodelet::processScan(Scan scan, const std::string& laser_frame,
     stats_.consecutive_tf_skipped = 0;
   }
 
-  const ros::WallTime asked = ros::WallTime::now();
-  std::lock_guard<std::mutex> lock(mapper_mutex_);
-  {
-    const double waited = (ros::WallTime::now() - asked).toSec() * 1e3;
-    std::lock_guard<std::mutex> slock(stats_mutex_);
-    stats_.scan_wait_max_ms = std::max(stats_.scan_wait_max_ms, waited);
-  }
+  const std::unique_lock<std::mutex> lock = lockForScan();
   if (!checkTime(scan.stamp)) return false;
   last_stamp_ = scan.stamp;
   // The command as the scan arrives (a scan that waits for the sensor keeps it).
@@ -436,17 +446,11 @@ bool FuzzySlamNodelet::mapScan(PendingScan in) {
     // unless one went out less than map_update_interval ago (the timer sends
     // it then: the rate of `map` stays bounded when loops close often).
     optimizations_seen_ = mapper_->submapGraph().optimizations();
-    if ((ros::WallTime::now() - map_sent_at_).toSec() >= options_.map_update_interval) {
-      LockHold hold;
-      hold.by = "scan callback after a loop closed";
-      const ros::WallTime t0 = ros::WallTime::now();
-      publishMaps(true, &hold);
-      hold.total_ms = msSince(t0);
-      noteHold(hold);
-    }
+    if ((ros::WallTime::now() - map_sent_at_).toSec() >= options_.map_update_interval)
+      requestMaps(true);
     tf_->broadcast(ros::Time::now(), ros::Duration(options_.transform_publish_period));
   }
-  if (!map_published_ && r.map_updated) publishMaps(true);
+  if (!map_published_ && r.map_updated) requestMaps(true);
   return true;
 }
 
@@ -564,13 +568,15 @@ void FuzzySlamNodelet::publishTransform(const ros::WallTimerEvent&) {
 }
 
 void FuzzySlamNodelet::publishMapsTimer(const ros::WallTimerEvent&) {
-  LockHold hold;
-  hold.by = "map timer";
-  const ros::WallTime t0 = ros::WallTime::now();
-  std::lock_guard<std::mutex> lock(mapper_mutex_);
-  publishMaps(false, &hold);
-  hold.total_ms = (ros::WallTime::now() - t0).toSec() * 1e3;
-  noteHold(hold);
+  publishMaps(false, "map timer");
+}
+
+void FuzzySlamNodelet::requestMaps(bool force) {
+  // From the scan callback: the output runs on the timer's threads, so the
+  // next scans are not held up by it.
+  if (force) maps_forced_ = true;
+  map_now_timer_.stop();
+  map_now_timer_.start();
 }
 
 std::string FuzzySlamNodelet::LockHold::text() const {
@@ -586,100 +592,155 @@ void FuzzySlamNodelet::noteHold(const LockHold& hold) {
   if (hold.total_ms > stats_.longest_hold.total_ms) stats_.longest_hold = hold;
 }
 
-void FuzzySlamNodelet::publishMaps(bool force, LockHold* hold) {
-  // Caller holds mapper_mutex_.
+std::unique_lock<std::mutex> FuzzySlamNodelet::lockForScan() {
+  ++scans_waiting_;
+  const ros::WallTime asked = ros::WallTime::now();
+  std::unique_lock<std::mutex> lock(mapper_mutex_);
+  --scans_waiting_;
+  ++scans_locked_;
+  const double waited = msSince(asked);
+  std::lock_guard<std::mutex> slock(stats_mutex_);
+  stats_.scan_wait_max_ms = std::max(stats_.scan_wait_max_ms, waited);
+  return lock;
+}
+
+void FuzzySlamNodelet::letScansIn() {
+  // A scan blocked on the mapper lock takes it before the output again.
+  const uint64_t seen = scans_locked_;
+  while (scans_waiting_ > 0 && scans_locked_ == seen)
+    std::this_thread::sleep_for(std::chrono::microseconds(100));
+}
+
+void FuzzySlamNodelet::drawStaleInParts(const char* by, bool refresh) {
+  // The mapper lock is held for one part at a time (map_draw_part_size), and
+  // waiting scans go between the parts: each part is drawn whole under the
+  // lock, so a scan never reads a half-drawn one.
+  for (bool first = true;; first = false) {
+    LockHold hold;
+    hold.by = by;
+    bool more;
+    ros::WallTime t0;
+    {
+      std::lock_guard<std::mutex> lock(mapper_mutex_);
+      t0 = ros::WallTime::now();  // holds are timed from the lock taken
+      if (refresh && first) mapper_->markRefresh();
+      const double tile = FuzzyGrid::kTileSize * mapper_->map().resolution();
+      const int part_tiles =
+          std::max(1, static_cast<int>(std::lround(options_.map_draw_part_size / tile)));
+      more = mapper_->drawStalePart(part_tiles);
+    }
+    hold.total_ms = hold.draw_ms = msSince(t0);
+    noteHold(hold);
+    if (!more) return;
+    letScansIn();
+  }
+}
+
+void FuzzySlamNodelet::publishMaps(bool force, const char* by) {
+  // One output at a time: what goes out goes out in order.
+  std::lock_guard<std::mutex> output_lock(output_mutex_);
+  force = maps_forced_.exchange(false) || force;
   // What goes out shows every submap where the graph puts it: the parts a
-  // loop correction left away from the robot are drawn first.
-  LockHold scratch;
-  if (!hold) hold = &scratch;
+  // loop correction left away from the robot are drawn first (in parts), then
+  // what goes out is copied under the lock and converted outside it.
+  drawStaleInParts(by, false);
+  LockHold hold;
+  hold.by = by;
+  std::unique_lock<std::mutex> lock(mapper_mutex_);
   ros::WallTime t = ros::WallTime::now();
-  mapper_->drawStale();
-  hold->draw_ms += msSince(t);
-  t = ros::WallTime::now();
   const ros::Time stamp = ros::Time::now();
-  const FuzzyGrid& grid = mapper_->map();
   const uint64_t version = mapper_->mapVersion();
   const bool changed = force || map_dirty_ || version != published_version_;
-  if (changed) {
-    // At most map_max_cells cells: a large map goes out coarser.
-    nav_msgs::OccupancyGrid map =
-        toOccupancyGrid(*mapper_, options_.map_frame, stamp,
-                        io::occupancyStep(grid, static_cast<size_t>(options_.map_max_cells)));
-    hold->convert_ms += msSince(t);
-    t = ros::WallTime::now();
-    map_pub_.publish(map);
-    map_sent_at_ = ros::WallTime::now();
-    map_metadata_pub_.publish(map.info);
-    if (path_pub_.getNumSubscribers() > 0)
-      path_pub_.publish(toPath(path(), options_.map_frame, stamp));
-  }
   // The fuzzy layers cost as much again each: only for someone listening,
   // and also when that someone arrived after the map stopped changing.
-  struct LayerOut {
-    ros::Publisher& pub;
-    Layer layer;
-    std::optional<uint64_t>& sent;
-  };
-  for (LayerOut out : {LayerOut{fuzzy_map_pub_, Layer::Combined, fuzzy_sent_[0]},
-                       LayerOut{fuzzy_occupied_pub_, Layer::Occupied, fuzzy_sent_[1]},
-                       LayerOut{fuzzy_space_pub_, Layer::Space, fuzzy_sent_[2]}}) {
-    const size_t listeners = out.pub.getNumSubscribers();
-    if (listeners == 0) {
-      out.sent.reset();  // a later subscriber gets a fresh copy
+  ros::Publisher* layer_pubs[3] = {&fuzzy_map_pub_, &fuzzy_occupied_pub_, &fuzzy_space_pub_};
+  const Layer layers[3] = {Layer::Combined, Layer::Occupied, Layer::Space};
+  bool layer_due[3] = {false, false, false};
+  for (int k = 0; k < 3; ++k) {
+    if (layer_pubs[k]->getNumSubscribers() == 0) {
+      fuzzy_sent_[k].reset();  // a later subscriber gets a fresh copy
       continue;
     }
-    if (!changed && out.sent == version) continue;
-    hold->publish_ms += msSince(t);
-    t = ros::WallTime::now();
-    nav_msgs::OccupancyGrid msg = toFuzzyLayerGrid(grid, out.layer, options_.map_frame, stamp);
-    hold->convert_ms += msSince(t);
-    t = ros::WallTime::now();
-    out.pub.publish(msg);
-    out.sent = version;
+    layer_due[k] = changed || fuzzy_sent_[k] != version;
+    if (layer_due[k]) fuzzy_sent_[k] = version;
   }
+  std::optional<FuzzyGrid> grid;
+  if (changed || layer_due[0] || layer_due[1] || layer_due[2]) grid = mapper_->map().copy();
+  const OccupancyRule rule = mapper_->options().occupancy;
+  hold.copy_ms = msSince(t);
+  t = ros::WallTime::now();
+  std::optional<nav_msgs::Path> path_msg;
+  if (changed && path_pub_.getNumSubscribers() > 0)
+    path_msg = toPath(path(), options_.map_frame, stamp);
+  std::optional<visualization_msgs::MarkerArray> markers;
   if (graph_pub_) {
-    const uint64_t version = mapper_->submapGraph().version();
-    if (force || version != graph_sent_) {
-      graph_pub_.publish(toGraphMarkers(*mapper_, options_.map_frame, stamp));
-      graph_sent_ = version;
+    const uint64_t graph_version = mapper_->submapGraph().version();
+    if (force || graph_version != graph_sent_) {
+      markers = toGraphMarkers(*mapper_, options_.map_frame, stamp);
+      graph_sent_ = graph_version;
     }
   }
-  hold->publish_ms += msSince(t);
+  if (changed) map_sent_at_ = ros::WallTime::now();
   published_version_ = version;
   map_dirty_ = false;
-  map_published_ = !grid.empty();
+  map_published_ = !mapper_->map().empty();
+  hold.convert_ms = msSince(t);
+  lock.unlock();
+  hold.total_ms = hold.copy_ms + hold.convert_ms;
+  noteHold(hold);
+
+  // Outside the lock: one version of the map, the one copied.
+  if (changed) {
+    // At most map_max_cells cells: a large map goes out coarser.
+    const int step = io::occupancyStep(*grid, static_cast<size_t>(options_.map_max_cells));
+    const nav_msgs::OccupancyGrid map =
+        toOccupancyGrid(io::occupancyFrom(*grid, rule, step), options_.map_frame, stamp);
+    map_pub_.publish(map);
+    map_metadata_pub_.publish(map.info);
+  }
+  if (path_msg) path_pub_.publish(*path_msg);
+  for (int k = 0; k < 3; ++k)
+    if (layer_due[k])
+      layer_pubs[k]->publish(toFuzzyLayerGrid(*grid, layers[k], options_.map_frame, stamp));
+  if (markers) graph_pub_.publish(*markers);
 }
 
 // ----------------------------------------------------------------- services
 
-bool FuzzySlamNodelet::dynamicMap(nav_msgs::GetMap::Request&, nav_msgs::GetMap::Response& res) {
+FuzzySlamNodelet::MapCopy FuzzySlamNodelet::refreshedCopy(const char* by, bool& drew) {
+  const uint64_t before = [this] {
+    std::lock_guard<std::mutex> lock(mapper_mutex_);
+    return mapper_->mapVersion();
+  }();
+  drawStaleInParts(by, true);  // the whole map where the graph puts it
   LockHold hold;
-  hold.by = "dynamic_map";
-  const ros::WallTime t0 = ros::WallTime::now();
+  hold.by = by;
   std::lock_guard<std::mutex> lock(mapper_mutex_);
-  mapper_->refreshMap();  // the whole map where the graph puts it, at full resolution
-  hold.draw_ms = msSince(t0);
-  const ros::WallTime t1 = ros::WallTime::now();
-  res.map = toOccupancyGrid(*mapper_, options_.map_frame, ros::Time::now());
-  hold.convert_ms = msSince(t1);
-  hold.total_ms = msSince(t0);
+  const ros::WallTime t0 = ros::WallTime::now();
+  MapCopy c{mapper_->map().copy(), mapper_->options().occupancy};
+  drew = mapper_->mapVersion() != before;
+  hold.total_ms = hold.copy_ms = msSince(t0);
   noteHold(hold);
+  return c;
+}
+
+bool FuzzySlamNodelet::dynamicMap(nav_msgs::GetMap::Request&, nav_msgs::GetMap::Response& res) {
+  bool drew = false;
+  const MapCopy c = refreshedCopy("dynamic_map", drew);
+  // At full resolution, converted outside the mapper lock.
+  res.map =
+      toOccupancyGrid(io::occupancyFrom(c.grid, c.rule), options_.map_frame, ros::Time::now());
   return true;
 }
 
 bool FuzzySlamNodelet::saveMap(fuzzy_slam::SaveMap::Request& req,
                                fuzzy_slam::SaveMap::Response& res) {
   const std::string prefix = req.path.empty() ? options_.map_file_prefix : req.path;
-  std::lock_guard<std::mutex> lock(mapper_mutex_);
   try {
-    LockHold hold;
-    hold.by = "save_map";
-    const ros::WallTime t0 = ros::WallTime::now();
-    if (mapper_->refreshMap())
-      publishMaps(true, &hold);  // saved and published: the latest corrections
-    res.files = saveMapFiles(*mapper_, prefix);
-    hold.total_ms = msSince(t0);
-    noteHold(hold);
+    bool drew = false;
+    const MapCopy c = refreshedCopy("save_map", drew);
+    if (drew) publishMaps(true, "save_map");  // saved and published: the latest corrections
+    res.files = saveMapFiles(c.grid, c.rule, prefix);  // outside the mapper lock
     res.success = true;
     res.message = "wrote " + std::to_string(res.files.size()) + " files with prefix " + prefix;
     NODELET_INFO("fuzzy_slam: %s", res.message.c_str());
@@ -695,14 +756,22 @@ bool FuzzySlamNodelet::saveMap(fuzzy_slam::SaveMap::Request& req,
 bool FuzzySlamNodelet::saveStateService(fuzzy_slam::SaveState::Request& req,
                                         fuzzy_slam::SaveState::Response& res) {
   const std::string path = req.path.empty() ? options_.state_file : req.path;
-  std::lock_guard<std::mutex> lock(mapper_mutex_);
   try {
     if (path.empty()) throw std::invalid_argument("no path given and ~state_file is not set");
-    io::saveMapperState(path, *mapper_);
-    publishMaps(true);  // saving drew the map whole
+    {
+      // The whole state at one moment: under the lock (saving draws the map whole).
+      LockHold hold;
+      hold.by = "save_state";
+      std::lock_guard<std::mutex> lock(mapper_mutex_);
+      const ros::WallTime t0 = ros::WallTime::now();
+      io::saveMapperState(path, *mapper_);
+      res.message = "saved " + std::to_string(mapper_->trajectory().size()) + " poses, " +
+                    std::to_string(mapper_->submapGraph().submaps().size()) + " submaps to " + path;
+      hold.total_ms = msSince(t0);
+      noteHold(hold);
+    }
+    publishMaps(true, "save_state");
     res.success = true;
-    res.message = "saved " + std::to_string(mapper_->trajectory().size()) + " poses, " +
-                  std::to_string(mapper_->submapGraph().submaps().size()) + " submaps to " + path;
     NODELET_INFO("fuzzy_slam: %s", res.message.c_str());
   } catch (const std::exception& e) {
     res.success = false;
@@ -715,15 +784,17 @@ bool FuzzySlamNodelet::saveStateService(fuzzy_slam::SaveState::Request& req,
 bool FuzzySlamNodelet::loadStateService(fuzzy_slam::LoadState::Request& req,
                                         fuzzy_slam::LoadState::Response& res) {
   const std::string path = req.path.empty() ? options_.state_file : req.path;
-  std::lock_guard<std::mutex> lock(mapper_mutex_);
   try {
     if (path.empty()) throw std::invalid_argument("no path given and ~state_file is not set");
     std::optional<Pose2D> start;
     if (req.use_initial_pose)
       start = Pose2D(req.initial_pose.x, req.initial_pose.y, req.initial_pose.theta);
-    res.message = loadState(path, start);
+    {
+      std::lock_guard<std::mutex> lock(mapper_mutex_);
+      res.message = loadState(path, start);
+    }
     res.success = true;
-    publishMaps(true);
+    publishMaps(true, "load_state");
     NODELET_INFO("fuzzy_slam: %s", res.message.c_str());
   } catch (const std::exception& e) {
     res.success = false;
@@ -734,9 +805,11 @@ bool FuzzySlamNodelet::loadStateService(fuzzy_slam::LoadState::Request& req,
 }
 
 bool FuzzySlamNodelet::reset(std_srvs::Empty::Request&, std_srvs::Empty::Response&) {
-  std::lock_guard<std::mutex> lock(mapper_mutex_);
-  resetMapping("reset service");
-  publishMaps(true);
+  {
+    std::lock_guard<std::mutex> lock(mapper_mutex_);
+    resetMapping("reset service");
+  }
+  publishMaps(true, "reset");
   return true;
 }
 
@@ -778,6 +851,11 @@ void FuzzySlamNodelet::diagnoseInput(diagnostic_updater::DiagnosticStatusWrapper
     stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "no scan received yet");
   else if (silent > 2.0)
     stat.summaryf(diagnostic_msgs::DiagnosticStatus::WARN, "no scan for %.1f s", silent);
+  else if (stats_.scans_lost > stats_.scans_lost_reported)
+    stat.summaryf(diagnostic_msgs::DiagnosticStatus::WARN,
+                  "%zu scans lost before mapping since the last report (header.seq gaps, %zu in "
+                  "all): the scan queue overflowed",
+                  stats_.scans_lost - stats_.scans_lost_reported, stats_.scans_lost);
   else if (stats_.consecutive_tf_skipped > 0)
     // Every scan since the last good one lacked a transform (laser mount, odometry).
     stat.summaryf(diagnostic_msgs::DiagnosticStatus::WARN, "scans skipped: %s",
@@ -796,6 +874,7 @@ void FuzzySlamNodelet::diagnoseInput(diagnostic_updater::DiagnosticStatusWrapper
   stat.add("time resets", stats_.time_resets);
   stat.add("scans with a stamp that did not advance", stats_.stalled_stamps);
   stat.add("scans lost (header.seq gaps)", stats_.scans_lost);
+  stats_.scans_lost_reported = stats_.scans_lost;
   stat.add("clock problem", stats_.clock_problem);
   stat.add("last problem", stats_.last_problem);
 }

@@ -9,12 +9,16 @@ namespace fuzzy_slam {
 namespace ros_layer {
 
 std::vector<std::string> saveMapFiles(const Mapper& mapper, const std::string& prefix) {
-  const FuzzyGrid& grid = mapper.map();
+  return saveMapFiles(mapper.map(), mapper.options().occupancy, prefix);
+}
+
+std::vector<std::string> saveMapFiles(const FuzzyGrid& grid, const OccupancyRule& rule,
+                                      const std::string& prefix) {
   if (prefix.empty()) throw std::runtime_error("save_map: empty path");
   // An empty map would write a 0x0 PGM that map_server refuses: say so instead.
   if (grid.empty()) throw std::runtime_error("save_map: the map is empty (no scan mapped yet)");
   std::vector<std::string> files;
-  io::writeMapServer(prefix + ".yaml", io::occupancyFrom(mapper));
+  io::writeMapServer(prefix + ".yaml", io::occupancyFrom(grid, rule));
   files.push_back(prefix + ".yaml");
   files.push_back(prefix + ".pgm");
   const std::pair<Layer, const char*> layers[] = {{Layer::Occupied, "_occupied.png"},

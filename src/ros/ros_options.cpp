@@ -89,6 +89,7 @@ void validate(const RosOptions& o) {
   requirePositive(o.map_update_interval, "map_update_interval");
   require(o.map_max_cells >= 0, "parameter map_max_cells must be >= 0 (0: no bound)");
   require(o.scan_queue_size >= 1, "parameter scan_queue_size must be >= 1");
+  requirePositive(o.map_draw_part_size, "map_draw_part_size");
   requirePositive(o.cmd_vel_timeout, "cmd_vel_timeout");
   if (o.mapper.motion_model == MotionModel::Odometry)
     require(!o.odom_frame.empty(),
@@ -143,6 +144,7 @@ RosOptions loadRosOptions(const ros::NodeHandle& private_nh) {
                                   "(docs/ros_interface.md)");
   }
   p.get("scan_queue_size", o.scan_queue_size);
+  p.get("map_draw_part_size", o.map_draw_part_size);
   p.get("cmd_vel_timeout", o.cmd_vel_timeout);
   p.get("map_file_prefix", o.map_file_prefix);
   p.get("state_file", o.state_file);

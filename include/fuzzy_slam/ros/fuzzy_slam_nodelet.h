@@ -94,7 +94,27 @@ class FuzzySlamNodelet : public nodelet::Nodelet {
     std::string text() const;
   };
   void noteHold(const LockHold& hold);
-  void publishMaps(bool force, LockHold* hold = nullptr);
+  // The mapper lock as a scan takes it (its wait measured), and an output's
+  // pause between two holds until the scans waiting for it have had it.
+  std::unique_lock<std::mutex> lockForScan();
+  void letScansIn();
+  // What a loop correction left stale drawn in parts of map_draw_part_size,
+  // the lock released between them (with `refresh`: Mapper::markRefresh
+  // first, what refreshMap draws).
+  void drawStaleInParts(const char* by, bool refresh);
+  // The maps, the path and the pose graph out (when changed, or all with
+  // `force`): drawn in parts, copied under the lock, converted and published
+  // outside it. Takes the locks itself: call it without mapper_mutex_.
+  void publishMaps(bool force, const char* by);
+  // From the scan callback: publishMaps on the timer's threads, soon.
+  void requestMaps(bool force);
+  // The map refreshed (drawn whole where the graph puts it, in parts) and
+  // copied for a service; `drew`: whether the refresh changed it.
+  struct MapCopy {
+    FuzzyGrid grid;
+    OccupancyRule rule;
+  };
+  MapCopy refreshedCopy(const char* by, bool& drew);
   void publishPose(const MapperResult& r, const ros::Time& stamp);
 
   bool dynamicMap(nav_msgs::GetMap::Request& req, nav_msgs::GetMap::Response& res);
@@ -139,7 +159,14 @@ class FuzzySlamNodelet : public nodelet::Nodelet {
   // options carry the mode it was saved in), and the state last logged.
   bool localization_mode_ = false;
   LocalizationState localization_said_ = LocalizationState::Off;
-  ros::WallTimer tf_timer_, map_timer_, diagnostics_timer_;
+  ros::WallTimer tf_timer_, map_timer_, map_now_timer_, diagnostics_timer_;
+  // One output (publishMaps) at a time; a forced one asked for by a scan.
+  std::mutex output_mutex_;
+  std::atomic<bool> maps_forced_{false};
+  // Scans waiting for the mapper lock, and how many took it (letScansIn).
+  std::atomic<int> scans_waiting_{0};
+  std::atomic<uint64_t> scans_locked_{0};
+  uint32_t driver_seq_ = 0;  // the driver's scans, numbered as it publishes them
 
   // The mapper and everything derived from it; scans, services and the map
   // timer run on different threads.
@@ -205,7 +232,7 @@ class FuzzySlamNodelet : public nodelet::Nodelet {
     int global_search_bounds = 0;
     // Scans lost before the callback (header.seq gaps: the subscription queue
     // overflowed, or the publisher dropped them), and the last seq seen.
-    size_t scans_lost = 0;
+    size_t scans_lost = 0, scans_lost_reported = 0;
     std::optional<uint32_t> last_seq;
     // The mapper lock: a scan's longest wait for it, an output's longest hold.
     double scan_wait_max_ms = 0.0;

@@ -16,6 +16,10 @@ namespace ros_layer {
 // std::runtime_error naming the file on any failure (unwritable directory,
 // empty map).
 std::vector<std::string> saveMapFiles(const Mapper& mapper, const std::string& prefix);
+// The same from a copy of the map and the mapper's occupancy rule (written
+// away from the mapper lock).
+std::vector<std::string> saveMapFiles(const FuzzyGrid& grid, const OccupancyRule& rule,
+                                      const std::string& prefix);
 
 }  // namespace ros_layer
 }  // namespace fuzzy_slam

@@ -61,6 +61,10 @@ struct RosOptions {
   // save_map keep the full one (one byte per cell in a message).
   int map_max_cells = 16 * 1024 * 1024;
   int scan_queue_size = 10;
+  // An output (the map timer, dynamic_map, save_map) draws what a loop
+  // correction left stale in squares of this side (m), one per hold of the
+  // mapper lock, the scans waiting going between them.
+  double map_draw_part_size = 25.6;
   // A cmd_vel older than this counts as zero (s) for the commanded-velocity model.
   double cmd_vel_timeout = 0.5;
   // Default directory/prefix of save_map when the request's path is empty.

@@ -1,0 +1,236 @@
+#!/usr/bin/python3
+"""How long scans wait in the nodelet while the map is drawn and published (issue: map
+output and the mapper lock). A CARMEN log is converted to a rosbag (log_to_rosbag) and
+played with /clock through the nodelet (manager + load, as the rostests do) with loop closure
+on, at each rate asked; at the end `dynamic_map` is called once. Per run it records:
+
+- scans in the bag, scans the nodelet received, and scans lost before its callback
+  (diagnostics "scan input": header.seq gaps, the subscription queue overflowing);
+- a scan's longest wait for the mapper lock and an output's longest hold of it, with what that
+  hold did (diagnostics "mapping");
+- the wall time from a scan reaching this script to its pose coming back (/pose): median,
+  99th percentile and largest (that includes the scan's own mapping);
+- the `map` messages received and the `dynamic_map` call's wall time.
+
+Run from a built workspace (scripts/build.sh); it starts its own roscore on --port:
+
+    python3 bench/run_nodelet_latency.py --cases infinite-corridor --rates 10,40 --label before
+
+and writes the table as the section "## Nodelet latency: LABEL" of bench/RESULTS.md."""
+import argparse
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+REPO = os.path.dirname(HERE)
+sys.path.insert(0, HERE)
+import bench_common  # noqa: E402
+
+CASES = {'infinite-corridor': 'infinite-corridor.raw.log.gz', 'intel': 'intel.raw.log.gz'}
+
+
+def workspace():
+    ws = os.environ.get('FUZZY_SLAM_WS')
+    if ws:
+        return ws
+    out = subprocess.run(['bash', '-c', 'source "%s/scripts/workspace.sh" && echo "$FUZZY_SLAM_WS"'
+                          % REPO], capture_output=True, text=True).stdout.strip()
+    return out
+
+
+def ros_env(ws, port):
+    """The environment of the workspace's devel space, Debian's python first, our master."""
+    out = subprocess.run(['bash', '-c', 'source "%s/devel/setup.bash" && env -0' % ws],
+                         capture_output=True).stdout
+    env = dict(kv.split('=', 1) for kv in out.decode().split('\0') if '=' in kv)
+    env['PATH'] = '/usr/bin:' + env.get('PATH', '')
+    env['ROS_MASTER_URI'] = 'http://localhost:%d' % port
+    return env
+
+
+class Recorder:
+    """Wall times of /scan and /pose by stamp, the last fuzzy_slam diagnostics, maps received."""
+
+    def __init__(self):
+        import rospy
+        from diagnostic_msgs.msg import DiagnosticArray
+        from geometry_msgs.msg import PoseWithCovarianceStamped
+        from nav_msgs.msg import OccupancyGrid
+        from sensor_msgs.msg import LaserScan
+        self.lock = threading.Lock()
+        self.reset()
+        rospy.Subscriber('/scan', LaserScan, self._scan, queue_size=5000)
+        rospy.Subscriber('/pose', PoseWithCovarianceStamped, self._pose, queue_size=5000)
+        rospy.Subscriber('/diagnostics', DiagnosticArray, self._diag, queue_size=100)
+        rospy.Subscriber('/map', OccupancyGrid, self._map, queue_size=5)
+
+    def reset(self):
+        with getattr(self, 'lock', threading.Lock()):
+            self.scans, self.poses, self.status, self.maps = {}, {}, {}, 0
+            self.last_pose_wall = 0.0
+
+    def _scan(self, m):
+        with self.lock:
+            self.scans[m.header.stamp.to_nsec()] = time.time()
+
+    def _pose(self, m):
+        with self.lock:
+            self.poses[m.header.stamp.to_nsec()] = time.time()
+            self.last_pose_wall = time.time()
+
+    def _diag(self, m):
+        with self.lock:
+            for s in m.status:
+                if s.name.startswith('fuzzy_slam'):
+                    self.status[s.name.split(': ', 1)[-1]] = {v.key: v.value for v in s.values}
+
+    def _map(self, m):
+        with self.lock:
+            self.maps += 1
+
+
+def wait_service(env, name, timeout):
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        if subprocess.run(['rosservice', 'list'], env=env, capture_output=True,
+                          text=True).stdout.count(name):
+            return
+        time.sleep(0.5)
+    raise RuntimeError('no service %s after %d s' % (name, timeout))
+
+
+def run_one(env, rec, bag, scans_in_bag, rate, queue, out_dir):
+    import rospy
+    from nav_msgs.srv import GetMap
+    subprocess.run(['rosparam', 'delete', '/fuzzy_slam'], env=env, capture_output=True)
+    params = {'loop_closure/enabled': 'true', 'sensor/profile': 'sick_lms', 'tf_timeout': '1.0'}
+    if queue:
+        params['scan_queue_size'] = str(queue)
+    for k, v in params.items():
+        subprocess.run(['rosparam', 'set', '/fuzzy_slam/' + k, v], env=env, check=True)
+    log = open(os.path.join(out_dir, 'nodelet_r%g.log' % rate), 'w')
+    procs = [subprocess.Popen(['rosrun', 'nodelet', 'nodelet', 'manager', '__name:=manager'],
+                              env=env, stdout=log, stderr=subprocess.STDOUT,
+                              start_new_session=True)]
+    procs.append(subprocess.Popen(['rosrun', 'nodelet', 'nodelet', 'load',
+                                   'fuzzy_slam/FuzzySlamNodelet', 'manager', '__name:=fuzzy_slam'],
+                                  env=env, stdout=log, stderr=subprocess.STDOUT,
+                                  start_new_session=True))
+    try:
+        wait_service(env, '/fuzzy_slam/pause', 60)
+        rec.reset()
+        subprocess.run(['rosbag', 'play', '--clock', '-q', '-d', '2', '-r', str(rate), bag],
+                       env=env, check=True, stdout=subprocess.DEVNULL)
+        # Mapping catches up, then diagnostics (1 Hz) carry the counts.
+        while time.time() - max(rec.last_pose_wall, 0) < 3.0:
+            time.sleep(0.5)
+        time.sleep(1.5)
+        with rec.lock:
+            played = dict(rec.status.get('mapping', {}))
+        rospy.wait_for_service('/dynamic_map', timeout=30)
+        t0 = time.time()
+        rospy.ServiceProxy('/dynamic_map', GetMap)()
+        dynamic_map_s = time.time() - t0
+        time.sleep(2.5)
+    finally:
+        for p in reversed(procs):
+            try:
+                os.killpg(p.pid, signal.SIGINT)
+            except ProcessLookupError:
+                pass
+        for p in reversed(procs):
+            try:
+                p.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                os.killpg(p.pid, signal.SIGKILL)
+        log.close()
+    with rec.lock:
+        lat = sorted(rec.poses[k] - rec.scans[k] for k in rec.poses if k in rec.scans)
+        inp = rec.status.get('scan input', {})
+        mapping = rec.status.get('mapping', {})
+        maps = rec.maps
+    pct = lambda q: lat[min(len(lat) - 1, int(q * len(lat)))] * 1e3 if lat else float('nan')
+    return {
+        'rate': rate, 'bag': scans_in_bag, 'received': inp.get('scans received', '?'),
+        'lost': inp.get('scans lost (header.seq gaps)', 'n/a'),
+        'placed': mapping.get('scans placed', '?'),
+        'wait': mapping.get('longest wait of a scan for the mapper (ms)', 'n/a'),
+        'hold': played.get('longest hold of the mapper by an output', 'n/a'),
+        'hold_service': mapping.get('longest hold of the mapper by an output', 'n/a'),
+        'lat50': pct(0.5), 'lat99': pct(0.99), 'latmax': lat[-1] * 1e3 if lat else float('nan'),
+        'maps': maps, 'dynamic_map_s': dynamic_map_s,
+    }
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    ap.add_argument('--cases', default='infinite-corridor', help='comma-separated: ' +
+                    ', '.join(CASES))
+    ap.add_argument('--rates', default='10,40', help='rosbag play rates (comma-separated)')
+    ap.add_argument('--queue', type=int, default=0, help='scan_queue_size (0: the default)')
+    ap.add_argument('--label', default='', help='the section heading\'s label (e.g. before)')
+    ap.add_argument('--port', type=int, default=11531, help='port of the roscore it starts')
+    ap.add_argument('--data', default=os.environ.get('FUZZY_SLAM_DATASETS') or
+                    os.path.join(REPO, '..', 'shared', 'datasets'))
+    ap.add_argument('--out', default=os.path.join(REPO, 'bench', 'out', 'nodelet_latency'))
+    ap.add_argument('--results', default=os.path.join(REPO, 'bench', 'RESULTS.md'))
+    args = ap.parse_args()
+    ws = workspace()
+    env = ros_env(ws, args.port)
+    os.makedirs(args.out, exist_ok=True)
+    env['ROS_HOME'] = os.path.join(args.out, 'ros_home')
+    os.environ.update(env)
+    core = subprocess.Popen(['roscore', '-p', str(args.port)], env=env, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.STDOUT, start_new_session=True)
+    rows = []
+    try:
+        time.sleep(3)
+        subprocess.run(['rosparam', 'set', '/use_sim_time', 'true'], env=env, check=True)
+        import rosbag
+        import rospy
+        rospy.init_node('nodelet_latency_bench', disable_signals=True)
+        rec = Recorder()
+        for case in args.cases.split(','):
+            bag = os.path.join(args.out, case + '.bag')
+            if not os.path.exists(bag):
+                subprocess.run([os.path.join(ws, 'devel', 'lib', 'fuzzy_slam', 'log_to_rosbag'),
+                                os.path.join(args.data, CASES[case]), bag], env=env, check=True,
+                               stdout=subprocess.DEVNULL)
+            with rosbag.Bag(bag) as b:
+                n = b.get_message_count('/scan')
+                hz = n / max(1e-9, b.get_end_time() - b.get_start_time())
+            for rate in [float(r) for r in args.rates.split(',')]:
+                r = run_one(env, rec, bag, n, rate, args.queue, args.out)
+                r['case'], r['scan_hz'] = case, hz * rate
+                print(r, flush=True)
+                rows.append(r)
+    finally:
+        os.killpg(core.pid, signal.SIGINT)
+        core.wait(timeout=30)
+    f = bench_common.fmt
+    lines = ['| case | rate (scans/s) | scans in bag / received / lost (seq gaps) / placed | '
+             'longest scan wait for the lock (ms) | longest output hold of the lock while playing | '
+             'scan -> pose ms: median / p99 / max | maps | dynamic_map at the end: call (s), '
+             'longest hold then |',
+             '|---|---|---|---|---|---|---|---|']
+    for r in rows:
+        lines.append('| %s | %s (-r %g) | %s / %s / %s / %s | %s | %s | %s / %s / %s | %d | %s; %s |'
+                     % (r['case'], f(r['scan_hz']), r['rate'], r['bag'], r['received'], r['lost'],
+                        r['placed'], r['wait'], r['hold'], f(r['lat50']), f(r['lat99']),
+                        f(r['latmax']), r['maps'], f(r['dynamic_map_s']), r['hold_service']))
+    heading = '## Nodelet latency: %s' % (args.label or 'run')
+    cmd = 'python3 bench/run_nodelet_latency.py --cases %s --rates %s%s --label %s' % (
+        args.cases, args.rates, ' --queue %d' % args.queue if args.queue else '', args.label)
+    section = '\n'.join([heading, '', '- Machine: %s; date %s; commit %s' % (
+        bench_common.machine(), time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime()),
+        bench_common.code_version()), '- Command: `%s`' % cmd, ''] + lines) + '\n'
+    bench_common.replace_section(args.results, heading, section)
+    print(section)
+
+
+if __name__ == '__main__':
+    main()
