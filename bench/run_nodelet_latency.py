@@ -59,14 +59,15 @@ class Recorder:
         import rospy
         from diagnostic_msgs.msg import DiagnosticArray
         from geometry_msgs.msg import PoseWithCovarianceStamped
-        from nav_msgs.msg import OccupancyGrid
         from sensor_msgs.msg import LaserScan
         self.lock = threading.Lock()
         self.reset()
         rospy.Subscriber('/scan', LaserScan, self._scan, queue_size=5000)
         rospy.Subscriber('/pose', PoseWithCovarianceStamped, self._pose, queue_size=5000)
         rospy.Subscriber('/diagnostics', DiagnosticArray, self._diag, queue_size=100)
-        rospy.Subscriber('/map', OccupancyGrid, self._map, queue_size=5)
+        # Counted, not decoded: decoding a large map in Python takes a core for seconds, which
+        # rosbag play then lacks (it catches up in bursts that overflow the nodelet's queue).
+        rospy.Subscriber('/map', rospy.AnyMsg, self._map, queue_size=5)
 
     def reset(self):
         with getattr(self, 'lock', threading.Lock()):
@@ -93,6 +94,29 @@ class Recorder:
             self.maps += 1
 
 
+def faster_bag(src, dst, factor):
+    """`src` with every stamp (message times, scan and tf headers, the scans' timing) compressed
+    `factor` times towards its start: the same drive by a sensor `factor` times as fast, whose
+    scans played at -r 1 keep tf's buffer (10 s) as long in scans as on a robot."""
+    import rosbag
+    import rospy
+    with rosbag.Bag(src) as b, rosbag.Bag(dst, 'w') as out:
+        t0 = b.get_start_time()
+
+        def scale(t):
+            return rospy.Time.from_sec(t0 + (t.to_sec() - t0) / factor)
+
+        for topic, msg, t in b.read_messages():
+            if topic == '/scan':
+                msg.header.stamp = scale(msg.header.stamp)
+                msg.scan_time /= factor
+                msg.time_increment /= factor
+            elif topic == '/tf':
+                for tr in msg.transforms:
+                    tr.header.stamp = scale(tr.header.stamp)
+            out.write(topic, msg, scale(t))
+
+
 def wait_service(env, name, timeout):
     deadline = time.time() + timeout
     while time.time() < deadline:
@@ -103,7 +127,7 @@ def wait_service(env, name, timeout):
     raise RuntimeError('no service %s after %d s' % (name, timeout))
 
 
-def run_one(env, rec, bag, scans_in_bag, rate, queue, out_dir):
+def run_one(env, rec, bag, scans_in_bag, rate, queue, out_dir, case, play_rate):
     import rospy
     from nav_msgs.srv import GetMap
     subprocess.run(['rosparam', 'delete', '/fuzzy_slam'], env=env, capture_output=True)
@@ -112,7 +136,7 @@ def run_one(env, rec, bag, scans_in_bag, rate, queue, out_dir):
         params['scan_queue_size'] = str(queue)
     for k, v in params.items():
         subprocess.run(['rosparam', 'set', '/fuzzy_slam/' + k, v], env=env, check=True)
-    log = open(os.path.join(out_dir, 'nodelet_r%g.log' % rate), 'w')
+    log = open(os.path.join(out_dir, '%s_r%g.log' % (case, rate)), 'w')
     procs = [subprocess.Popen(['rosrun', 'nodelet', 'nodelet', 'manager', '__name:=manager'],
                               env=env, stdout=log, stderr=subprocess.STDOUT,
                               start_new_session=True)]
@@ -123,7 +147,7 @@ def run_one(env, rec, bag, scans_in_bag, rate, queue, out_dir):
     try:
         wait_service(env, '/fuzzy_slam/pause', 60)
         rec.reset()
-        subprocess.run(['rosbag', 'play', '--clock', '-q', '-d', '2', '-r', str(rate), bag],
+        subprocess.run(['rosbag', 'play', '--clock', '-q', '-d', '2', '-r', str(play_rate), bag],
                        env=env, check=True, stdout=subprocess.DEVNULL)
         # Mapping catches up, then diagnostics (1 Hz) carry the counts.
         while time.time() - max(rec.last_pose_wall, 0) < 3.0:
@@ -157,7 +181,9 @@ def run_one(env, rec, bag, scans_in_bag, rate, queue, out_dir):
     return {
         'rate': rate, 'bag': scans_in_bag, 'received': inp.get('scans received', '?'),
         'lost': inp.get('scans lost (header.seq gaps)', 'n/a'),
+        'tf_skipped': inp.get('scans skipped (tf)', '?'),
         'placed': mapping.get('scans placed', '?'),
+        'proc_max': played.get('processing time max (ms)', 'n/a'),
         'wait': mapping.get('longest wait of a scan for the mapper (ms)', 'n/a'),
         'hold': played.get('longest hold of the mapper by an output', 'n/a'),
         'hold_service': mapping.get('longest hold of the mapper by an output', 'n/a'),
@@ -171,8 +197,15 @@ def main():
     ap.add_argument('--cases', default='infinite-corridor', help='comma-separated: ' +
                     ', '.join(CASES))
     ap.add_argument('--rates', default='10,40', help='rosbag play rates (comma-separated)')
+    ap.add_argument('--compress', action='store_true',
+                    help='play at -r 1 a bag with its stamps compressed RATE times (faster_bag): '
+                    'a faster sensor, tf\'s buffer as long in scans as on a robot; without it '
+                    'the bag is played at -r RATE, where a scan queued 10 s / RATE of wall time '
+                    'finds its odometry gone from tf\'s buffer')
     ap.add_argument('--queue', type=int, default=0, help='scan_queue_size (0: the default)')
     ap.add_argument('--label', default='', help='the section heading\'s label (e.g. before)')
+    ap.add_argument('--code', default='', help='what the code line says (default: the commit '
+                    'of this checkout; set it when FUZZY_SLAM_WS is another build)')
     ap.add_argument('--port', type=int, default=11531, help='port of the roscore it starts')
     ap.add_argument('--data', default=os.environ.get('FUZZY_SLAM_DATASETS') or
                     os.path.join(REPO, '..', 'shared', 'datasets'))
@@ -204,7 +237,12 @@ def main():
                 n = b.get_message_count('/scan')
                 hz = n / max(1e-9, b.get_end_time() - b.get_start_time())
             for rate in [float(r) for r in args.rates.split(',')]:
-                r = run_one(env, rec, bag, n, rate, args.queue, args.out)
+                played, play_rate = bag, rate
+                if args.compress:
+                    played, play_rate = os.path.join(args.out, '%s_x%g.bag' % (case, rate)), 1.0
+                    if not os.path.exists(played):
+                        faster_bag(bag, played, rate)
+                r = run_one(env, rec, played, n, rate, args.queue, args.out, case, play_rate)
                 r['case'], r['scan_hz'] = case, hz * rate
                 print(r, flush=True)
                 rows.append(r)
@@ -213,21 +251,26 @@ def main():
         core.wait(timeout=30)
     f = bench_common.fmt
     lines = ['| case | rate (scans/s) | scans in bag / received / lost (seq gaps) / placed | '
-             'longest scan wait for the lock (ms) | longest output hold of the lock while playing | '
+             'longest scan wait for the lock (ms) | longest mapping of one scan (ms) | longest output hold of the lock while playing | '
              'scan -> pose ms: median / p99 / max | maps | dynamic_map at the end: call (s), '
              'longest hold then |',
-             '|---|---|---|---|---|---|---|---|']
+             '|---|---|---|---|---|---|---|---|---|']
     for r in rows:
-        lines.append('| %s | %s (-r %g) | %s / %s / %s / %s | %s | %s | %s / %s / %s | %d | %s; %s |'
+        lines.append('| %s | %s (-r %g) | %s / %s / %s / %s / %s | %s | %s | %s | %s / %s / %s | %d | '
+                     '%s; %s |'
                      % (r['case'], f(r['scan_hz']), r['rate'], r['bag'], r['received'], r['lost'],
-                        r['placed'], r['wait'], r['hold'], f(r['lat50']), f(r['lat99']),
+                        r['tf_skipped'], r['placed'], r['wait'], r['proc_max'], r['hold'], f(r['lat50']), f(r['lat99']),
                         f(r['latmax']), r['maps'], f(r['dynamic_map_s']), r['hold_service']))
     heading = '## Nodelet latency: %s' % (args.label or 'run')
-    cmd = 'python3 bench/run_nodelet_latency.py --cases %s --rates %s%s --label %s' % (
-        args.cases, args.rates, ' --queue %d' % args.queue if args.queue else '', args.label)
+    if args.compress:
+        lines = [l.replace(' (-r ', ' (stamps / ') for l in lines]
+    cmd = ('FUZZY_SLAM_WS=%s ' % os.environ['FUZZY_SLAM_WS'] if 'FUZZY_SLAM_WS' in os.environ
+           else '') + 'python3 bench/run_nodelet_latency.py --cases %s --rates %s%s%s --label "%s"' % (
+        args.cases, args.rates, ' --queue %d' % args.queue if args.queue else '',
+        ' --compress' if args.compress else '', args.label)
     section = '\n'.join([heading, '', '- Machine: %s; date %s; commit %s' % (
         bench_common.machine(), time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime()),
-        bench_common.code_version()), '- Command: `%s`' % cmd, ''] + lines) + '\n'
+        args.code or bench_common.code_version()), '- Command: `%s`' % cmd, ''] + lines) + '\n'
     bench_common.replace_section(args.results, heading, section)
     print(section)
 

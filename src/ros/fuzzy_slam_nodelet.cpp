@@ -1,12 +1,16 @@
 #include "fuzzy_slam/ros/fuzzy_slam_nodelet.h"
 
 #include <mrpt/obs/CObservation2DRangeScan.h>
+#include <ros/callback_queue_interface.h>
 #include <pluginlib/class_list_macros.hpp>
+
+#include <boost/make_shared.hpp>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <stdexcept>
 #include <thread>
 
@@ -35,11 +39,25 @@ constexpr const char* kSimTimeFix =
 double msSince(const ros::WallTime& t) {
   return (ros::WallTime::now() - t).toSec() * 1e3;
 }
+// A function as a callback of a ros::CallbackQueue (requestMaps).
+class FunctionCallback : public ros::CallbackInterface {
+ public:
+  explicit FunctionCallback(std::function<void()> fn) : fn_(std::move(fn)) {}
+  CallResult call() override {
+    fn_();
+    return Success;
+  }
+
+ private:
+  std::function<void()> fn_;
+};
 }  // namespace
 
 FuzzySlamNodelet::~FuzzySlamNodelet() {
   // Stop the producer thread before the publishers and the mapper go away.
   if (driver_) driver_->stop();
+  // A map output a scan asked for and not run yet (waits for one running).
+  if (maps_asked_) getMTCallbackQueue().removeByID(reinterpret_cast<uint64_t>(this));
 }
 
 void FuzzySlamNodelet::onInit() {
@@ -118,11 +136,6 @@ void FuzzySlamNodelet::onInit() {
                                     &FuzzySlamNodelet::publishTransform, this);
   map_timer_ = mt_nh.createWallTimer(ros::WallDuration(options_.map_update_interval),
                                      &FuzzySlamNodelet::publishMapsTimer, this);
-  // The output a scan asks for (the first map, a closed loop), on the same
-  // threads: started by requestMaps.
-  map_now_timer_ = mt_nh.createWallTimer(
-      ros::WallDuration(0.001),
-      [this](const ros::WallTimerEvent&) { publishMaps(false, "after a scan"); }, true, false);
 
   diagnostics_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
   diagnostics_->setHardwareID(options_.input_mode == InputMode::Driver
@@ -423,6 +436,7 @@ bool FuzzySlamNodelet::mapScan(PendingScan in) {
     stats_.dead_reckoned = mapper_->scansDeadReckoned();
     stats_.dead_reckoning = mapper_->deadReckoning();
     stats_.last_processing_ms = r.processing_ms;
+    stats_.max_processing_ms = std::max(stats_.max_processing_ms, r.processing_ms);
     stats_.total_processing_ms += r.processing_ms;
     if (placed) {
       ++stats_.registered;
@@ -572,11 +586,18 @@ void FuzzySlamNodelet::publishMapsTimer(const ros::WallTimerEvent&) {
 }
 
 void FuzzySlamNodelet::requestMaps(bool force) {
-  // From the scan callback: the output runs on the timer's threads, so the
-  // next scans are not held up by it.
+  // From the scan callback (under the mapper lock): the output runs on the
+  // timer's threads, so the next scans are not held up by it; queued once
+  // until it runs. (Not a timer: stopping one waits for its callback, which
+  // may wait for this lock.)
   if (force) maps_forced_ = true;
-  map_now_timer_.stop();
-  map_now_timer_.start();
+  if (map_requested_.exchange(true)) return;
+  maps_asked_ = true;
+  getMTCallbackQueue().addCallback(boost::make_shared<FunctionCallback>([this] {
+                                     map_requested_ = false;
+                                     publishMaps(false, "after a scan");
+                                   }),
+                                   reinterpret_cast<uint64_t>(this));
 }
 
 std::string FuzzySlamNodelet::LockHold::text() const {
@@ -906,6 +927,7 @@ void FuzzySlamNodelet::diagnoseMapping(diagnostic_updater::DiagnosticStatusWrapp
   stat.add("scans not placed", stats_.failed);
   stat.add("consecutive scans not placed", stats_.consecutive_failures);
   stat.add("processing time last (ms)", stats_.last_processing_ms);
+  stat.add("processing time max (ms)", stats_.max_processing_ms);
   stat.add("processing time mean (ms)",
            processed ? stats_.total_processing_ms / static_cast<double>(processed) : 0.0);
   stat.add("registration score", stats_.last_score);

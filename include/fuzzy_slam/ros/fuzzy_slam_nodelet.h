@@ -159,10 +159,11 @@ class FuzzySlamNodelet : public nodelet::Nodelet {
   // options carry the mode it was saved in), and the state last logged.
   bool localization_mode_ = false;
   LocalizationState localization_said_ = LocalizationState::Off;
-  ros::WallTimer tf_timer_, map_timer_, map_now_timer_, diagnostics_timer_;
-  // One output (publishMaps) at a time; a forced one asked for by a scan.
+  ros::WallTimer tf_timer_, map_timer_, diagnostics_timer_;
+  // One output (publishMaps) at a time; one a scan asked for (queued, forced).
   std::mutex output_mutex_;
-  std::atomic<bool> maps_forced_{false};
+  std::atomic<bool> map_requested_{false}, maps_forced_{false};
+  std::atomic<bool> maps_asked_{false};  // a request was ever queued (the destructor drops one)
   // Scans waiting for the mapper lock, and how many took it (letScansIn).
   std::atomic<int> scans_waiting_{0};
   std::atomic<uint64_t> scans_locked_{0};
@@ -203,7 +204,7 @@ class FuzzySlamNodelet : public nodelet::Nodelet {
   struct Stats {
     size_t received = 0, rejected = 0, tf_skipped = 0, paused = 0, time_resets = 0;
     size_t registered = 0, failed = 0, consecutive_failures = 0;
-    double last_processing_ms = 0.0, total_processing_ms = 0.0;
+    double last_processing_ms = 0.0, max_processing_ms = 0.0, total_processing_ms = 0.0;
     double last_score = 0.0;
     ros::WallTime last_scan_wall;
     size_t window_count = 0;

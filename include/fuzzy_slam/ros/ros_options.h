@@ -64,7 +64,7 @@ struct RosOptions {
   // An output (the map timer, dynamic_map, save_map) draws what a loop
   // correction left stale in squares of this side (m), one per hold of the
   // mapper lock, the scans waiting going between them.
-  double map_draw_part_size = 25.6;
+  double map_draw_part_size = 12.8;
   // A cmd_vel older than this counts as zero (s) for the commanded-velocity model.
   double cmd_vel_timeout = 0.5;
   // Default directory/prefix of save_map when the request's path is empty.
