@@ -184,6 +184,7 @@ def run_one(env, rec, bag, scans_in_bag, rate, queue, out_dir, case, play_rate):
         'tf_skipped': inp.get('scans skipped (tf)', '?'),
         'placed': mapping.get('scans placed', '?'),
         'proc_max': played.get('processing time max (ms)', 'n/a'),
+        'callback_max': played.get('longest scan callback (ms)', 'n/a'),
         'wait': mapping.get('longest wait of a scan for the mapper (ms)', 'n/a'),
         'hold': played.get('longest hold of the mapper by an output', 'n/a'),
         'hold_service': mapping.get('longest hold of the mapper by an output', 'n/a'),
@@ -259,7 +260,7 @@ def main():
         lines.append('| %s | %s (-r %g) | %s / %s / %s / %s / %s | %s | %s | %s | %s / %s / %s | %d | '
                      '%s; %s |'
                      % (r['case'], f(r['scan_hz']), r['rate'], r['bag'], r['received'], r['lost'],
-                        r['tf_skipped'], r['placed'], r['wait'], r['proc_max'], r['hold'], f(r['lat50']), f(r['lat99']),
+                        r['tf_skipped'], r['placed'], r['wait'], '%s / %s' % (r['proc_max'], r['callback_max']), r['hold'], f(r['lat50']), f(r['lat99']),
                         f(r['latmax']), r['maps'], f(r['dynamic_map_s']), r['hold_service']))
     heading = '## Nodelet latency: %s' % (args.label or 'run')
     if args.compress:

@@ -1,16 +1,12 @@
 #include "fuzzy_slam/ros/fuzzy_slam_nodelet.h"
 
 #include <mrpt/obs/CObservation2DRangeScan.h>
-#include <ros/callback_queue_interface.h>
 #include <pluginlib/class_list_macros.hpp>
-
-#include <boost/make_shared.hpp>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <functional>
 #include <stdexcept>
 #include <thread>
 
@@ -39,25 +35,18 @@ constexpr const char* kSimTimeFix =
 double msSince(const ros::WallTime& t) {
   return (ros::WallTime::now() - t).toSec() * 1e3;
 }
-// A function as a callback of a ros::CallbackQueue (requestMaps).
-class FunctionCallback : public ros::CallbackInterface {
- public:
-  explicit FunctionCallback(std::function<void()> fn) : fn_(std::move(fn)) {}
-  CallResult call() override {
-    fn_();
-    return Success;
-  }
-
- private:
-  std::function<void()> fn_;
-};
 }  // namespace
 
 FuzzySlamNodelet::~FuzzySlamNodelet() {
   // Stop the producer thread before the publishers and the mapper go away.
   if (driver_) driver_->stop();
-  // A map output a scan asked for and not run yet (waits for one running).
-  if (maps_asked_) getMTCallbackQueue().removeByID(reinterpret_cast<uint64_t>(this));
+  // The output thread ends (after the output it is in) before the mapper goes.
+  {
+    std::lock_guard<std::mutex> lock(output_wake_mutex_);
+    output_stop_ = true;
+  }
+  output_wake_.notify_one();
+  if (output_thread_.joinable()) output_thread_.join();
 }
 
 void FuzzySlamNodelet::onInit() {
@@ -134,6 +123,7 @@ void FuzzySlamNodelet::onInit() {
   // jumps back (a looping bag) until the clock reaches its old deadline again.
   tf_timer_ = mt_nh.createWallTimer(ros::WallDuration(options_.transform_publish_period),
                                     &FuzzySlamNodelet::publishTransform, this);
+  output_thread_ = std::thread([this] { outputLoop(); });
   map_timer_ = mt_nh.createWallTimer(ros::WallDuration(options_.map_update_interval),
                                      &FuzzySlamNodelet::publishMapsTimer, this);
 
@@ -251,7 +241,11 @@ void FuzzySlamNodelet::scanCallback(const sensor_msgs::LaserScan::ConstPtr& msg)
     stats_.last_problem = c.error;
     return;
   }
+  const ros::WallTime start = ros::WallTime::now();
   processScan(std::move(c.scan), msg->header.frame_id, msg->header.stamp);
+  const double took = msSince(start);
+  std::lock_guard<std::mutex> lock(stats_mutex_);
+  stats_.callback_max_ms = std::max(stats_.callback_max_ms, took);
 }
 
 bool FuzzySlamNodelet::checkTime(double stamp) {
@@ -461,10 +455,10 @@ bool FuzzySlamNodelet::mapScan(PendingScan in) {
     // it then: the rate of `map` stays bounded when loops close often).
     optimizations_seen_ = mapper_->submapGraph().optimizations();
     if ((ros::WallTime::now() - map_sent_at_).toSec() >= options_.map_update_interval)
-      requestMaps(true);
+      requestMaps(true, "after a loop closed");
     tf_->broadcast(ros::Time::now(), ros::Duration(options_.transform_publish_period));
   }
-  if (!map_published_ && r.map_updated) requestMaps(true);
+  if (!map_published_ && r.map_updated) requestMaps(true, "the first map");
   return true;
 }
 
@@ -582,22 +576,34 @@ void FuzzySlamNodelet::publishTransform(const ros::WallTimerEvent&) {
 }
 
 void FuzzySlamNodelet::publishMapsTimer(const ros::WallTimerEvent&) {
-  publishMaps(false, "map timer");
+  requestMaps(false, "map timer");
 }
 
-void FuzzySlamNodelet::requestMaps(bool force) {
-  // From the scan callback (under the mapper lock): the output runs on the
-  // timer's threads, so the next scans are not held up by it; queued once
-  // until it runs. (Not a timer: stopping one waits for its callback, which
-  // may wait for this lock.)
-  if (force) maps_forced_ = true;
-  if (map_requested_.exchange(true)) return;
-  maps_asked_ = true;
-  getMTCallbackQueue().addCallback(boost::make_shared<FunctionCallback>([this] {
-                                     map_requested_ = false;
-                                     publishMaps(false, "after a scan");
-                                   }),
-                                   reinterpret_cast<uint64_t>(this));
+void FuzzySlamNodelet::requestMaps(bool force, const char* by) {
+  // The output runs on a thread of its own: the nodelet manager's worker
+  // threads (two on a two-core machine) also run the scan callbacks, which
+  // would wait while both ran outputs. Requests made meanwhile are one more.
+  {
+    std::lock_guard<std::mutex> lock(output_wake_mutex_);
+    output_due_ = true;
+    output_forced_ = output_forced_ || force;
+    output_by_ = by;
+  }
+  output_wake_.notify_one();
+}
+
+void FuzzySlamNodelet::outputLoop() {
+  std::unique_lock<std::mutex> lock(output_wake_mutex_);
+  for (;;) {
+    output_wake_.wait(lock, [this] { return output_due_ || output_stop_; });
+    if (output_stop_) return;
+    const bool force = output_forced_;
+    const char* by = output_by_;
+    output_due_ = output_forced_ = false;
+    lock.unlock();
+    publishMaps(force, by);
+    lock.lock();
+  }
 }
 
 std::string FuzzySlamNodelet::LockHold::text() const {
@@ -660,7 +666,6 @@ void FuzzySlamNodelet::drawStaleInParts(const char* by, bool refresh) {
 void FuzzySlamNodelet::publishMaps(bool force, const char* by) {
   // One output at a time: what goes out goes out in order.
   std::lock_guard<std::mutex> output_lock(output_mutex_);
-  force = maps_forced_.exchange(false) || force;
   // What goes out shows every submap where the graph puts it: the parts a
   // loop correction left away from the robot are drawn first (in parts), then
   // what goes out is copied under the lock and converted outside it.
@@ -928,6 +933,7 @@ void FuzzySlamNodelet::diagnoseMapping(diagnostic_updater::DiagnosticStatusWrapp
   stat.add("consecutive scans not placed", stats_.consecutive_failures);
   stat.add("processing time last (ms)", stats_.last_processing_ms);
   stat.add("processing time max (ms)", stats_.max_processing_ms);
+  stat.add("longest scan callback (ms)", stats_.callback_max_ms);
   stat.add("processing time mean (ms)",
            processed ? stats_.total_processing_ms / static_cast<double>(processed) : 0.0);
   stat.add("registration score", stats_.last_score);

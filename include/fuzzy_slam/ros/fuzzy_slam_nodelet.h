@@ -16,10 +16,12 @@
 #include <std_srvs/SetBool.h>
 
 #include <atomic>
+#include <condition_variable>
 #include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "fuzzy_slam/LoadState.h"
@@ -106,8 +108,10 @@ class FuzzySlamNodelet : public nodelet::Nodelet {
   // `force`): drawn in parts, copied under the lock, converted and published
   // outside it. Takes the locks itself: call it without mapper_mutex_.
   void publishMaps(bool force, const char* by);
-  // From the scan callback: publishMaps on the timer's threads, soon.
-  void requestMaps(bool force);
+  // publishMaps on the output thread (outputLoop), soon: from the scan
+  // callback and the map timer, which do not wait for it.
+  void requestMaps(bool force, const char* by);
+  void outputLoop();
   // The map refreshed (drawn whole where the graph puts it, in parts) and
   // copied for a service; `drew`: whether the refresh changed it.
   struct MapCopy {
@@ -160,10 +164,14 @@ class FuzzySlamNodelet : public nodelet::Nodelet {
   bool localization_mode_ = false;
   LocalizationState localization_said_ = LocalizationState::Off;
   ros::WallTimer tf_timer_, map_timer_, diagnostics_timer_;
-  // One output (publishMaps) at a time; one a scan asked for (queued, forced).
+  // One output (publishMaps) at a time; the output thread and what it is
+  // asked for (requestMaps).
   std::mutex output_mutex_;
-  std::atomic<bool> map_requested_{false}, maps_forced_{false};
-  std::atomic<bool> maps_asked_{false};  // a request was ever queued (the destructor drops one)
+  std::thread output_thread_;
+  std::mutex output_wake_mutex_;
+  std::condition_variable output_wake_;
+  bool output_due_ = false, output_forced_ = false, output_stop_ = false;
+  const char* output_by_ = "";
   // Scans waiting for the mapper lock, and how many took it (letScansIn).
   std::atomic<int> scans_waiting_{0};
   std::atomic<uint64_t> scans_locked_{0};
@@ -237,6 +245,8 @@ class FuzzySlamNodelet : public nodelet::Nodelet {
     std::optional<uint32_t> last_seq;
     // The mapper lock: a scan's longest wait for it, an output's longest hold.
     double scan_wait_max_ms = 0.0;
+    // The longest scan callback (tf lookups, the wait, the mapping, the pose out).
+    double callback_max_ms = 0.0;
     LockHold longest_hold;
   } stats_;
 };
