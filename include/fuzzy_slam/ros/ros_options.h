@@ -60,7 +60,7 @@ struct RosOptions {
   // at a multiple of the resolution (io::occupancyStep); ~dynamic_map and
   // save_map keep the full one (one byte per cell in a message).
   int map_max_cells = 16 * 1024 * 1024;
-  int scan_queue_size = 10;
+  int scan_queue_size = 50;
   // An output (the map timer, dynamic_map, save_map) draws what a loop
   // correction left stale in squares of this side (m), one per hold of the
   // mapper lock, the scans waiting going between them.
