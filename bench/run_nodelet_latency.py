@@ -2,19 +2,23 @@
 """How long scans wait in the nodelet while the map is drawn and published (issue: map
 output and the mapper lock). A CARMEN log is converted to a rosbag (log_to_rosbag) and
 played with /clock through the nodelet (manager + load, as the rostests do) with loop closure
-on, at each rate asked; at the end `dynamic_map` is called once. Per run it records:
+on, at each rate asked (`--compress`: a bag whose stamps are compressed RATE times, played at -r 1,
+a sensor RATE times as fast; without it the bag at -r RATE, where tf's 10 s buffer is 10 s / RATE
+of wall time); at the end `dynamic_map` is called once. Per run it records:
 
-- scans in the bag, scans the nodelet received, and scans lost before its callback
-  (diagnostics "scan input": header.seq gaps, the subscription queue overflowing);
-- a scan's longest wait for the mapper lock and an output's longest hold of it, with what that
-  hold did (diagnostics "mapping");
+- scans in the bag, scans the nodelet received, scans lost before its callback (diagnostics
+  "scan input": header.seq gaps, the subscription queue overflowing), skipped for want of tf and
+  placed;
+- a scan's longest wait for the mapper lock, its longest mapping and callback, and an output's
+  longest hold of the lock, with what that hold did (diagnostics "mapping");
 - the wall time from a scan reaching this script to its pose coming back (/pose): median,
   99th percentile and largest (that includes the scan's own mapping);
 - the `map` messages received and the `dynamic_map` call's wall time.
 
 Run from a built workspace (scripts/build.sh); it starts its own roscore on --port:
 
-    python3 bench/run_nodelet_latency.py --cases infinite-corridor --rates 10,40 --label before
+    FUZZY_SLAM_DATASETS=/path/to/datasets python3 bench/run_nodelet_latency.py \
+        --cases infinite-corridor --rates 10,40,75 --compress --label "after, a faster sensor"
 
 and writes the table as the section "## Nodelet latency: LABEL" of bench/RESULTS.md."""
 import argparse
@@ -251,22 +255,23 @@ def main():
         os.killpg(core.pid, signal.SIGINT)
         core.wait(timeout=30)
     f = bench_common.fmt
-    lines = ['| case | rate (scans/s) | scans in bag / received / lost (seq gaps) / placed | '
-             'longest scan wait for the lock (ms) | longest mapping of one scan (ms) | longest output hold of the lock while playing | '
-             'scan -> pose ms: median / p99 / max | maps | dynamic_map at the end: call (s), '
-             'longest hold then |',
+    lines = ['| case | rate (scans/s) | scans in bag / received / lost (seq gaps) / skipped (tf) / '
+             'placed | longest scan wait for the lock (ms) | longest mapping of one scan / scan '
+             'callback (ms) | longest output hold of the lock while playing | scan -> pose ms: '
+             'median / p99 / max | maps | dynamic_map at the end: call (s), longest hold then |',
              '|---|---|---|---|---|---|---|---|---|']
     for r in rows:
-        lines.append('| %s | %s (-r %g) | %s / %s / %s / %s / %s | %s | %s | %s | %s / %s / %s | %d | '
-                     '%s; %s |'
-                     % (r['case'], f(r['scan_hz']), r['rate'], r['bag'], r['received'], r['lost'],
-                        r['tf_skipped'], r['placed'], r['wait'], '%s / %s' % (r['proc_max'], r['callback_max']), r['hold'], f(r['lat50']), f(r['lat99']),
-                        f(r['latmax']), r['maps'], f(r['dynamic_map_s']), r['hold_service']))
+        counts = ' / '.join(str(r[k]) for k in ('bag', 'received', 'lost', 'tf_skipped', 'placed'))
+        cells = [r['case'], '%s (-r %g)' % (f(r['scan_hz']), r['rate']), counts, r['wait'],
+                 '%s / %s' % (r['proc_max'], r['callback_max']), r['hold'],
+                 '%s / %s / %s' % (f(r['lat50']), f(r['lat99']), f(r['latmax'])), str(r['maps']),
+                 '%s; %s' % (f(r['dynamic_map_s']), r['hold_service'])]
+        lines.append('| %s |' % ' | '.join(str(c) for c in cells))
     heading = '## Nodelet latency: %s' % (args.label or 'run')
     if args.compress:
         lines = [l.replace(' (-r ', ' (stamps / ') for l in lines]
-    cmd = ('FUZZY_SLAM_WS=%s ' % os.environ['FUZZY_SLAM_WS'] if 'FUZZY_SLAM_WS' in os.environ
-           else '') + 'python3 bench/run_nodelet_latency.py --cases %s --rates %s%s%s --label "%s"' % (
+    ws = 'FUZZY_SLAM_WS=%s ' % os.environ['FUZZY_SLAM_WS'] if 'FUZZY_SLAM_WS' in os.environ else ''
+    cmd = ws + 'python3 bench/run_nodelet_latency.py --cases %s --rates %s%s%s --label "%s"' % (
         args.cases, args.rates, ' --queue %d' % args.queue if args.queue else '',
         ' --compress' if args.compress else '', args.label)
     section = '\n'.join([heading, '', '- Machine: %s; date %s; commit %s' % (
