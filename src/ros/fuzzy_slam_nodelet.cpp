@@ -40,7 +40,9 @@ double msSince(const ros::WallTime& t) {
 FuzzySlamNodelet::~FuzzySlamNodelet() {
   // Stop the producer thread before the publishers and the mapper go away.
   if (driver_) driver_->stop();
-  // The output thread ends (after the output it is in) before the mapper goes.
+  // The output thread ends (after the output it is in) before the mapper goes;
+  // the timer that wakes it first (stop() waits for a callback under way).
+  map_timer_.stop();
   {
     std::lock_guard<std::mutex> lock(output_wake_mutex_);
     output_stop_ = true;
