@@ -3,9 +3,12 @@
 #include <mrpt/obs/CObservation2DRangeScan.h>
 #include <pluginlib/class_list_macros.hpp>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
+#include <thread>
 
 #include <unistd.h>
 
@@ -29,11 +32,23 @@ constexpr size_t kStalledScans = 5;
 constexpr const char* kSimTimeFix =
     "/use_sim_time is true (left by a bag replay?) and no /clock advances it; in driver mode run "
     "`rosparam set /use_sim_time false` and restart fuzzy_slam";
+double msSince(const ros::WallTime& t) {
+  return (ros::WallTime::now() - t).toSec() * 1e3;
+}
 }  // namespace
 
 FuzzySlamNodelet::~FuzzySlamNodelet() {
   // Stop the producer thread before the publishers and the mapper go away.
   if (driver_) driver_->stop();
+  // The output thread ends (after the output it is in) before the mapper goes;
+  // the timer that wakes it first (stop() waits for a callback under way).
+  map_timer_.stop();
+  {
+    std::lock_guard<std::mutex> lock(output_wake_mutex_);
+    output_stop_ = true;
+  }
+  output_wake_.notify_one();
+  if (output_thread_.joinable()) output_thread_.join();
 }
 
 void FuzzySlamNodelet::onInit() {
@@ -110,6 +125,7 @@ void FuzzySlamNodelet::onInit() {
   // jumps back (a looping bag) until the clock reaches its old deadline again.
   tf_timer_ = mt_nh.createWallTimer(ros::WallDuration(options_.transform_publish_period),
                                     &FuzzySlamNodelet::publishTransform, this);
+  output_thread_ = std::thread([this] { outputLoop(); });
   map_timer_ = mt_nh.createWallTimer(ros::WallDuration(options_.map_update_interval),
                                      &FuzzySlamNodelet::publishMapsTimer, this);
 
@@ -168,7 +184,9 @@ void FuzzySlamNodelet::driverScan(const mrpt::obs::CObservation2DRangeScan& obs)
     NODELET_WARN_THROTTLE(kWarnPeriod, "fuzzy_slam: driver scan dropped: %s", c.error.c_str());
     return;
   }
-  scan_pub_.publish(toLaserScan(c.scan, options_.laser_frame, stamp));
+  sensor_msgs::LaserScan msg = toLaserScan(c.scan, options_.laser_frame, stamp);
+  msg.header.seq = driver_seq_++;  // numbered: a scan lost on the way shows (scanCallback)
+  scan_pub_.publish(msg);
 }
 
 void FuzzySlamNodelet::driverState(const HokuyoDriver::Status& s) {
@@ -199,6 +217,19 @@ void FuzzySlamNodelet::cmdVelCallback(const geometry_msgs::Twist::ConstPtr& msg)
 void FuzzySlamNodelet::scanCallback(const sensor_msgs::LaserScan::ConstPtr& msg) {
   {
     std::lock_guard<std::mutex> lock(stats_mutex_);
+    // A publisher numbers its messages: a jump forward is scans lost on the
+    // way (a seq that does not advance says nothing: a restart, or no numbers).
+    const uint32_t seq = msg->header.seq;
+    if (stats_.last_seq && seq > *stats_.last_seq + 1) {
+      stats_.scans_lost += seq - *stats_.last_seq - 1;
+      NODELET_WARN_THROTTLE(kWarnPeriod,
+                            "fuzzy_slam: %u scans lost before mapping (header.seq %u after %u; "
+                            "%zu so far): the scan queue (~scan_queue_size %d) overflowed, or the "
+                            "publisher dropped them",
+                            seq - *stats_.last_seq - 1, seq, *stats_.last_seq, stats_.scans_lost,
+                            options_.scan_queue_size);
+    }
+    stats_.last_seq = seq;
     ++stats_.received;
     ++stats_.window_count;
     stats_.last_scan_wall = ros::WallTime::now();
@@ -212,7 +243,11 @@ void FuzzySlamNodelet::scanCallback(const sensor_msgs::LaserScan::ConstPtr& msg)
     stats_.last_problem = c.error;
     return;
   }
+  const ros::WallTime start = ros::WallTime::now();
   processScan(std::move(c.scan), msg->header.frame_id, msg->header.stamp);
+  const double took = msSince(start);
+  std::lock_guard<std::mutex> lock(stats_mutex_);
+  stats_.callback_max_ms = std::max(stats_.callback_max_ms, took);
 }
 
 bool FuzzySlamNodelet::checkTime(double stamp) {
@@ -295,7 +330,7 @@ bool FuzzySlamNodelet::processScan(Scan scan, const std::string& laser_frame,
     stats_.consecutive_tf_skipped = 0;
   }
 
-  std::lock_guard<std::mutex> lock(mapper_mutex_);
+  const std::unique_lock<std::mutex> lock = lockForScan();
   if (!checkTime(scan.stamp)) return false;
   last_stamp_ = scan.stamp;
   // The command as the scan arrives (a scan that waits for the sensor keeps it).
@@ -397,6 +432,7 @@ bool FuzzySlamNodelet::mapScan(PendingScan in) {
     stats_.dead_reckoned = mapper_->scansDeadReckoned();
     stats_.dead_reckoning = mapper_->deadReckoning();
     stats_.last_processing_ms = r.processing_ms;
+    stats_.max_processing_ms = std::max(stats_.max_processing_ms, r.processing_ms);
     stats_.total_processing_ms += r.processing_ms;
     if (placed) {
       ++stats_.registered;
@@ -421,10 +457,10 @@ bool FuzzySlamNodelet::mapScan(PendingScan in) {
     // it then: the rate of `map` stays bounded when loops close often).
     optimizations_seen_ = mapper_->submapGraph().optimizations();
     if ((ros::WallTime::now() - map_sent_at_).toSec() >= options_.map_update_interval)
-      publishMaps(true);
+      requestMaps(true, "after a loop closed");
     tf_->broadcast(ros::Time::now(), ros::Duration(options_.transform_publish_period));
   }
-  if (!map_published_ && r.map_updated) publishMaps(true);
+  if (!map_published_ && r.map_updated) requestMaps(true, "the first map");
   return true;
 }
 
@@ -542,77 +578,197 @@ void FuzzySlamNodelet::publishTransform(const ros::WallTimerEvent&) {
 }
 
 void FuzzySlamNodelet::publishMapsTimer(const ros::WallTimerEvent&) {
-  std::lock_guard<std::mutex> lock(mapper_mutex_);
-  publishMaps(false);
+  requestMaps(false, "map timer");
 }
 
-void FuzzySlamNodelet::publishMaps(bool force) {
-  // Caller holds mapper_mutex_.
+void FuzzySlamNodelet::requestMaps(bool force, const char* by) {
+  // The output runs on a thread of its own: the nodelet manager's worker
+  // threads (two on a two-core machine) also run the scan callbacks, which
+  // would wait while both ran outputs. Requests made meanwhile are one more.
+  {
+    std::lock_guard<std::mutex> lock(output_wake_mutex_);
+    output_due_ = true;
+    output_forced_ = output_forced_ || force;
+    output_by_ = by;
+  }
+  output_wake_.notify_one();
+}
+
+void FuzzySlamNodelet::outputLoop() {
+  std::unique_lock<std::mutex> lock(output_wake_mutex_);
+  for (;;) {
+    output_wake_.wait(lock, [this] { return output_due_ || output_stop_; });
+    if (output_stop_) return;
+    const bool force = output_forced_;
+    const char* by = output_by_;
+    output_due_ = output_forced_ = false;
+    lock.unlock();
+    publishMaps(force, by);
+    lock.lock();
+  }
+}
+
+std::string FuzzySlamNodelet::LockHold::text() const {
+  char buf[200];
+  std::snprintf(buf, sizeof(buf),
+                "%s: %.1f ms (drawing %.1f, copying %.1f, converting %.1f, publishing %.1f)", by,
+                total_ms, draw_ms, copy_ms, convert_ms, publish_ms);
+  return buf;
+}
+
+void FuzzySlamNodelet::noteHold(const LockHold& hold) {
+  std::lock_guard<std::mutex> lock(stats_mutex_);
+  if (hold.total_ms > stats_.longest_hold.total_ms) stats_.longest_hold = hold;
+}
+
+std::unique_lock<std::mutex> FuzzySlamNodelet::lockForScan() {
+  ++scans_waiting_;
+  const ros::WallTime asked = ros::WallTime::now();
+  std::unique_lock<std::mutex> lock(mapper_mutex_);
+  --scans_waiting_;
+  ++scans_locked_;
+  const double waited = msSince(asked);
+  std::lock_guard<std::mutex> slock(stats_mutex_);
+  stats_.scan_wait_max_ms = std::max(stats_.scan_wait_max_ms, waited);
+  return lock;
+}
+
+void FuzzySlamNodelet::letScansIn() {
+  // A scan blocked on the mapper lock takes it before the output again.
+  const uint64_t seen = scans_locked_;
+  while (scans_waiting_ > 0 && scans_locked_ == seen)
+    std::this_thread::sleep_for(std::chrono::microseconds(100));
+}
+
+void FuzzySlamNodelet::drawStaleInParts(const char* by, bool refresh) {
+  // The mapper lock is held for one part at a time (map_draw_part_size), and
+  // waiting scans go between the parts: each part is drawn whole under the
+  // lock, so a scan never reads a half-drawn one.
+  for (bool first = true;; first = false) {
+    LockHold hold;
+    hold.by = by;
+    bool more;
+    ros::WallTime t0;
+    {
+      std::lock_guard<std::mutex> lock(mapper_mutex_);
+      t0 = ros::WallTime::now();  // holds are timed from the lock taken
+      if (refresh && first) mapper_->markRefresh();
+      const double tile = FuzzyGrid::kTileSize * mapper_->map().resolution();
+      const int part_tiles =
+          std::max(1, static_cast<int>(std::lround(options_.map_draw_part_size / tile)));
+      more = mapper_->drawStalePart(part_tiles);
+    }
+    hold.total_ms = hold.draw_ms = msSince(t0);
+    noteHold(hold);
+    if (!more) return;
+    letScansIn();
+  }
+}
+
+void FuzzySlamNodelet::publishMaps(bool force, const char* by) {
+  // One output at a time: what goes out goes out in order.
+  std::lock_guard<std::mutex> output_lock(output_mutex_);
   // What goes out shows every submap where the graph puts it: the parts a
-  // loop correction left away from the robot are drawn first.
-  mapper_->drawStale();
+  // loop correction left away from the robot are drawn first (in parts), then
+  // what goes out is copied under the lock and converted outside it.
+  drawStaleInParts(by, false);
+  LockHold hold;
+  hold.by = by;
+  std::unique_lock<std::mutex> lock(mapper_mutex_);
+  ros::WallTime t = ros::WallTime::now();
   const ros::Time stamp = ros::Time::now();
-  const FuzzyGrid& grid = mapper_->map();
   const uint64_t version = mapper_->mapVersion();
   const bool changed = force || map_dirty_ || version != published_version_;
-  if (changed) {
-    // At most map_max_cells cells: a large map goes out coarser.
-    nav_msgs::OccupancyGrid map =
-        toOccupancyGrid(*mapper_, options_.map_frame, stamp,
-                        io::occupancyStep(grid, static_cast<size_t>(options_.map_max_cells)));
-    map_pub_.publish(map);
-    map_sent_at_ = ros::WallTime::now();
-    map_metadata_pub_.publish(map.info);
-    if (path_pub_.getNumSubscribers() > 0)
-      path_pub_.publish(toPath(path(), options_.map_frame, stamp));
-  }
   // The fuzzy layers cost as much again each: only for someone listening,
   // and also when that someone arrived after the map stopped changing.
-  struct LayerOut {
-    ros::Publisher& pub;
-    Layer layer;
-    std::optional<uint64_t>& sent;
-  };
-  for (LayerOut out : {LayerOut{fuzzy_map_pub_, Layer::Combined, fuzzy_sent_[0]},
-                       LayerOut{fuzzy_occupied_pub_, Layer::Occupied, fuzzy_sent_[1]},
-                       LayerOut{fuzzy_space_pub_, Layer::Space, fuzzy_sent_[2]}}) {
-    const size_t listeners = out.pub.getNumSubscribers();
-    if (listeners == 0) {
-      out.sent.reset();  // a later subscriber gets a fresh copy
+  ros::Publisher* layer_pubs[3] = {&fuzzy_map_pub_, &fuzzy_occupied_pub_, &fuzzy_space_pub_};
+  const Layer layers[3] = {Layer::Combined, Layer::Occupied, Layer::Space};
+  bool layer_due[3] = {false, false, false};
+  for (int k = 0; k < 3; ++k) {
+    if (layer_pubs[k]->getNumSubscribers() == 0) {
+      fuzzy_sent_[k].reset();  // a later subscriber gets a fresh copy
       continue;
     }
-    if (!changed && out.sent == version) continue;
-    out.pub.publish(toFuzzyLayerGrid(grid, out.layer, options_.map_frame, stamp));
-    out.sent = version;
+    layer_due[k] = changed || fuzzy_sent_[k] != version;
+    if (layer_due[k]) fuzzy_sent_[k] = version;
   }
+  std::optional<FuzzyGrid> grid;
+  if (changed || layer_due[0] || layer_due[1] || layer_due[2]) grid = mapper_->map().copy();
+  const OccupancyRule rule = mapper_->options().occupancy;
+  hold.copy_ms = msSince(t);
+  t = ros::WallTime::now();
+  std::optional<nav_msgs::Path> path_msg;
+  if (changed && path_pub_.getNumSubscribers() > 0)
+    path_msg = toPath(path(), options_.map_frame, stamp);
+  std::optional<visualization_msgs::MarkerArray> markers;
   if (graph_pub_) {
-    const uint64_t version = mapper_->submapGraph().version();
-    if (force || version != graph_sent_) {
-      graph_pub_.publish(toGraphMarkers(*mapper_, options_.map_frame, stamp));
-      graph_sent_ = version;
+    const uint64_t graph_version = mapper_->submapGraph().version();
+    if (force || graph_version != graph_sent_) {
+      markers = toGraphMarkers(*mapper_, options_.map_frame, stamp);
+      graph_sent_ = graph_version;
     }
   }
+  if (changed) map_sent_at_ = ros::WallTime::now();
   published_version_ = version;
   map_dirty_ = false;
-  map_published_ = !grid.empty();
+  map_published_ = !mapper_->map().empty();
+  hold.convert_ms = msSince(t);
+  lock.unlock();
+  hold.total_ms = hold.copy_ms + hold.convert_ms;
+  noteHold(hold);
+
+  // Outside the lock: one version of the map, the one copied.
+  if (changed) {
+    // At most map_max_cells cells: a large map goes out coarser.
+    const int step = io::occupancyStep(*grid, static_cast<size_t>(options_.map_max_cells));
+    const nav_msgs::OccupancyGrid map =
+        toOccupancyGrid(io::occupancyFrom(*grid, rule, step), options_.map_frame, stamp);
+    map_pub_.publish(map);
+    map_metadata_pub_.publish(map.info);
+  }
+  if (path_msg) path_pub_.publish(*path_msg);
+  for (int k = 0; k < 3; ++k)
+    if (layer_due[k])
+      layer_pubs[k]->publish(toFuzzyLayerGrid(*grid, layers[k], options_.map_frame, stamp));
+  if (markers) graph_pub_.publish(*markers);
 }
 
 // ----------------------------------------------------------------- services
 
-bool FuzzySlamNodelet::dynamicMap(nav_msgs::GetMap::Request&, nav_msgs::GetMap::Response& res) {
+FuzzySlamNodelet::MapCopy FuzzySlamNodelet::refreshedCopy(const char* by, bool& drew) {
+  const uint64_t before = [this] {
+    std::lock_guard<std::mutex> lock(mapper_mutex_);
+    return mapper_->mapVersion();
+  }();
+  drawStaleInParts(by, true);  // the whole map where the graph puts it
+  LockHold hold;
+  hold.by = by;
   std::lock_guard<std::mutex> lock(mapper_mutex_);
-  mapper_->refreshMap();  // the whole map where the graph puts it, at full resolution
-  res.map = toOccupancyGrid(*mapper_, options_.map_frame, ros::Time::now());
+  const ros::WallTime t0 = ros::WallTime::now();
+  MapCopy c{mapper_->map().copy(), mapper_->options().occupancy};
+  drew = mapper_->mapVersion() != before;
+  hold.total_ms = hold.copy_ms = msSince(t0);
+  noteHold(hold);
+  return c;
+}
+
+bool FuzzySlamNodelet::dynamicMap(nav_msgs::GetMap::Request&, nav_msgs::GetMap::Response& res) {
+  bool drew = false;
+  const MapCopy c = refreshedCopy("dynamic_map", drew);
+  // At full resolution, converted outside the mapper lock.
+  res.map =
+      toOccupancyGrid(io::occupancyFrom(c.grid, c.rule), options_.map_frame, ros::Time::now());
   return true;
 }
 
 bool FuzzySlamNodelet::saveMap(fuzzy_slam::SaveMap::Request& req,
                                fuzzy_slam::SaveMap::Response& res) {
   const std::string prefix = req.path.empty() ? options_.map_file_prefix : req.path;
-  std::lock_guard<std::mutex> lock(mapper_mutex_);
   try {
-    if (mapper_->refreshMap()) publishMaps(true);  // saved and published: the latest corrections
-    res.files = saveMapFiles(*mapper_, prefix);
+    bool drew = false;
+    const MapCopy c = refreshedCopy("save_map", drew);
+    if (drew) publishMaps(true, "save_map");  // saved and published: the latest corrections
+    res.files = saveMapFiles(c.grid, c.rule, prefix);  // outside the mapper lock
     res.success = true;
     res.message = "wrote " + std::to_string(res.files.size()) + " files with prefix " + prefix;
     NODELET_INFO("fuzzy_slam: %s", res.message.c_str());
@@ -628,14 +784,22 @@ bool FuzzySlamNodelet::saveMap(fuzzy_slam::SaveMap::Request& req,
 bool FuzzySlamNodelet::saveStateService(fuzzy_slam::SaveState::Request& req,
                                         fuzzy_slam::SaveState::Response& res) {
   const std::string path = req.path.empty() ? options_.state_file : req.path;
-  std::lock_guard<std::mutex> lock(mapper_mutex_);
   try {
     if (path.empty()) throw std::invalid_argument("no path given and ~state_file is not set");
-    io::saveMapperState(path, *mapper_);
-    publishMaps(true);  // saving drew the map whole
+    {
+      // The whole state at one moment: under the lock (saving draws the map whole).
+      LockHold hold;
+      hold.by = "save_state";
+      std::lock_guard<std::mutex> lock(mapper_mutex_);
+      const ros::WallTime t0 = ros::WallTime::now();
+      io::saveMapperState(path, *mapper_);
+      res.message = "saved " + std::to_string(mapper_->trajectory().size()) + " poses, " +
+                    std::to_string(mapper_->submapGraph().submaps().size()) + " submaps to " + path;
+      hold.total_ms = msSince(t0);
+      noteHold(hold);
+    }
+    publishMaps(true, "save_state");
     res.success = true;
-    res.message = "saved " + std::to_string(mapper_->trajectory().size()) + " poses, " +
-                  std::to_string(mapper_->submapGraph().submaps().size()) + " submaps to " + path;
     NODELET_INFO("fuzzy_slam: %s", res.message.c_str());
   } catch (const std::exception& e) {
     res.success = false;
@@ -648,15 +812,17 @@ bool FuzzySlamNodelet::saveStateService(fuzzy_slam::SaveState::Request& req,
 bool FuzzySlamNodelet::loadStateService(fuzzy_slam::LoadState::Request& req,
                                         fuzzy_slam::LoadState::Response& res) {
   const std::string path = req.path.empty() ? options_.state_file : req.path;
-  std::lock_guard<std::mutex> lock(mapper_mutex_);
   try {
     if (path.empty()) throw std::invalid_argument("no path given and ~state_file is not set");
     std::optional<Pose2D> start;
     if (req.use_initial_pose)
       start = Pose2D(req.initial_pose.x, req.initial_pose.y, req.initial_pose.theta);
-    res.message = loadState(path, start);
+    {
+      std::lock_guard<std::mutex> lock(mapper_mutex_);
+      res.message = loadState(path, start);
+    }
     res.success = true;
-    publishMaps(true);
+    publishMaps(true, "load_state");
     NODELET_INFO("fuzzy_slam: %s", res.message.c_str());
   } catch (const std::exception& e) {
     res.success = false;
@@ -667,9 +833,11 @@ bool FuzzySlamNodelet::loadStateService(fuzzy_slam::LoadState::Request& req,
 }
 
 bool FuzzySlamNodelet::reset(std_srvs::Empty::Request&, std_srvs::Empty::Response&) {
-  std::lock_guard<std::mutex> lock(mapper_mutex_);
-  resetMapping("reset service");
-  publishMaps(true);
+  {
+    std::lock_guard<std::mutex> lock(mapper_mutex_);
+    resetMapping("reset service");
+  }
+  publishMaps(true, "reset");
   return true;
 }
 
@@ -711,6 +879,11 @@ void FuzzySlamNodelet::diagnoseInput(diagnostic_updater::DiagnosticStatusWrapper
     stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "no scan received yet");
   else if (silent > 2.0)
     stat.summaryf(diagnostic_msgs::DiagnosticStatus::WARN, "no scan for %.1f s", silent);
+  else if (stats_.scans_lost > stats_.scans_lost_reported)
+    stat.summaryf(diagnostic_msgs::DiagnosticStatus::WARN,
+                  "%zu scans lost before mapping since the last report (header.seq gaps, %zu in "
+                  "all): the scan queue overflowed",
+                  stats_.scans_lost - stats_.scans_lost_reported, stats_.scans_lost);
   else if (stats_.consecutive_tf_skipped > 0)
     // Every scan since the last good one lacked a transform (laser mount, odometry).
     stat.summaryf(diagnostic_msgs::DiagnosticStatus::WARN, "scans skipped: %s",
@@ -728,6 +901,8 @@ void FuzzySlamNodelet::diagnoseInput(diagnostic_updater::DiagnosticStatusWrapper
   stat.add("consecutive scans skipped (tf)", stats_.consecutive_tf_skipped);
   stat.add("time resets", stats_.time_resets);
   stat.add("scans with a stamp that did not advance", stats_.stalled_stamps);
+  stat.add("scans lost (header.seq gaps)", stats_.scans_lost);
+  stats_.scans_lost_reported = stats_.scans_lost;
   stat.add("clock problem", stats_.clock_problem);
   stat.add("last problem", stats_.last_problem);
 }
@@ -759,9 +934,14 @@ void FuzzySlamNodelet::diagnoseMapping(diagnostic_updater::DiagnosticStatusWrapp
   stat.add("scans not placed", stats_.failed);
   stat.add("consecutive scans not placed", stats_.consecutive_failures);
   stat.add("processing time last (ms)", stats_.last_processing_ms);
+  stat.add("processing time max (ms)", stats_.max_processing_ms);
+  stat.add("longest scan callback (ms)", stats_.callback_max_ms);
   stat.add("processing time mean (ms)",
            processed ? stats_.total_processing_ms / static_cast<double>(processed) : 0.0);
   stat.add("registration score", stats_.last_score);
+  stat.add("longest wait of a scan for the mapper (ms)", stats_.scan_wait_max_ms);
+  stat.add("longest hold of the mapper by an output (ms)", stats_.longest_hold.total_ms);
+  stat.add("longest hold of the mapper by an output", stats_.longest_hold.text());
   stat.add("paused", paused_ ? "true" : "false");
 }
 

@@ -16,10 +16,12 @@
 #include <std_srvs/SetBool.h>
 
 #include <atomic>
+#include <condition_variable>
 #include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "fuzzy_slam/LoadState.h"
@@ -86,7 +88,37 @@ class FuzzySlamNodelet : public nodelet::Nodelet {
 
   void publishTransform(const ros::WallTimerEvent&);
   void publishMapsTimer(const ros::WallTimerEvent&);
-  void publishMaps(bool force);
+  // How long an output (the map timer, a service) held the mapper lock, and
+  // on what (ms): diagnostics "mapping" keeps the longest.
+  struct LockHold {
+    const char* by = "";
+    double total_ms = 0.0, draw_ms = 0.0, copy_ms = 0.0, convert_ms = 0.0, publish_ms = 0.0;
+    std::string text() const;
+  };
+  void noteHold(const LockHold& hold);
+  // The mapper lock as a scan takes it (its wait measured), and an output's
+  // pause between two holds until the scans waiting for it have had it.
+  std::unique_lock<std::mutex> lockForScan();
+  void letScansIn();
+  // What a loop correction left stale drawn in parts of map_draw_part_size,
+  // the lock released between them (with `refresh`: Mapper::markRefresh
+  // first, what refreshMap draws).
+  void drawStaleInParts(const char* by, bool refresh);
+  // The maps, the path and the pose graph out (when changed, or all with
+  // `force`): drawn in parts, copied under the lock, converted and published
+  // outside it. Takes the locks itself: call it without mapper_mutex_.
+  void publishMaps(bool force, const char* by);
+  // publishMaps on the output thread (outputLoop), soon: from the scan
+  // callback and the map timer, which do not wait for it.
+  void requestMaps(bool force, const char* by);
+  void outputLoop();
+  // The map refreshed (drawn whole where the graph puts it, in parts) and
+  // copied for a service; `drew`: whether the refresh changed it.
+  struct MapCopy {
+    FuzzyGrid grid;
+    OccupancyRule rule;
+  };
+  MapCopy refreshedCopy(const char* by, bool& drew);
   void publishPose(const MapperResult& r, const ros::Time& stamp);
 
   bool dynamicMap(nav_msgs::GetMap::Request& req, nav_msgs::GetMap::Response& res);
@@ -132,6 +164,18 @@ class FuzzySlamNodelet : public nodelet::Nodelet {
   bool localization_mode_ = false;
   LocalizationState localization_said_ = LocalizationState::Off;
   ros::WallTimer tf_timer_, map_timer_, diagnostics_timer_;
+  // One output (publishMaps) at a time; the output thread and what it is
+  // asked for (requestMaps).
+  std::mutex output_mutex_;
+  std::thread output_thread_;
+  std::mutex output_wake_mutex_;
+  std::condition_variable output_wake_;
+  bool output_due_ = false, output_forced_ = false, output_stop_ = false;
+  const char* output_by_ = "";
+  // Scans waiting for the mapper lock, and how many took it (letScansIn).
+  std::atomic<int> scans_waiting_{0};
+  std::atomic<uint64_t> scans_locked_{0};
+  uint32_t driver_seq_ = 0;  // the driver's scans, numbered as it publishes them
 
   // The mapper and everything derived from it; scans, services and the map
   // timer run on different threads.
@@ -168,7 +212,7 @@ class FuzzySlamNodelet : public nodelet::Nodelet {
   struct Stats {
     size_t received = 0, rejected = 0, tf_skipped = 0, paused = 0, time_resets = 0;
     size_t registered = 0, failed = 0, consecutive_failures = 0;
-    double last_processing_ms = 0.0, total_processing_ms = 0.0;
+    double last_processing_ms = 0.0, max_processing_ms = 0.0, total_processing_ms = 0.0;
     double last_score = 0.0;
     ros::WallTime last_scan_wall;
     size_t window_count = 0;
@@ -195,6 +239,15 @@ class FuzzySlamNodelet : public nodelet::Nodelet {
     size_t relocalizations = 0;
     Pose2D relocalized_at;
     int global_search_bounds = 0;
+    // Scans lost before the callback (header.seq gaps: the subscription queue
+    // overflowed, or the publisher dropped them), and the last seq seen.
+    size_t scans_lost = 0, scans_lost_reported = 0;
+    std::optional<uint32_t> last_seq;
+    // The mapper lock: a scan's longest wait for it, an output's longest hold.
+    double scan_wait_max_ms = 0.0;
+    // The longest scan callback (tf lookups, the wait, the mapping, the pose out).
+    double callback_max_ms = 0.0;
+    LockHold longest_hold;
   } stats_;
 };
 
