@@ -4,6 +4,7 @@
 
 #include <climits>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 
 #include "fuzzy_slam/fuzzy_grid.h"
@@ -286,4 +287,61 @@ TEST(FuzzyGrid, RegistrationLayerIsTheMeanShapeOfTheViews) {
   g.integrate(free_pass);
   EXPECT_NEAR(g.value(Layer::OccupiedMean, 4, 7), 0.5, 1e-6);
   EXPECT_EQ(g.value(Layer::OccupiedMean, 5, 7), 0.f);
+}
+
+namespace {
+// Every cell of `a` and `b` in the box, field by field, bit for bit.
+void expectSameCells(const FuzzyGrid& a, const FuzzyGrid& b, int x0, int y0, int x1, int y1,
+                     const char* what) {
+  size_t known = 0;
+  for (int iy = y0; iy <= y1; ++iy)
+    for (int ix = x0; ix <= x1; ++ix) {
+      const std::optional<FuzzyGrid::Cell> p = a.cell(ix, iy), q = b.cell(ix, iy);
+      ASSERT_EQ(p.has_value(), q.has_value()) << what << " at " << ix << " " << iy;
+      if (!p) continue;
+      ++known;
+      EXPECT_EQ(std::memcmp(&*p, &*q, sizeof(FuzzyGrid::Cell)), 0)
+          << what << " at " << ix << " " << iy;
+    }
+  EXPECT_GT(known, 100u) << what;
+}
+}  // namespace
+
+TEST(FuzzyGrid, CopyKeepsItsCellsWhileTheOriginalIsWrittenAndTheOtherWayRound) {
+  // copy() shares the tiles until one grid writes: each grid must then see
+  // its own writes and only those, also for a tile read (cached) just before.
+  using namespace fuzzy_slam::testing;
+  const ConfidenceModel model(sensorProfile("urg04lx"));
+  LocalMapOptions lo;
+  const LocalMapBuilder b(model, lo);
+  World room;
+  room.addBox(-2.0, -1.5, 2.5, 1.8);
+  room.addBox(0.6, 0.3, 0.9, 0.6);
+  auto build = [&](const Pose2D& p) { return b.build(makeScan(room, p), p); };
+  const LocalFuzzyMap first = build(Pose2D(0, 0, 0)), second = build(Pose2D(0.3, 0.2, 0.5)),
+                      third = build(Pose2D(-0.4, 0.1, -1.0));
+  const int x0 = -50, y0 = -40, x1 = 55, y1 = 40;  // cells: the room and a margin
+
+  FuzzyGrid original(lo.resolution, 0.3, HitPositions::Kept);
+  original.integrate(first);
+  FuzzyGrid only_first(lo.resolution, 0.3, HitPositions::Kept);
+  only_first.integrate(first);
+  (void)original.occupied(0, 0);  // a read caches a tile before the copy
+  FuzzyGrid snapshot = original.copy();
+
+  original.integrate(second);  // the original goes on: the copy stays as it was
+  original.setCell(3, 3, FuzzyGrid::Cell{0.9f, 0.f, 1.f, 0.f, 1.f, 1.f, 0.f, 0.f, 0.f, 1, 0});
+  expectSameCells(snapshot, only_first, x0, y0, x1, y1, "the copy after the original's writes");
+  FuzzyGrid first_second(lo.resolution, 0.3, HitPositions::Kept);
+  first_second.integrate(first);
+  first_second.integrate(second);
+  first_second.setCell(3, 3, FuzzyGrid::Cell{0.9f, 0.f, 1.f, 0.f, 1.f, 1.f, 0.f, 0.f, 0.f, 1, 0});
+  expectSameCells(original, first_second, x0, y0, x1, y1, "the original after its writes");
+
+  snapshot.integrate(third);  // a copy written does not change the original
+  FuzzyGrid first_third(lo.resolution, 0.3, HitPositions::Kept);
+  first_third.integrate(first);
+  first_third.integrate(third);
+  expectSameCells(snapshot, first_third, x0, y0, x1, y1, "the copy after its own writes");
+  expectSameCells(original, first_second, x0, y0, x1, y1, "the original after the copy's writes");
 }

@@ -193,7 +193,9 @@ class FuzzyGrid {
   }
 
   void clear();
-  // A deep copy: an output converts it while the mapper goes on writing this one.
+  // A copy that shares the tiles until either grid writes one (copy on
+  // write): an output converts it while the mapper goes on writing this one,
+  // at the cost of the tiles written meanwhile, not of the whole map.
   FuzzyGrid copy() const;
   bool empty() const { return tiles_.empty(); }
   friend class GridWindow;
@@ -269,12 +271,14 @@ class FuzzyGrid {
   template <typename Write>
   void integrateInto(const LocalFuzzyMap& local, Write& write);
   // The tile holding cell (ix, iy), made when absent and `create`.
+  // A tile to write: never one another grid shares (copied first).
   Tile* tileFor(int ix, int iy, bool create) {
     const int64_t key = tileKey(ix >> kTileBits, iy >> kTileBits);
-    if (last_tile_ && key == last_key_) return last_tile_;
+    if (last_tile_ && key == last_key_ && last_writable_) return last_tile_;
     return tileForSlow(ix, iy, create);
   }
   Tile* tileForSlow(int ix, int iy, bool create);
+  static std::shared_ptr<Tile> cloneTile(const Tile& t);
   void setHit(Tile& t, int k, const Cell& c);
   const Tile* tileFor(int ix, int iy) const {
     const int64_t key = tileKey(ix >> kTileBits, iy >> kTileBits);
@@ -296,11 +300,12 @@ class FuzzyGrid {
   double resolution_;
   double unknown_;
   bool keep_hits_;
-  std::unordered_map<int64_t, std::unique_ptr<Tile>> tiles_;
+  std::unordered_map<int64_t, std::shared_ptr<Tile>> tiles_;  // shared by copy()
   int min_tx_ = 0, min_ty_ = 0, max_tx_ = -1, max_ty_ = -1;
   // Cache of the last tile touched: integration and reads are local.
   mutable int64_t last_key_ = 0;
   mutable Tile* last_tile_ = nullptr;
+  mutable bool last_writable_ = false;  // last_tile_ is this grid's alone
 };
 
 // A read-only window of a FuzzyGrid: a table of its tiles over a box of

@@ -36,7 +36,7 @@ FuzzyGrid::Tile* FuzzyGrid::tileForSlow(int ix, int iy, bool create) {
   auto it = tiles_.find(key);
   if (it == tiles_.end()) {
     if (!create) return nullptr;
-    it = tiles_.emplace(key, std::make_unique<Tile>()).first;
+    it = tiles_.emplace(key, std::make_shared<Tile>()).first;
     if (tiles_.size() == 1) {
       min_tx_ = max_tx_ = tx;
       min_ty_ = max_ty_ = ty;
@@ -45,9 +45,22 @@ FuzzyGrid::Tile* FuzzyGrid::tileForSlow(int ix, int iy, bool create) {
       min_ty_ = std::min(min_ty_, ty), max_ty_ = std::max(max_ty_, ty);
     }
   }
+  if (it->second.use_count() > 1) it->second = cloneTile(*it->second);
   last_key_ = key;
   last_tile_ = it->second.get();
+  last_writable_ = true;
   return last_tile_;
+}
+
+std::shared_ptr<FuzzyGrid::Tile> FuzzyGrid::cloneTile(const Tile& t) {
+  auto c = std::make_shared<Tile>();
+  auto same = [](const auto& from, auto& to) { std::copy(std::begin(from), std::end(from), to); };
+  same(t.occ_peak, c->occ_peak), same(t.space_peak, c->space_peak);
+  same(t.occ_evidence, c->occ_evidence), same(t.space_evidence, c->space_evidence);
+  same(t.occ_count, c->occ_count), same(t.occ_mean, c->occ_mean);
+  same(t.hit_count, c->hit_count), same(t.pass_count, c->pass_count);
+  if (t.hits) c->hits = std::make_unique<Tile::HitSums>(*t.hits);
+  return c;
 }
 
 const FuzzyGrid::Tile* FuzzyGrid::lookupTile(int64_t key) const {
@@ -55,6 +68,7 @@ const FuzzyGrid::Tile* FuzzyGrid::lookupTile(int64_t key) const {
   if (it == tiles_.end()) return nullptr;
   last_key_ = key;
   last_tile_ = it->second.get();
+  last_writable_ = it->second.use_count() == 1;
   return last_tile_;
 }
 
@@ -200,25 +214,16 @@ void FuzzyGrid::clear() {
 
 FuzzyGrid FuzzyGrid::copy() const {
   FuzzyGrid g(resolution_, unknown_, keep_hits_ ? HitPositions::Kept : HitPositions::Dropped);
-  g.tiles_.reserve(tiles_.size());
-  for (const auto& [key, t] : tiles_) {
-    auto c = std::make_unique<Tile>();
-    auto same = [](const auto& from, auto& to) { std::copy(std::begin(from), std::end(from), to); };
-    same(t->occ_peak, c->occ_peak), same(t->space_peak, c->space_peak);
-    same(t->occ_evidence, c->occ_evidence), same(t->space_evidence, c->space_evidence);
-    same(t->occ_count, c->occ_count), same(t->occ_mean, c->occ_mean);
-    same(t->hit_count, c->hit_count), same(t->pass_count, c->pass_count);
-    if (t->hits) c->hits = std::make_unique<Tile::HitSums>(*t->hits);
-    g.tiles_.emplace(key, std::move(c));
-  }
+  g.tiles_ = tiles_;
   g.min_tx_ = min_tx_, g.min_ty_ = min_ty_, g.max_tx_ = max_tx_, g.max_ty_ = max_ty_;
+  last_writable_ = false;  // the cached tile is shared now
   return g;
 }
 
 size_t FuzzyGrid::memoryBytes() const {
-  // Per tile its cells, its hash node (key, pointer, link) and the
-  // allocator's headers of both; the bucket array.
-  constexpr size_t kNode = 3 * sizeof(void*) + 2 * 16;
+  // Per tile its cells and shared_ptr control block, its hash node (key,
+  // shared_ptr, link) and the allocator's headers of both; the bucket array.
+  constexpr size_t kNode = 4 * sizeof(void*) + 16 + 2 * 16;
   size_t hits = 0;
   for (const auto& kv : tiles_) hits += kv.second->hits ? sizeof(Tile::HitSums) + 16 : 0;
   return tiles_.size() * (sizeof(Tile) + kNode) + tiles_.bucket_count() * sizeof(void*) + hits +
