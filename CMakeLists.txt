@@ -8,6 +8,10 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# No fused multiply-add contraction, also where the target CPU has FMA
+# (-march=native): the vector paths do the scalar paths' float operations
+# as written, which their bit-for-bit tests check.
+add_compile_options(-ffp-contract=off)
 
 set(ROS_DEPS
   roscpp nodelet tf2 tf2_ros tf2_geometry_msgs sensor_msgs nav_msgs geometry_msgs
