@@ -207,3 +207,39 @@ TEST(ScanRegistration, OverlapScoreIsThePointByPointSumBitForBit) {
             ScanRegistration::overlapScore(pts, tiled, at));
   EXPECT_EQ(ScanRegistration::overlapScore(std::vector<WeightedPoint>(), dense, at), 0.0);
 }
+
+// A road between two walls parallel to the motion, a short face far ahead,
+// a SICK LMS (0.5 deg beams) and the map of one scan from the standing pose:
+// read point by point the walls' hit blobs, drawn one beam apart, hold a scan
+// from 0.12 m further on at the standing pose; with surface reads the walls
+// do not tell along the road and the face ahead places the scan.
+TEST(ScanRegistration, SurfaceReadsLetTheFaceAheadPlaceAScanAlongParallelWalls) {
+  ConfidenceModel model{sensorProfile("sick_lms")};
+  LocalMapBuilder builder{model, LocalMapOptions()};
+  World road;
+  road.segments = {{-60, 14, 60, 14}, {-60, -16, 60, -16}, {30, -4, 30, 4}};
+  LaserSpec sick;
+  sick.beams = 361, sick.angle_min = -M_PI / 2, sick.increment = 0.5 * M_PI / 180;
+  sick.range_min = 0.1, sick.range_max = 80.0;
+  const Pose2D standing(0, 0, 0), truth(0.12, 0, 0);
+  FuzzyGrid grid(0.05, 0.3);
+  grid.integrate(builder.build(makeScan(road, standing, sick, 0.0005, 1), standing));
+  RegistrationOptions plain, surface;
+  surface.surface_reach = 1.0;
+  // Down to 2 cells: at 0.2 m the nearer wall points, 0.1-0.2 m apart and
+  // still between blobs, leave a ripple along the road as large as the face.
+  surface.surface_min_gap = 0.1;
+  int held_back = 0, placed = 0;
+  for (uint64_t seed = 1; seed <= 5; ++seed) {
+    const auto pts = builder.hitPoints(makeScan(road, truth, sick, 0.0005, 1 + seed));
+    const RegistrationResult a = ScanRegistration(plain).registerScan(pts, grid, truth, seed);
+    const RegistrationResult b = ScanRegistration(surface).registerScan(pts, grid, truth, seed);
+    ASSERT_TRUE(a.ok && b.ok) << a.failure << b.failure;
+    std::printf("seed %d: x %.3f point by point, %.3f with surface reads (truth %.2f)\n",
+                static_cast<int>(seed), a.pose.x, b.pose.x, truth.x);
+    held_back += std::abs(a.pose.x - standing.x) < 0.04;
+    placed += std::abs(b.pose.x - truth.x) < 0.03 && std::abs(b.pose.y - truth.y) < 0.03;
+  }
+  EXPECT_GE(held_back, 4) << "the defect surface reads address: the scan held at the standing pose";
+  EXPECT_EQ(placed, 5) << "with surface reads, within 3 cm of the truth";
+}

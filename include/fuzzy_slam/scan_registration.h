@@ -61,6 +61,15 @@ struct RegistrationOptions {
   // prediction winning by a hair. 0 = off, the default (Decisions: prediction
   // prior).
   double prior_weight = 0.0;
+  // Surface reads: a point on a straight stretch of surface (it and its two
+  // neighbouring hits in the scan on a line) reads the reference's largest
+  // value along the segments toward the neighbours at least surface_min_gap
+  // away, up to half-way and at most surface_reach (m; 0 = off). A wall seen
+  // at grazing incidence is drawn as blobs one beam apart that move with the
+  // robot; a point read alone prefers the pose the blobs were drawn from
+  // (Decisions: surface reads).
+  double surface_reach = 0.0;
+  double surface_min_gap = 0.2;  // m
 };
 
 struct RegistrationResult {
@@ -102,6 +111,16 @@ struct OverlapPoints {
   explicit OverlapPoints(const std::vector<WeightedPoint>& points = {});
 };
 
+// Points with their surface reads (RegistrationOptions::surface_reach): the
+// samples of point k (sensor frame) are [begin[k], begin[k + 1]), the point
+// itself first.
+struct SurfacePoints {
+  std::vector<double> x, y;
+  std::vector<uint32_t> begin;
+  std::vector<float> w;
+  double weight_sum = 0.0;
+};
+
 class ScanRegistration {
  public:
   explicit ScanRegistration(RegistrationOptions options = RegistrationOptions());
@@ -121,11 +140,21 @@ class ScanRegistration {
                              const Pose2D& pose);
   static double overlapScore(const OverlapPoints& points, const GridWindow& window,
                              const Pose2D& pose);
+  // The same with surface reads: each point scores its largest sample.
+  static double overlapScore(const SurfacePoints& points, const GridWindow& window,
+                             const Pose2D& pose);
 
   // Eq. (8): keep the points that, at the predicted pose, land on cells the
   // reference has seen. Eq. (9): crop the reference to the points' footprint.
   std::vector<WeightedPoint> cropPoints(const std::vector<WeightedPoint>& points,
                                         const GridWindow& reference, const Pose2D& predicted) const;
+  // The indices of the points cropPoints keeps.
+  std::vector<size_t> cropIndices(const std::vector<WeightedPoint>& points,
+                                  const GridWindow& reference, const Pose2D& predicted) const;
+  // Points `kept` of `points` (in beam order) with their surface reads, every
+  // `step` m up to surface_reach.
+  SurfacePoints surfacePoints(const std::vector<WeightedPoint>& points,
+                              const std::vector<size_t>& kept, double step) const;
   GridWindow referenceWindow(const std::vector<WeightedPoint>& points, const FuzzyGrid& reference,
                              const Pose2D& predicted) const;
   RegistrationReference cropReference(const std::vector<WeightedPoint>& points,

@@ -333,6 +333,11 @@ std::vector<Parameter<RegistrationOptions>> buildRegistration() {
          "Added around the predicted footprint when cropping");
   t.real("registration/prior_weight", "", atLeast(0), &O::prior_weight,
          "Quadratic pull toward the prediction, in score units at the window edge (0: off)");
+  t.real("registration/surface_reach", "m", atLeast(0), &O::surface_reach,
+         "A point on a straight surface reads the reference's largest value toward its "
+         "neighbouring hits, half-way and at most this far (0: off)");
+  t.real("registration/surface_min_gap", "m", atLeast(0), &O::surface_min_gap,
+         "Surface reads only toward a neighbouring hit at least this far");
   return t.take();
 }
 

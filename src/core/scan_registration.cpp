@@ -10,13 +10,26 @@
 
 namespace fuzzy_slam {
 
-std::vector<WeightedPoint> uniformSubsample(const std::vector<WeightedPoint>& points, size_t n) {
-  if (points.size() <= n) return points;
-  std::vector<WeightedPoint> out;
+namespace {
+template <typename T>
+std::vector<T> evenlySpaced(const std::vector<T>& items, size_t n) {
+  if (items.size() <= n) return items;
+  std::vector<T> out;
   out.reserve(n);
-  const double stride = static_cast<double>(points.size()) / n;
-  for (size_t i = 0; i < n; ++i) out.push_back(points[static_cast<size_t>(i * stride)]);
+  const double stride = static_cast<double>(items.size()) / n;
+  for (size_t i = 0; i < n; ++i) out.push_back(items[static_cast<size_t>(i * stride)]);
   return out;
+}
+// Neighbouring hits farther apart than this fraction of their range are not
+// taken as one surface (a 0.5 deg step meets a wall at 2.5 deg incidence).
+constexpr double kSurfaceGapPerRange = 0.2;
+// ... nor when the middle one lies farther than this many sample steps (cells)
+// off the chord of the other two: a corner, an edge, clutter.
+constexpr double kSurfaceStraightness = 0.5;
+}  // namespace
+
+std::vector<WeightedPoint> uniformSubsample(const std::vector<WeightedPoint>& points, size_t n) {
+  return evenlySpaced(points, n);
 }
 
 namespace {
@@ -216,9 +229,17 @@ RegistrationReference ScanRegistration::cropReference(const std::vector<Weighted
 std::vector<WeightedPoint> ScanRegistration::cropPoints(const std::vector<WeightedPoint>& points,
                                                         const GridWindow& reference,
                                                         const Pose2D& predicted) const {
+  std::vector<WeightedPoint> kept;
+  for (const size_t k : cropIndices(points, reference, predicted)) kept.push_back(points[k]);
+  return kept;
+}
+
+std::vector<size_t> ScanRegistration::cropIndices(const std::vector<WeightedPoint>& points,
+                                                  const GridWindow& reference,
+                                                  const Pose2D& predicted) const {
   // Eq. (8): the part of the new scan that, moved by the predicted motion,
   // falls where the reference has seen something.
-  std::vector<WeightedPoint> kept;
+  std::vector<size_t> kept;
   kept.reserve(points.size());
   // A point counts as landing on seen cells when one lies within
   // crop_tolerance of it (why: RegistrationOptions::crop_tolerance): its own
@@ -230,14 +251,66 @@ std::vector<WeightedPoint> ScanRegistration::cropPoints(const std::vector<Weight
     for (int di = -r; di <= r; ++di)
       if ((di || dj) && (di * di + dj * dj) * res * res <= tol * tol + 1e-12)
         offsets.push_back({di * res, dj * res});
-  for (const auto& wp : points) {
-    const Point2D q = predicted.transform(wp.p);
+  for (size_t k = 0; k < points.size(); ++k) {
+    const Point2D q = predicted.transform(points[k].p);
     bool seen = reference.known(q.x, q.y);
     for (size_t i = 0; i < offsets.size() && !seen; ++i)
       seen = reference.known(q.x + offsets[i].x, q.y + offsets[i].y);
-    if (seen) kept.push_back(wp);
+    if (seen) kept.push_back(k);
   }
   return kept;
+}
+
+SurfacePoints ScanRegistration::surfacePoints(const std::vector<WeightedPoint>& points,
+                                              const std::vector<size_t>& kept, double step) const {
+  SurfacePoints out;
+  const double reach = options_.surface_reach;
+  for (const size_t k : kept) {
+    const Point2D a = points[k].p;
+    out.begin.push_back(static_cast<uint32_t>(out.x.size()));
+    out.x.push_back(a.x), out.y.push_back(a.y);
+    out.w.push_back(options_.confidence_weights ? points[k].w : 1.f);
+    out.weight_sum += out.w.back();
+    // Toward the neighbouring hits when the three lie on one straight surface.
+    if (k == 0 || k + 1 >= points.size()) continue;
+    const Point2D b[2] = {points[k - 1].p, points[k + 1].p};
+    const double d[2] = {std::hypot(b[0].x - a.x, b[0].y - a.y),
+                         std::hypot(b[1].x - a.x, b[1].y - a.y)};
+    const double gap = kSurfaceGapPerRange * std::hypot(a.x, a.y);
+    if (d[0] > gap || d[1] > gap) continue;
+    const double cx = b[1].x - b[0].x, cy = b[1].y - b[0].y, chord = std::hypot(cx, cy);
+    if (!(chord > 0)) continue;
+    const double ux = cx / chord, uy = cy / chord;  // along the surface, toward b[1]
+    if (std::abs(ux * (a.y - b[0].y) - uy * (a.x - b[0].x)) > kSurfaceStraightness * step) continue;
+    // Along the chord's direction (the neighbours' noise averaged), both ways.
+    for (int i = 0; i < 2; ++i) {
+      if (d[i] < options_.surface_min_gap) continue;
+      const double sign = i == 0 ? -1.0 : 1.0;
+      const int samples = static_cast<int>(std::min(0.5 * d[i], reach) / step);
+      for (int j = 1; j <= samples; ++j)
+        out.x.push_back(a.x + sign * j * step * ux), out.y.push_back(a.y + sign * j * step * uy);
+    }
+  }
+  out.begin.push_back(static_cast<uint32_t>(out.x.size()));
+  return out;
+}
+
+double ScanRegistration::overlapScore(const SurfacePoints& points, const GridWindow& window,
+                                      const Pose2D& pose) {
+  if (!(points.weight_sum > 0)) return 0.0;
+  const double inv = 1.0 / window.resolution();
+  const double c = std::cos(pose.theta) * inv, s = std::sin(pose.theta) * inv;
+  const double tx = pose.x * inv - window.originU(), ty = pose.y * inv - window.originV();
+  double num = 0.0;
+  for (size_t k = 0; k + 1 < points.begin.size(); ++k) {
+    double best = 0.0;
+    for (uint32_t i = points.begin[k]; i < points.begin[k + 1]; ++i) {
+      const double x = points.x[i], y = points.y[i];
+      best = std::max(best, window.bilinearLocal(tx + c * x - s * y, ty + s * x + c * y));
+    }
+    num += points.w[k] * best;
+  }
+  return num / points.weight_sum;
 }
 
 Pose2D ScanRegistration::refineOnHits(const std::vector<WeightedPoint>& points,
@@ -308,19 +381,31 @@ RegistrationResult ScanRegistration::registerScan(const std::vector<WeightedPoin
   const GridWindow window = referenceWindow(points, reference, predicted);
   RegistrationReference ref;
   if (smooth) ref = cropReference(points, reference, predicted);
-  std::vector<WeightedPoint> pts = cropPoints(points, window, predicted);
+  std::vector<size_t> kept = cropIndices(points, window, predicted);
+  std::vector<WeightedPoint> pts;
+  pts.reserve(kept.size());
+  for (const size_t k : kept) pts.push_back(points[k]);
   res.overlap = static_cast<double>(pts.size()) / points.size();
   if (res.overlap < options_.min_overlap || pts.size() < 5) {
     res.failure = "too little overlap with the reference (" + std::to_string(pts.size()) + " of " +
                   std::to_string(points.size()) + " points on known cells)";
     return res;
   }
-  if (options_.max_points > 0)
+  if (options_.max_points > 0) {
     pts = uniformSubsample(pts, static_cast<size_t>(options_.max_points));
+    kept = evenlySpaced(kept, static_cast<size_t>(options_.max_points));
+  }
   if (!options_.confidence_weights)
     for (WeightedPoint& wp : pts) wp.w = 1.f;
   res.points = pts.size();
   const OverlapPoints scored(pts);
+  // Surface reads (RegistrationOptions::surface_reach), a sample per cell.
+  const bool surface = options_.surface_reach > 0;
+  const SurfacePoints surfaced =
+      surface ? surfacePoints(points, kept, reference.resolution()) : SurfacePoints();
+  auto sharpScore = [&](const Pose2D& p) {
+    return surface ? overlapScore(surfaced, window, p) : overlapScore(scored, window, p);
+  };
 
   auto poseOf = [&](const std::vector<double>& d) {
     return Pose2D(predicted.x + d[0], predicted.y + d[1], predicted.theta + d[2]);
@@ -336,8 +421,7 @@ RegistrationResult ScanRegistration::registerScan(const std::vector<WeightedPoin
   const CuckooResult cr = cs.minimize(
       [&](const std::vector<double>& d) {
         const Pose2D p = poseOf(d);
-        return -(smooth ? overlapScore(pts, ref.occupied, p) : overlapScore(scored, window, p)) +
-               prior(d);
+        return -(smooth ? overlapScore(pts, ref.occupied, p) : sharpScore(p)) + prior(d);
       },
       {-wx, -wx, -wt}, {wx, wx, wt}, {0.0, 0.0, 0.0});
   res.evaluations = cr.evaluations;
@@ -346,7 +430,7 @@ RegistrationResult ScanRegistration::registerScan(const std::vector<WeightedPoin
   // Short refinement on the sharp layer: coordinate descent, halving steps.
   auto sharpCost = [&](const std::vector<double>& d) {
     ++res.evaluations;
-    return -overlapScore(scored, window, poseOf(d)) + prior(d);
+    return -sharpScore(poseOf(d)) + prior(d);
   };
   double best_cost = sharpCost(best);
   if (options_.refine_evaluations > 0) {
@@ -386,7 +470,7 @@ RegistrationResult ScanRegistration::registerScan(const std::vector<WeightedPoin
     }
   }
   res.pose = poseOf(best);
-  res.score = overlapScore(scored, window, res.pose);
+  res.score = sharpScore(res.pose);
 
   // Covariance from the curvature of the cost 1 - score at the optimum
   // (finite differences), scaled by the residual misfit per point.
