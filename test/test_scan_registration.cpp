@@ -243,3 +243,29 @@ TEST(ScanRegistration, SurfaceReadsLetTheFaceAheadPlaceAScanAlongParallelWalls) 
   EXPECT_GE(held_back, 4) << "the defect surface reads address: the scan held at the standing pose";
   EXPECT_EQ(placed, 5) << "with surface reads, within 3 cm of the truth";
 }
+
+// The same road without the face ahead: nothing tells the motion along it.
+// Dropping the correction along the direction the score does not curve
+// keeps the prediction there and still corrects across the road.
+TEST(ScanRegistration, DegenerateDirectionKeepsThePredictionAlongTheRoad) {
+  ConfidenceModel model{sensorProfile("sick_lms")};
+  LocalMapBuilder builder{model, LocalMapOptions()};
+  World road;
+  road.segments = {{-60, 14, 60, 14}, {-60, -16, 60, -16}};
+  LaserSpec sick;
+  sick.beams = 361, sick.angle_min = -M_PI / 2, sick.increment = 0.5 * M_PI / 180;
+  sick.range_min = 0.1, sick.range_max = 80.0;
+  const Pose2D standing(0, 0, 0), truth(0.12, 0, 0);
+  FuzzyGrid grid(0.05, 0.3);
+  grid.integrate(builder.build(makeScan(road, standing, sick, 0.0005, 1), standing));
+  RegistrationOptions o;
+  o.surface_reach = 1.0, o.surface_min_gap = 0.1, o.degenerate_curvature_ratio = 0.05;
+  for (uint64_t seed = 1; seed <= 5; ++seed) {
+    const auto pts = builder.hitPoints(makeScan(road, truth, sick, 0.0005, 1 + seed));
+    const Pose2D predicted(0.10, 0.06, 0.0);  // 2 cm short, 6 cm off to the side
+    const RegistrationResult r = ScanRegistration(o).registerScan(pts, grid, predicted, seed);
+    ASSERT_TRUE(r.ok) << r.failure;
+    EXPECT_NEAR(r.pose.x, predicted.x, 0.01) << "seed " << seed;
+    EXPECT_NEAR(r.pose.y, truth.y, 0.03) << "seed " << seed;  // as RecoversTheTruePose...
+  }
+}

@@ -70,6 +70,11 @@ struct RegistrationOptions {
   // (Decisions: surface reads).
   double surface_reach = 0.0;
   double surface_min_gap = 0.2;  // m
+  // When the score's curvature along one direction of translation is below
+  // this fraction of that across it (a corridor, a road between parallel
+  // walls), the correction along it is dropped: the prediction holds there.
+  // 0 = off (Decisions: surface reads).
+  double degenerate_curvature_ratio = 0.0;
 };
 
 struct RegistrationResult {

@@ -508,6 +508,19 @@ RegistrationResult ScanRegistration::registerScan(const std::vector<WeightedPoin
   cov = 0.5 * (cov + cov.transpose()).eval();  // V D V^T is symmetric only to rounding
   for (int i = 0; i < 3; ++i)
     for (int k = 0; k < 3; ++k) res.cov[i * 3 + k] = cov(i, k);
+  if (options_.degenerate_curvature_ratio > 0) {
+    // A direction of translation the score hardly curves along says nothing
+    // of the motion there: keep the prediction's component along it.
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> et(H.topLeftCorner<2, 2>().eval());
+    const Eigen::Vector2d ct = et.eigenvalues();
+    if (ct[0] < options_.degenerate_curvature_ratio * ct[1]) {
+      const Eigen::Vector2d v = et.eigenvectors().col(0);
+      const double along = v[0] * best[0] + v[1] * best[1];
+      best[0] -= along * v[0], best[1] -= along * v[1];
+      res.pose = poseOf(best);
+      res.score = sharpScore(res.pose);
+    }
+  }
 
   if (res.score < options_.min_score) {
     res.failure = "registration score " + std::to_string(res.score) + " below min_score " +
