@@ -208,22 +208,35 @@ TEST(ScanRegistration, OverlapScoreIsThePointByPointSumBitForBit) {
   EXPECT_EQ(ScanRegistration::overlapScore(std::vector<WeightedPoint>(), dense, at), 0.0);
 }
 
-// A road between two walls parallel to the motion, a short face far ahead,
-// a SICK LMS (0.5 deg beams) and the map of one scan from the standing pose:
-// read point by point the walls' hit blobs, drawn one beam apart, hold a scan
-// from 0.12 m further on at the standing pose; with surface reads the walls
-// do not tell along the road and the face ahead places the scan.
-TEST(ScanRegistration, SurfaceReadsLetTheFaceAheadPlaceAScanAlongParallelWalls) {
+namespace {
+// A road between walls 14 m to the left and 16 m to the right, parallel to
+// the motion, optionally a short face 30 m ahead; a SICK LMS (0.5 deg beams);
+// the map of one scan from the standing pose.
+struct Road {
   ConfidenceModel model{sensorProfile("sick_lms")};
   LocalMapBuilder builder{model, LocalMapOptions()};
-  World road;
-  road.segments = {{-60, 14, 60, 14}, {-60, -16, 60, -16}, {30, -4, 30, 4}};
+  World world;
   LaserSpec sick;
-  sick.beams = 361, sick.angle_min = -M_PI / 2, sick.increment = 0.5 * M_PI / 180;
-  sick.range_min = 0.1, sick.range_max = 80.0;
-  const Pose2D standing(0, 0, 0), truth(0.12, 0, 0);
-  FuzzyGrid grid(0.05, 0.3);
-  grid.integrate(builder.build(makeScan(road, standing, sick, 0.0005, 1), standing));
+  FuzzyGrid grid{0.05, 0.3};
+  const Pose2D standing{0, 0, 0}, truth{0.12, 0, 0};
+  explicit Road(bool face_ahead) {
+    world.segments = {{-60, 14, 60, 14}, {-60, -16, 60, -16}};
+    if (face_ahead) world.segments.push_back({30, -4, 30, 4});
+    sick.beams = 361, sick.angle_min = -M_PI / 2, sick.increment = 0.5 * M_PI / 180;
+    sick.range_min = 0.1, sick.range_max = 80.0;
+    grid.integrate(builder.build(makeScan(world, standing, sick, 0.0005, 1), standing));
+  }
+  std::vector<WeightedPoint> pointsAtTruth(uint32_t seed) const {
+    return builder.hitPoints(makeScan(world, truth, sick, 0.0005, 1 + seed));
+  }
+};
+}  // namespace
+
+// Read point by point, the walls' hit blobs, drawn one beam apart, hold a
+// scan from 0.12 m further on at the standing pose; with surface reads the
+// walls do not tell along the road and the face ahead places the scan.
+TEST(ScanRegistration, SurfaceReadsLetTheFaceAheadPlaceAScanAlongParallelWalls) {
+  const Road road(true);
   RegistrationOptions plain, surface;
   surface.surface_reach = 1.0;
   // Down to 2 cells: at 0.2 m the nearer wall points, 0.1-0.2 m apart and
@@ -231,14 +244,16 @@ TEST(ScanRegistration, SurfaceReadsLetTheFaceAheadPlaceAScanAlongParallelWalls) 
   surface.surface_min_gap = 0.1;
   int held_back = 0, placed = 0;
   for (uint64_t seed = 1; seed <= 5; ++seed) {
-    const auto pts = builder.hitPoints(makeScan(road, truth, sick, 0.0005, 1 + seed));
-    const RegistrationResult a = ScanRegistration(plain).registerScan(pts, grid, truth, seed);
-    const RegistrationResult b = ScanRegistration(surface).registerScan(pts, grid, truth, seed);
+    const auto pts = road.pointsAtTruth(seed);
+    const RegistrationResult a =
+        ScanRegistration(plain).registerScan(pts, road.grid, road.truth, seed);
+    const RegistrationResult b =
+        ScanRegistration(surface).registerScan(pts, road.grid, road.truth, seed);
     ASSERT_TRUE(a.ok && b.ok) << a.failure << b.failure;
     std::printf("seed %d: x %.3f point by point, %.3f with surface reads (truth %.2f)\n",
-                static_cast<int>(seed), a.pose.x, b.pose.x, truth.x);
-    held_back += std::abs(a.pose.x - standing.x) < 0.04;
-    placed += std::abs(b.pose.x - truth.x) < 0.03 && std::abs(b.pose.y - truth.y) < 0.03;
+                static_cast<int>(seed), a.pose.x, b.pose.x, road.truth.x);
+    held_back += std::abs(a.pose.x - road.standing.x) < 0.04;
+    placed += std::abs(b.pose.x - road.truth.x) < 0.03 && std::abs(b.pose.y - road.truth.y) < 0.03;
   }
   EXPECT_GE(held_back, 4) << "the defect surface reads address: the scan held at the standing pose";
   EXPECT_EQ(placed, 5) << "with surface reads, within 3 cm of the truth";
@@ -248,24 +263,15 @@ TEST(ScanRegistration, SurfaceReadsLetTheFaceAheadPlaceAScanAlongParallelWalls) 
 // Dropping the correction along the direction the score does not curve
 // keeps the prediction there and still corrects across the road.
 TEST(ScanRegistration, DegenerateDirectionKeepsThePredictionAlongTheRoad) {
-  ConfidenceModel model{sensorProfile("sick_lms")};
-  LocalMapBuilder builder{model, LocalMapOptions()};
-  World road;
-  road.segments = {{-60, 14, 60, 14}, {-60, -16, 60, -16}};
-  LaserSpec sick;
-  sick.beams = 361, sick.angle_min = -M_PI / 2, sick.increment = 0.5 * M_PI / 180;
-  sick.range_min = 0.1, sick.range_max = 80.0;
-  const Pose2D standing(0, 0, 0), truth(0.12, 0, 0);
-  FuzzyGrid grid(0.05, 0.3);
-  grid.integrate(builder.build(makeScan(road, standing, sick, 0.0005, 1), standing));
+  const Road road(false);
   RegistrationOptions o;
   o.surface_reach = 1.0, o.surface_min_gap = 0.1, o.degenerate_curvature_ratio = 0.05;
   for (uint64_t seed = 1; seed <= 5; ++seed) {
-    const auto pts = builder.hitPoints(makeScan(road, truth, sick, 0.0005, 1 + seed));
     const Pose2D predicted(0.10, 0.06, 0.0);  // 2 cm short, 6 cm off to the side
-    const RegistrationResult r = ScanRegistration(o).registerScan(pts, grid, predicted, seed);
+    const RegistrationResult r =
+        ScanRegistration(o).registerScan(road.pointsAtTruth(seed), road.grid, predicted, seed);
     ASSERT_TRUE(r.ok) << r.failure;
     EXPECT_NEAR(r.pose.x, predicted.x, 0.01) << "seed " << seed;
-    EXPECT_NEAR(r.pose.y, truth.y, 0.03) << "seed " << seed;  // as RecoversTheTruePose...
+    EXPECT_NEAR(r.pose.y, road.truth.y, 0.03) << "seed " << seed;  // as RecoversTheTruePose...
   }
 }
