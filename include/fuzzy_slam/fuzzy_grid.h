@@ -331,6 +331,15 @@ class GridWindow {
   // where truncation is the floor (std::floor costs more than the read).
   double originU() const { return origin_u_; }
   double originV() const { return origin_v_; }
+  // A pose (grid frame, m) in these units: a point p of its frame (m) lands
+  // at (c px - s py + tx, s px + c py + ty).
+  struct CellPose {
+    double c, s, tx, ty;
+  };
+  CellPose cellPose(const Pose2D& pose) const {
+    return {std::cos(pose.theta) * inv_res_, std::sin(pose.theta) * inv_res_,
+            pose.x * inv_res_ - origin_u_, pose.y * inv_res_ - origin_v_};
+  }
   double bilinearLocal(double u, double v) const {
     if (u >= 0.0 && v >= 0.0) {
       const int i = static_cast<int>(u), j = static_cast<int>(v);

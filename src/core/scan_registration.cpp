@@ -82,9 +82,7 @@ double ScanRegistration::overlapScore(const OverlapPoints& points, const GridWin
   // overlapWith's sum in the window's cell units: the hot loop of
   // registration (hundreds of evaluations of hundreds of points per scan).
   if (!(points.weight_sum > 0)) return 0.0;
-  const double inv = 1.0 / window.resolution();
-  const double c = std::cos(pose.theta) * inv, s = std::sin(pose.theta) * inv;
-  const double tx = pose.x * inv - window.originU(), ty = pose.y * inv - window.originV();
+  const auto [c, s, tx, ty] = window.cellPose(pose);
   const double *px = points.x.data(), *py = points.y.data(), *pw = points.w.data();
   const size_t n = points.x.size();
   const bool unit = points.unit_weights;
@@ -298,9 +296,7 @@ SurfacePoints ScanRegistration::surfacePoints(const std::vector<WeightedPoint>& 
 double ScanRegistration::overlapScore(const SurfacePoints& points, const GridWindow& window,
                                       const Pose2D& pose) {
   if (!(points.weight_sum > 0)) return 0.0;
-  const double inv = 1.0 / window.resolution();
-  const double c = std::cos(pose.theta) * inv, s = std::sin(pose.theta) * inv;
-  const double tx = pose.x * inv - window.originU(), ty = pose.y * inv - window.originV();
+  const auto [c, s, tx, ty] = window.cellPose(pose);
   double num = 0.0;
   for (size_t k = 0; k + 1 < points.begin.size(); ++k) {
     double best = 0.0;
