@@ -218,6 +218,8 @@ class SubmapGraph {
     Box box(double resolution) const;  // in metres
   };
   size_t renderRegion(FuzzyGrid& map, const TileRange* region);
+  // Whether a part drawn since the last mark holds all of `b` (m).
+  bool drawnSinceMark(const Box& b) const;
   // The scans (submap, index) that drawing `region` (all for nullptr) needs,
   // in order: those that reach one of its stale tiles, and those of moved
   // submaps that reach it where no part drawn since they moved holds them.

@@ -33,6 +33,17 @@ std::vector<WeightedPoint> uniformSubsample(const std::vector<WeightedPoint>& po
 }
 
 namespace {
+// The points at `indices`, in their order.
+std::vector<WeightedPoint> gather(const std::vector<WeightedPoint>& points,
+                                  const std::vector<size_t>& indices) {
+  std::vector<WeightedPoint> out;
+  out.reserve(indices.size());
+  for (const size_t k : indices) out.push_back(points[k]);
+  return out;
+}
+}  // namespace
+
+namespace {
 constexpr double kMaxRefineTurn = 1.0 * M_PI / 180.0;  // rad
 // The refined pose may lose this fraction of the search's fuzzy overlap: the
 // sub-cell optimum of the hits sits within the plateau of the registration layer.
@@ -227,9 +238,7 @@ RegistrationReference ScanRegistration::cropReference(const std::vector<Weighted
 std::vector<WeightedPoint> ScanRegistration::cropPoints(const std::vector<WeightedPoint>& points,
                                                         const GridWindow& reference,
                                                         const Pose2D& predicted) const {
-  std::vector<WeightedPoint> kept;
-  for (const size_t k : cropIndices(points, reference, predicted)) kept.push_back(points[k]);
-  return kept;
+  return gather(points, cropIndices(points, reference, predicted));
 }
 
 std::vector<size_t> ScanRegistration::cropIndices(const std::vector<WeightedPoint>& points,
@@ -378,19 +387,14 @@ RegistrationResult ScanRegistration::registerScan(const std::vector<WeightedPoin
   RegistrationReference ref;
   if (smooth) ref = cropReference(points, reference, predicted);
   std::vector<size_t> kept = cropIndices(points, window, predicted);
-  std::vector<WeightedPoint> pts;
-  pts.reserve(kept.size());
-  for (const size_t k : kept) pts.push_back(points[k]);
-  res.overlap = static_cast<double>(pts.size()) / points.size();
-  if (res.overlap < options_.min_overlap || pts.size() < 5) {
-    res.failure = "too little overlap with the reference (" + std::to_string(pts.size()) + " of " +
+  res.overlap = static_cast<double>(kept.size()) / points.size();
+  if (res.overlap < options_.min_overlap || kept.size() < 5) {
+    res.failure = "too little overlap with the reference (" + std::to_string(kept.size()) + " of " +
                   std::to_string(points.size()) + " points on known cells)";
     return res;
   }
-  if (options_.max_points > 0) {
-    pts = uniformSubsample(pts, static_cast<size_t>(options_.max_points));
-    kept = evenlySpaced(kept, static_cast<size_t>(options_.max_points));
-  }
+  if (options_.max_points > 0) kept = evenlySpaced(kept, static_cast<size_t>(options_.max_points));
+  std::vector<WeightedPoint> pts = gather(points, kept);
   if (!options_.confidence_weights)
     for (WeightedPoint& wp : pts) wp.w = 1.f;
   res.points = pts.size();

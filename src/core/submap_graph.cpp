@@ -422,10 +422,15 @@ void SubmapGraph::markMoved(const FuzzyGrid& map, double min_shift) {
   whole_at_mark_ = scansToDraw(nullptr, map.resolution()).size();
 }
 
+bool SubmapGraph::drawnSinceMark(const Box& b) const {
+  for (const auto& [part, mark] : parts_)
+    if (mark == marks_ && part.contains(b)) return true;
+  return false;
+}
+
 bool SubmapGraph::renderNear(FuzzyGrid& map, const Box& need) {
   if (!pending_ || need.empty()) return false;
-  for (const auto& [part, mark] : parts_)
-    if (mark == marks_ && part.contains(need)) return false;
+  if (drawnSinceMark(need)) return false;
   // Half a reach of margin each side: the next scans find it drawn.
   const double tile = FuzzyGrid::kTileSize * map.resolution(), m = 0.5 * reach_;
   const TileRange region{static_cast<int>(std::floor((need.x0 - m) / tile)),
@@ -467,6 +472,12 @@ bool SubmapGraph::renderStalePart(FuzzyGrid& map, int part_tiles) {
   std::set<std::pair<int, int>> stale, reached;
   for (const int64_t k : stale_)
     stale.emplace(square(static_cast<int32_t>(k & 0xffffffff)), square(static_cast<int>(k >> 32)));
+  if (!stale.empty()) {
+    const auto [sy, sx] = *stale.begin();
+    const TileRange r = range(sx, sy);
+    renderRegion(map, &r);
+    return true;
+  }
   for (const Submap& s : submaps_) {
     if (!s.redraw || s.extent.empty()) continue;
     const Box e = s.extent.moved(s.rendered_correction);
@@ -477,19 +488,11 @@ bool SubmapGraph::renderStalePart(FuzzyGrid& map, int part_tiles) {
     for (int sy = sy0; sy <= sy1; ++sy)
       for (int sx = sx0; sx <= sx1; ++sx) reached.emplace(sy, sx);
   }
-  if (!stale.empty()) {
-    const auto [sy, sx] = *stale.begin();
-    const TileRange r = range(sx, sy);
-    renderRegion(map, &r);
-    return true;
-  }
   for (const auto& [sy, sx] : reached) {
     const TileRange r = range(sx, sy);
     // Drawn since the last mark: nothing of it is left (and it is not drawn twice).
-    const Box b = r.box(map.resolution());
-    bool drawn = false;
-    for (const auto& [part, mark] : parts_) drawn = drawn || (mark == marks_ && part.contains(b));
-    if (drawn || scansToDraw(&r, map.resolution()).empty()) continue;
+    if (drawnSinceMark(r.box(map.resolution())) || scansToDraw(&r, map.resolution()).empty())
+      continue;
     renderRegion(map, &r);
     return true;
   }
