@@ -7,6 +7,20 @@
 namespace fuzzy_slam {
 namespace ros_layer {
 
+TfAvailability tfAvailability(const tf2::BufferCore& buffer, const std::string& target,
+                              const std::string& source, const ros::Time& stamp) {
+  if (buffer.canTransform(target, source, stamp)) return TfAvailability::Now;
+  try {
+    // The newest time the whole chain covers (time 0: the latest common time).
+    const ros::Time newest = buffer.lookupTransform(target, source, ros::Time(0)).header.stamp;
+    // Static chains (stamp 0) answer any time; past data never comes back.
+    if (!newest.isZero() && newest > stamp) return TfAvailability::Never;
+  } catch (const tf2::TransformException&) {
+    // Not connected (yet): a frame may still appear.
+  }
+  return TfAvailability::Later;
+}
+
 TfBridge::TfBridge(const Frames& frames, double lookup_timeout, ros::NodeHandle& nh)
     : frames_(frames),
       timeout_(lookup_timeout),
@@ -18,8 +32,8 @@ void TfBridge::waitFor(const std::string& target, const std::string& source,
   // Waits in wall time: tf2's own timeout runs on ros::Time, which under a bag
   // played at 25x leaves the listener thread 1/25 of the intended time.
   const ros::WallTime deadline = ros::WallTime::now() + timeout_;
-  while (!buffer_.canTransform(target, source, stamp) && ros::WallTime::now() < deadline &&
-         ros::ok())
+  while (tfAvailability(buffer_, target, source, stamp) == TfAvailability::Later &&
+         ros::WallTime::now() < deadline && ros::ok())
     ros::WallDuration(0.002).sleep();
 }
 

@@ -23,6 +23,14 @@
 namespace fuzzy_slam {
 namespace ros_layer {
 
+// Whether tf can give target <- source at `stamp` now, may later (its data has
+// not reached the stamp yet, or the frames are not connected yet), or never
+// (its data already goes past the stamp yet does not cover it: the stamp is
+// older than what the buffer holds, so waiting cannot help).
+enum class TfAvailability { Now, Later, Never };
+TfAvailability tfAvailability(const tf2::BufferCore& buffer, const std::string& target,
+                              const std::string& source, const ros::Time& stamp);
+
 class TfBridge {
  public:
   struct Frames {
@@ -57,7 +65,9 @@ class TfBridge {
 
  private:
   Frames frames_;
-  // Wait (wall time) until tf can answer or the timeout passed.
+  // Wait (wall time) until tf can answer, the timeout passed, or tf never
+  // will (a stamp older than the buffer's data fails at once: waiting for it
+  // would only make the next scans older still).
   void waitFor(const std::string& target, const std::string& source, const ros::Time& stamp);
 
   ros::WallDuration timeout_;
