@@ -42,16 +42,33 @@ struct RunResult {
   std::string err;
 };
 
+std::string readFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// A text's lines, and back (each line ended by a newline).
+std::vector<std::string> linesOf(const std::string& text) {
+  std::vector<std::string> lines;
+  std::istringstream is(text);
+  for (std::string l; std::getline(is, l);) lines.push_back(l);
+  return lines;
+}
+std::string joinLines(const std::vector<std::string>& lines) {
+  std::string text;
+  for (const auto& l : lines) text += l + "\n";
+  return text;
+}
+
 // `limits`: shell commands before the run (ulimit, timeout prefix).
 RunResult runOffline(const ScratchDir& dir, const std::string& args,
                      const std::string& limits = "") {
   const std::string err = dir.file("stderr.txt");
   const int rc =
       std::system((limits + offlineBinary() + " " + args + " --quiet 2> '" + err + "'").c_str());
-  std::ifstream in(err);
-  std::stringstream s;
-  s << in.rdbuf();
-  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, s.str()};
+  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, readFile(err)};
 }
 
 std::vector<Pose2D> truthPath(int n) {
@@ -107,13 +124,6 @@ std::string writeCarmenLog(const ScratchDir& dir, const std::vector<Pose2D>& tru
   return dir.write(name, log.str());
 }
 
-std::string readFile(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 // The largest position error of `traj` against `truth`, as motions from the first pose.
 double worstError(const std::vector<io::StampedPose2D>& traj, const std::vector<Pose2D>& truth) {
   double worst = 0;
@@ -152,12 +162,10 @@ TEST(OfflineRunner, SyntheticCarmenLogEndToEnd) {
   // The odometry alone ends 3 % x 2.4 m = 7 cm off; registration must do better.
   EXPECT_LT(worst, 0.05);
 
-  std::ifstream js(out + "/summary.json");
-  std::stringstream j;
-  j << js.rdbuf();
-  EXPECT_NE(j.str().find("\"scans_read\": 60,"), std::string::npos) << j.str();
-  EXPECT_NE(j.str().find("\"sensor_profile\": \"sick_lms\""), std::string::npos) << j.str();
-  EXPECT_NE(j.str().find("\"motion_model\": \"odometry\""), std::string::npos) << j.str();
+  const std::string j = readFile(out + "/summary.json");
+  EXPECT_NE(j.find("\"scans_read\": 60,"), std::string::npos) << j;
+  EXPECT_NE(j.find("\"sensor_profile\": \"sick_lms\""), std::string::npos) << j;
+  EXPECT_NE(j.find("\"motion_model\": \"odometry\""), std::string::npos) << j;
 
   // The map shows the room's right wall (x = 5; the part no box hides) as
   // occupied and the middle as free.
@@ -207,10 +215,7 @@ TEST(OfflineRunner, SyntheticCarmenLogEndToEnd) {
   // summary.json: the map memory is the global map's plus what draws it again
   // (the kept scans; with loop closure the submaps).
   auto summaryNumber = [](const std::string& run, const std::string& key) {
-    std::ifstream in(run + "/summary.json");
-    std::stringstream s;
-    s << in.rdbuf();
-    const std::string text = s.str(), field = "\"" + key + "\": ";
+    const std::string text = readFile(run + "/summary.json"), field = "\"" + key + "\": ";
     const size_t at = text.find(field);
     return at == std::string::npos ? -1.0 : std::atof(text.c_str() + at + field.size());
   };
@@ -307,22 +312,10 @@ TEST(OfflineRunner, IntelLoopClosureAcceptsNoWrongLoop) {
 
 TEST(OfflineRunner, CorruptLogStopsNamingFileAndLine) {
   ScratchDir dir;
-  const auto truth = truthPath(5);
-  std::string text;
-  {
-    std::ifstream in(writeCarmenLog(dir, truth));
-    std::stringstream s;
-    s << in.rdbuf();
-    text = s.str();
-  }
+  std::vector<std::string> lines = linesOf(readFile(writeCarmenLog(dir, truthPath(5))));
   // Break line 4 (the third FLASER): cut it in half.
-  std::vector<std::string> lines;
-  std::istringstream is(text);
-  for (std::string l; std::getline(is, l);) lines.push_back(l);
   lines[3] = lines[3].substr(0, lines[3].size() / 2);
-  std::string broken;
-  for (const auto& l : lines) broken += l + "\n";
-  const std::string log = dir.write("broken.log", broken);
+  const std::string log = dir.write("broken.log", joinLines(lines));
   const RunResult r = runOffline(dir, "--input " + log + " --output " + dir.file("o"));
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find(log + ":4:"), std::string::npos) << r.err;
@@ -348,36 +341,22 @@ TEST(OfflineRunner, UnwritableOutputAndBadParameters) {
 
 TEST(OfflineRunner, BadScansAreCountedAndNamed) {
   ScratchDir dir;
-  const auto truth = truthPath(12);
-  std::string text;
-  {
-    std::ifstream in(writeCarmenLog(dir, truth));
-    std::stringstream s;
-    s << in.rdbuf();
-    text = s.str();
-  }
-  std::vector<std::string> lines;
-  std::istringstream is(text);
-  for (std::string l; std::getline(is, l);) lines.push_back(l);
+  std::vector<std::string> lines = linesOf(readFile(writeCarmenLog(dir, truthPath(12))));
   // Line 8 (scan 6) goes back in time; line 10 (scan 8) has no valid reading.
   lines[7].replace(lines[7].find(" 10.6 host"), 10, " 10.2 host");
   std::string no_returns = "FLASER 180";
   for (int k = 0; k < 180; ++k) no_returns += " 81.83";
   lines[9] = no_returns + " 0 0 0 0 0 0 10.85 host 10.85";
-  std::string edited;
-  for (const auto& l : lines) edited += l + "\n";
-  const std::string log = dir.write("bad_scans.log", edited);
+  const std::string log = dir.write("bad_scans.log", joinLines(lines));
   const std::string out = dir.file("o");
   const RunResult r = runOffline(dir, "--input " + log + " --output " + out);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.err.find(log + ":8: scan rejected"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find(log + ":10: scan rejected"), std::string::npos) << r.err;
-  std::ifstream js(out + "/summary.json");
-  std::stringstream j;
-  j << js.rdbuf();
-  EXPECT_NE(j.str().find("\"scans_read\": 12,"), std::string::npos) << j.str();
-  EXPECT_NE(j.str().find("\"scans_rejected\": 2,"), std::string::npos) << j.str();
-  EXPECT_NE(j.str().find("\"scans_used\": 10,"), std::string::npos) << j.str();
+  const std::string j = readFile(out + "/summary.json");
+  EXPECT_NE(j.find("\"scans_read\": 12,"), std::string::npos) << j;
+  EXPECT_NE(j.find("\"scans_rejected\": 2,"), std::string::npos) << j;
+  EXPECT_NE(j.find("\"scans_used\": 10,"), std::string::npos) << j;
   EXPECT_EQ(io::readTum(out + "/trajectory.tum").size(), 10u);
 }
 
