@@ -345,3 +345,160 @@ TEST(FuzzyGrid, CopyKeepsItsCellsWhileTheOriginalIsWrittenAndTheOtherWayRound) {
   expectSameCells(snapshot, first_third, x0, y0, x1, y1, "the copy after its own writes");
   expectSameCells(original, first_second, x0, y0, x1, y1, "the original after the copy's writes");
 }
+
+namespace {
+// The free cone of a scan: space evidence and passes only, varying from cell
+// to cell, over the cells [-40, 40) x [-24, 24) (tiles on both sides of 0).
+LocalFuzzyMap freeCone(int scan) {
+  LocalFuzzyMap m;
+  m.reset(0.05);
+  for (int iy = -24; iy < 24; ++iy)
+    for (int ix = -40; ix < 40; ++ix) {
+      if ((ix * 7 + iy * 3 + scan) % 11 == 0) continue;  // a few cells unseen
+      m.unite(ix, iy, 0.f, 0.3f + 0.3f * static_cast<float>(std::sin(0.4 * ix + 0.9 * iy + scan)));
+      m.at(ix, iy).passes = static_cast<uint16_t>(1 + (ix & 3));
+    }
+  return m;
+}
+
+uint32_t bits(float v) {
+  uint32_t b;
+  std::memcpy(&b, &v, sizeof b);
+  return b;
+}
+
+// Cells a and b field by field, bit for bit.
+void expectSameCell(const FuzzyGrid::Cell& a, const FuzzyGrid::Cell& b, int ix, int iy) {
+  const float fa[] = {a.occ_peak, a.space_peak, a.occ_evidence, a.space_evidence, a.occ_count,
+                      a.occ_mean, a.hit_w,      a.hit_x,        a.hit_y};
+  const float fb[] = {b.occ_peak, b.space_peak, b.occ_evidence, b.space_evidence, b.occ_count,
+                      b.occ_mean, b.hit_w,      b.hit_x,        b.hit_y};
+  for (int f = 0; f < 9; ++f)
+    EXPECT_EQ(bits(fa[f]), bits(fb[f])) << "field " << f << " at " << ix << " " << iy;
+  EXPECT_EQ(a.hits, b.hits) << ix << " " << iy;
+  EXPECT_EQ(a.passes, b.passes) << ix << " " << iy;
+}
+}  // namespace
+
+TEST(FuzzyGrid, TilesOnlyFreeSpaceCrossedHoldNoObstacleFieldsAndReadAsFullOnes) {
+  // `free_only` takes three free cones; `full` the same and, first, one
+  // obstacle cell in each of those tiles (its first cell), so that all its
+  // tiles hold obstacle fields. Every other cell reads the same in both, bit
+  // for bit, in every layer; the free-only tiles cost less than the cells'
+  // fields at full size.
+  constexpr int S = FuzzyGrid::kTileSize;
+  FuzzyGrid free_only(0.05), full(0.05);
+  LocalFuzzyMap marks;
+  marks.reset(0.05);
+  for (int ty = -24 / S - 1; ty <= 24 / S; ++ty)
+    for (int tx = -40 / S - 1; tx <= 40 / S; ++tx) marks.unite(tx * S, ty * S, 0.7f, 0.f);
+  full.integrate(marks);
+  for (int scan = 0; scan < 3; ++scan) {
+    free_only.integrate(freeCone(scan));
+    full.integrate(freeCone(scan));
+  }
+  ASSERT_EQ(free_only.tileCount(), full.tileCount());
+  const size_t full_size_cells = free_only.tileCount() * S * S * (6 * sizeof(float) + 2);
+  EXPECT_LT(free_only.memoryBytes(), full_size_cells);
+  EXPECT_LT(free_only.memoryBytes(), full.memoryBytes());
+
+  auto marked = [&](int ix, int iy) { return (ix & (S - 1)) == 0 && (iy & (S - 1)) == 0; };
+  const int x0 = -48, y0 = -32, x1 = 47, y1 = 31;  // the tiles and a margin
+  size_t known = 0;
+  for (int iy = y0; iy <= y1; ++iy)
+    for (int ix = x0; ix <= x1; ++ix) {
+      if (marked(ix, iy)) continue;
+      const std::optional<FuzzyGrid::Cell> p = free_only.cell(ix, iy), q = full.cell(ix, iy);
+      ASSERT_EQ(p.has_value(), q.has_value()) << ix << " " << iy;
+      if (p) expectSameCell(*p, *q, ix, iy);
+      for (Layer layer : {Layer::Occupied, Layer::Space, Layer::Combined, Layer::Known,
+                          Layer::OccupiedUnion, Layer::OccupiedMean})
+        ASSERT_EQ(bits(free_only.value(layer, ix, iy)), bits(full.value(layer, ix, iy)))
+            << static_cast<int>(layer) << " at " << ix << " " << iy;
+      const ReadingCounts a = free_only.readings(ix, iy), b = full.readings(ix, iy);
+      ASSERT_EQ(a.hits, b.hits);
+      ASSERT_EQ(a.passes, b.passes);
+      known += free_only.known(ix, iy);
+    }
+  EXPECT_GT(known, 3000u);
+  int bx0, by0, bx1, by1;
+  ASSERT_TRUE(free_only.readingBounds(bx0, by0, bx1, by1));
+  EXPECT_EQ(bx0, -40);
+  EXPECT_EQ(by0, -24);
+  EXPECT_EQ(bx1, 39);
+  EXPECT_EQ(by1, 23);
+
+  // Registration's windows (a dense copy and one reading the tiles) read
+  // zeros from every free-only tile and visit the same tiles as of `full`.
+  for (Layer layer : {Layer::OccupiedMean, Layer::OccupiedUnion})
+    for (const int far : {60, 5000}) {
+      const GridWindow w(free_only, x0, y0, far, y1, layer), v(full, x0, y0, far, y1, layer);
+      ASSERT_EQ(w.dense(), far == 60);
+      for (double y = -1.7; y < 1.7; y += 0.0173)
+        for (double x = -2.3; x < 2.3; x += 0.0191) {
+          ASSERT_EQ(w.bilinear(x, y), 0.0) << x << "," << y;
+          if (!marked(static_cast<int>(std::floor(x / 0.05)),
+                      static_cast<int>(std::floor(y / 0.05))))
+            ASSERT_EQ(w.known(x, y), v.known(x, y)) << x << "," << y;
+        }
+      size_t tiles_w = 0, tiles_v = 0;
+      w.forEachTile([&](int, int, const float* values) {
+        ++tiles_w;
+        for (int k = 0; k < S * S; ++k) ASSERT_EQ(bits(values[k]), 0u);
+      });
+      v.forEachTile([&](int, int, const float*) { ++tiles_v; });
+      EXPECT_EQ(tiles_w, tiles_v);
+      EXPECT_EQ(tiles_w, free_only.tileCount());
+    }
+}
+
+TEST(FuzzyGrid, FirstObstacleWriteIntoAFreeOnlyTileKeepsItsFreeValues) {
+  FuzzyGrid g(0.05);
+  g.integrate(freeCone(0));
+  g.integrate(freeCone(1));
+  const int x0 = -40, y0 = -24, x1 = 39, y1 = 23;
+  std::vector<FuzzyGrid::Cell> before;
+  for (int iy = y0; iy <= y1; ++iy)
+    for (int ix = x0; ix <= x1; ++ix) before.push_back(g.cell(ix, iy).value());
+  const size_t free_bytes = g.memoryBytes();
+
+  // Writing the zeros a free-only tile reads back makes no obstacle fields.
+  g.setCell(5, 3, *g.cell(5, 3));
+  EXPECT_EQ(g.memoryBytes(), free_bytes);
+
+  LocalFuzzyMap wall = oneCell(5, 3, 0.8f, 0.f);
+  wall.at(5, 3).hits = 2;
+  g.integrate(wall);
+  EXPECT_GT(g.memoryBytes(), free_bytes);
+  size_t i = 0;
+  for (int iy = y0; iy <= y1; ++iy)
+    for (int ix = x0; ix <= x1; ++ix, ++i) {
+      const FuzzyGrid::Cell now = *g.cell(ix, iy);
+      if (ix != 5 || iy != 3) {
+        expectSameCell(now, before[i], ix, iy);
+        continue;
+      }
+      EXPECT_EQ(bits(now.space_peak), bits(before[i].space_peak));
+      EXPECT_EQ(bits(now.space_evidence), bits(before[i].space_evidence));
+      EXPECT_EQ(now.passes, before[i].passes);
+      EXPECT_GT(before[i].space_evidence, 0.f);
+      EXPECT_EQ(now.occ_peak, 0.8f);
+      EXPECT_EQ(now.occ_evidence, 1.f);
+      EXPECT_EQ(now.occ_count, 1.f);
+      EXPECT_EQ(now.occ_mean, 1.f);
+      EXPECT_EQ(now.hits, 2);
+    }
+
+  // A reading that ends in a free-only tile without obstacle evidence (too
+  // far for K > 0) keeps its hit; a -0 written is read back as -0.
+  LocalFuzzyMap far_end;
+  far_end.reset(0.05);
+  far_end.at(-30, -20).hits = 1;
+  g.integrate(far_end);
+  EXPECT_EQ(g.readings(-30, -20).hits, 1u);
+  EXPECT_EQ(g.value(Layer::OccupiedMean, -30, -20), 0.f);
+  FuzzyGrid::Cell c = *g.cell(30, 20);
+  c.occ_evidence = -0.f;
+  g.setCell(30, 20, c);
+  EXPECT_TRUE(std::signbit(g.cell(30, 20)->occ_evidence));
+}

@@ -144,10 +144,14 @@ class FuzzyGrid {
   void setCell(int ix, int iy, const Cell& c) {
     Tile* t = tileFor(ix, iy, true);
     const int k = cellOf(ix, iy);
-    t->occ_peak[k] = c.occ_peak, t->space_peak[k] = c.space_peak;
-    t->occ_evidence[k] = c.occ_evidence, t->space_evidence[k] = c.space_evidence;
-    t->occ_count[k] = c.occ_count, t->occ_mean[k] = c.occ_mean;
-    t->hit_count[k] = c.hits, t->pass_count[k] = c.passes;
+    t->space_peak[k] = c.space_peak, t->space_evidence[k] = c.space_evidence;
+    t->pass_count[k] = c.passes;
+    if (t->obstacle_fields || !Tile::zeroBits(c.occ_peak) || !Tile::zeroBits(c.occ_evidence) ||
+        !Tile::zeroBits(c.occ_count) || !Tile::zeroBits(c.occ_mean) || c.hits) {
+      Tile::ObstacleFields& o = t->obstacleToWrite();
+      o.occ_peak[k] = c.occ_peak, o.occ_evidence[k] = c.occ_evidence;
+      o.occ_count[k] = c.occ_count, o.occ_mean[k] = c.occ_mean, o.hit_count[k] = c.hits;
+    }
     if (keep_hits_ && (c.hit_w > 0.f || t->hits)) setHit(*t, k, c);
   }
 
@@ -215,32 +219,53 @@ class FuzzyGrid {
     struct HitSums {
       float w[kCells] = {}, x[kCells] = {}, y[kCells] = {};
     };
-    float occ_peak[kCells] = {}, space_peak[kCells] = {}, occ_evidence[kCells] = {},
-          space_evidence[kCells] = {};
-    float occ_count[kCells] = {}, occ_mean[kCells] = {};
-    uint8_t hit_count[kCells] = {}, pass_count[kCells] = {};  // the ternary map's readings
-    std::unique_ptr<HitSums> hits;  // only in a grid that keeps hit positions
+    // The fields only obstacle evidence (and hits) make non-zero: a tile that
+    // free space alone crossed (most of a long-range scanner's map) has none,
+    // and reads them as the zeros of kNoObstacle.
+    struct ObstacleFields {
+      float occ_peak[kCells] = {}, occ_evidence[kCells] = {}, occ_count[kCells] = {},
+            occ_mean[kCells] = {};
+      uint8_t hit_count[kCells] = {};  // the ternary map's hits
+    };
+    static const ObstacleFields kNoObstacle;
+    float space_peak[kCells] = {}, space_evidence[kCells] = {};
+    uint8_t pass_count[kCells] = {};                  // the ternary map's passes
+    std::unique_ptr<ObstacleFields> obstacle_fields;  // made by the first non-zero write
+    std::unique_ptr<HitSums> hits;                    // only in a grid that keeps hit positions
+    const ObstacleFields& obstacle() const {
+      return obstacle_fields ? *obstacle_fields : kNoObstacle;
+    }
+    ObstacleFields& obstacleToWrite() {
+      if (!obstacle_fields) obstacle_fields = std::make_unique<ObstacleFields>();
+      return *obstacle_fields;
+    }
+    // Whether v is +0 (what an absent field reads): -0 must be stored.
+    static bool zeroBits(float v) { return v == 0.f && !std::signbit(v); }
     Cell get(int k) const {
-      Cell c{occ_peak[k],       space_peak[k], occ_evidence[k],
-             space_evidence[k], occ_count[k],  occ_mean[k]};
+      const ObstacleFields& o = obstacle();
+      Cell c{o.occ_peak[k],     space_peak[k],  o.occ_evidence[k],
+             space_evidence[k], o.occ_count[k], o.occ_mean[k]};
       if (hits) c.hit_w = hits->w[k], c.hit_x = hits->x[k], c.hit_y = hits->y[k];
-      c.hits = hit_count[k], c.passes = pass_count[k];
+      c.hits = o.hit_count[k], c.passes = pass_count[k];
       return c;
     }
-    // Adds counts, halving both while either exceeds 8 bits (keeps the ratio).
+    // Adds counts, halving both while either exceeds 8 bits (keeps the ratio;
+    // a zero hit count stays zero, so it needs no obstacle fields).
     void addReadings(int k, unsigned h, unsigned p) {
-      h += hit_count[k], p += pass_count[k];
+      h += obstacle().hit_count[k], p += pass_count[k];
       while (h > 255 || p > 255) h = (h + 1) >> 1, p = (p + 1) >> 1;
-      hit_count[k] = static_cast<uint8_t>(h), pass_count[k] = static_cast<uint8_t>(p);
+      if (h != 0) obstacleToWrite().hit_count[k] = static_cast<uint8_t>(h);
+      pass_count[k] = static_cast<uint8_t>(p);
     }
-    bool known(int k) const { return occ_evidence[k] + space_evidence[k] > 0.f; }
+    bool known(int k) const { return obstacle().occ_evidence[k] + space_evidence[k] > 0.f; }
     // mu_o, mu_s (the integration's formulas above) and the layers of cell k.
     float occupied(int k) const {
-      const float e = occ_evidence[k] + space_evidence[k];
-      return e > 0.f ? occ_peak[k] * occ_evidence[k] / e : 0.f;
+      const ObstacleFields& o = obstacle();
+      const float e = o.occ_evidence[k] + space_evidence[k];
+      return e > 0.f ? o.occ_peak[k] * o.occ_evidence[k] / e : 0.f;
     }
     float space(int k) const {
-      const float e = occ_evidence[k] + space_evidence[k];
+      const float e = obstacle().occ_evidence[k] + space_evidence[k];
       return e > 0.f ? space_peak[k] * space_evidence[k] / e : 0.f;
     }
     float value(Layer layer, int k, double unknown) const {
@@ -252,9 +277,9 @@ class FuzzyGrid {
         case Layer::Known:
           return known(k) ? 1.f : 0.f;
         case Layer::OccupiedUnion:
-          return occ_peak[k];
+          return obstacle().occ_peak[k];
         case Layer::OccupiedMean:
-          return occ_mean[k];
+          return obstacle().occ_mean[k];
         default:  // eq. (7); an unseen cell gives u
           return std::min(std::max(static_cast<float>(unknown), occupied(k)), 1.f - space(k));
       }
@@ -288,14 +313,6 @@ class FuzzyGrid {
   const Tile* lookupTile(int64_t key) const;
   template <typename Pred>
   bool boundsWhere(Pred pred, int& min_ix, int& min_iy, int& max_ix, int& max_iy) const;
-  float peakAt(int ix, int iy) const {
-    const Tile* t = tileFor(ix, iy);
-    return t ? t->occ_peak[cellOf(ix, iy)] : 0.f;
-  }
-  float meanAt(int ix, int iy) const {
-    const Tile* t = tileFor(ix, iy);
-    return t ? t->occ_mean[cellOf(ix, iy)] : 0.f;
-  }
 
   double resolution_;
   double unknown_;
@@ -361,8 +378,7 @@ class GridWindow {
     if (ci == S - 1 || cj == S - 1) return nullptr;
     const int a = i >> FuzzyGrid::kTileBits, b = j >> FuzzyGrid::kTileBits;
     if (a >= tw_ || b >= th_) return kZeros;
-    const FuzzyGrid::Tile* t = tiles_[static_cast<size_t>(b) * tw_ + a];
-    return t ? &(t->*values_)[cj * S + ci] : kZeros;
+    return &layer_[static_cast<size_t>(b) * tw_ + a][cj * S + ci];
   }
   int blockRow() const { return dense_.empty() ? FuzzyGrid::kTileSize : dense_width_; }
   // The mean hit position of cell (i, j), if it holds any hit.
@@ -390,8 +406,8 @@ class GridWindow {
     constexpr int S = FuzzyGrid::kTileSize;
     for (int b = 0; b < th_; ++b)
       for (int a = 0; a < tw_; ++a)
-        if (const FuzzyGrid::Tile* t = tiles_[static_cast<size_t>(b) * tw_ + a])
-          f((tx0_ + a) * S, (ty0_ + b) * S, static_cast<const float*>(t->*values_));
+        if (tiles_[static_cast<size_t>(b) * tw_ + a])
+          f((tx0_ + a) * S, (ty0_ + b) * S, layer_[static_cast<size_t>(b) * tw_ + a]);
   }
   // Whether the cell holding (x, y) has any evidence.
   bool known(double x, double y) const {
@@ -417,6 +433,10 @@ class GridWindow {
   double origin_u_ = 0.0, origin_v_ = 0.0;
   int tx0_, ty0_, tw_, th_;
   std::vector<const FuzzyGrid::Tile*> tiles_;
+  // Per tile of tiles_ its cells of the layer read: the zeros of
+  // Tile::kNoObstacle where the grid has no tile or the tile no obstacle
+  // fields, so reads need not tell these apart.
+  std::vector<const float*> layer_;
   // A small window also keeps its layer as one row-major array (kDenseCells),
   // read without the tile lookup: the same values, less CPU (Decisions: dense
   // registration window). A large one (a long-range scanner's footprint)
@@ -424,8 +444,7 @@ class GridWindow {
   static constexpr long kDenseCells = 1L << 18;  // 1 MiB
   std::vector<float> dense_;
   int dense_width_ = 0, dense_height_ = 0;
-  static constexpr float kZeros[FuzzyGrid::kTileSize + 2] = {};  // block() of no tile
-  float (FuzzyGrid::Tile::*values_)[FuzzyGrid::Tile::kCells];    // the layer read
+  static constexpr float kZeros[FuzzyGrid::kTileSize + 2] = {};  // block() beyond the window
 };
 
 template <typename Write>
@@ -451,10 +470,11 @@ void FuzzyGrid::integrateInto(const LocalFuzzyMap& local, Write& write) {
             t->addReadings(k, l.hits, l.passes);
             if (l.occupied > 0.f) {
               // Obstacle evidence overrides the free cone's sliver in the same cell.
-              t->occ_peak[k] = std::max(t->occ_peak[k], l.occupied);
-              t->occ_evidence[k] += l.occupied_shape;
-              t->occ_count[k] += 1.f;
-              t->occ_mean[k] = t->occ_evidence[k] / t->occ_count[k];
+              Tile::ObstacleFields& o = t->obstacleToWrite();
+              o.occ_peak[k] = std::max(o.occ_peak[k], l.occupied);
+              o.occ_evidence[k] += l.occupied_shape;
+              o.occ_count[k] += 1.f;
+              o.occ_mean[k] = o.occ_evidence[k] / o.occ_count[k];
             } else {
               t->space_peak[k] = std::max(t->space_peak[k], l.space);
               t->space_evidence[k] += l.space;

@@ -45,12 +45,18 @@ class MatchingAccumulator {
   struct Tile {
     static constexpr int kCells = FuzzyGrid::kTileSize * FuzzyGrid::kTileSize;
     // Mean: the summed shape factors and their count (FuzzyGrid's
-    // occ_evidence, occ_count); union: `sum` holds the peak M_o.
-    float sum[kCells] = {}, count[kCells] = {};
+    // occ_evidence, occ_count); union: `sum` holds the peak M_o. Made at the
+    // tile's first obstacle evidence, as FuzzyGrid's obstacle fields: a tile
+    // only free space crossed reads them as 0.
+    struct Sums {
+      float sum[kCells] = {}, count[kCells] = {};
+    };
+    std::unique_ptr<Sums> sums;
     uint8_t seen[kCells] = {};
     float value(int k, bool mean) const {
-      if (!mean) return sum[k];
-      return count[k] > 0.f ? sum[k] / count[k] : 0.f;
+      if (!sums) return 0.f;
+      if (!mean) return sums->sum[k];
+      return sums->count[k] > 0.f ? sums->sum[k] / sums->count[k] : 0.f;
     }
   };
   Tile* tileFor(int ix, int iy);

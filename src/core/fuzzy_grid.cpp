@@ -23,6 +23,8 @@ double DenseLayer::sampleBilinear(double x, double y, double outside) const {
   return bilinearBlend(&data[static_cast<size_t>(cy) * width + cx], width, u - cx, v - cy);
 }
 
+const FuzzyGrid::Tile::ObstacleFields FuzzyGrid::Tile::kNoObstacle{};
+
 FuzzyGrid::FuzzyGrid(double resolution, double unknown_level, HitPositions hits)
     : resolution_(resolution), unknown_(unknown_level), keep_hits_(hits == HitPositions::Kept) {}
 
@@ -55,10 +57,10 @@ FuzzyGrid::Tile* FuzzyGrid::tileForSlow(int ix, int iy, bool create) {
 std::shared_ptr<FuzzyGrid::Tile> FuzzyGrid::cloneTile(const Tile& t) {
   auto c = std::make_shared<Tile>();
   auto same = [](const auto& from, auto& to) { std::copy(std::begin(from), std::end(from), to); };
-  same(t.occ_peak, c->occ_peak), same(t.space_peak, c->space_peak);
-  same(t.occ_evidence, c->occ_evidence), same(t.space_evidence, c->space_evidence);
-  same(t.occ_count, c->occ_count), same(t.occ_mean, c->occ_mean);
-  same(t.hit_count, c->hit_count), same(t.pass_count, c->pass_count);
+  same(t.space_peak, c->space_peak), same(t.space_evidence, c->space_evidence);
+  same(t.pass_count, c->pass_count);
+  if (t.obstacle_fields)
+    c->obstacle_fields = std::make_unique<Tile::ObstacleFields>(*t.obstacle_fields);
   if (t.hits) c->hits = std::make_unique<Tile::HitSums>(*t.hits);
   return c;
 }
@@ -122,7 +124,7 @@ ReadingCounts FuzzyGrid::readings(int ix, int iy) const {
   const Tile* t = tileFor(ix, iy);
   if (!t) return {};
   const int k = cellOf(ix, iy);
-  return {t->hit_count[k], t->pass_count[k]};
+  return {t->obstacle().hit_count[k], t->pass_count[k]};
 }
 
 bool FuzzyGrid::known(int ix, int iy) const {
@@ -148,8 +150,9 @@ bool FuzzyGrid::bounds(int& min_ix, int& min_iy, int& max_ix, int& max_iy) const
 }
 
 bool FuzzyGrid::readingBounds(int& min_ix, int& min_iy, int& max_ix, int& max_iy) const {
-  return boundsWhere([](const Tile& t, int k) { return (t.hit_count[k] | t.pass_count[k]) != 0; },
-                     min_ix, min_iy, max_ix, max_iy);
+  return boundsWhere(
+      [](const Tile& t, int k) { return (t.obstacle().hit_count[k] | t.pass_count[k]) != 0; },
+      min_ix, min_iy, max_ix, max_iy);
 }
 
 template <typename Pred>
@@ -222,31 +225,40 @@ FuzzyGrid FuzzyGrid::copy() const {
 
 size_t FuzzyGrid::memoryBytes() const {
   // Per tile its cells and shared_ptr control block, its hash node (key,
-  // shared_ptr, link) and the allocator's headers of both; the bucket array.
+  // shared_ptr, link) and the allocator's headers of both; the bucket array;
+  // the obstacle fields and hit sums a tile has, with their headers.
   constexpr size_t kNode = 4 * sizeof(void*) + 16 + 2 * 16;
-  size_t hits = 0;
-  for (const auto& kv : tiles_) hits += kv.second->hits ? sizeof(Tile::HitSums) + 16 : 0;
-  return tiles_.size() * (sizeof(Tile) + kNode) + tiles_.bucket_count() * sizeof(void*) + hits +
+  size_t parts = 0;
+  for (const auto& kv : tiles_) {
+    parts += kv.second->obstacle_fields ? sizeof(Tile::ObstacleFields) + 16 : 0;
+    parts += kv.second->hits ? sizeof(Tile::HitSums) + 16 : 0;
+  }
+  return tiles_.size() * (sizeof(Tile) + kNode) + tiles_.bucket_count() * sizeof(void*) + parts +
          sizeof(*this);
 }
 
 GridWindow::GridWindow(const FuzzyGrid& grid, int min_ix, int min_iy, int max_ix, int max_iy,
                        Layer layer)
     : inv_res_(1.0 / grid.resolution()), res_(grid.resolution()) {
+  using Fields = FuzzyGrid::Tile::ObstacleFields;
+  float (Fields::*values)[FuzzyGrid::Tile::kCells];
   if (layer == Layer::OccupiedMean)
-    values_ = &FuzzyGrid::Tile::occ_mean;
+    values = &Fields::occ_mean;
   else if (layer == Layer::OccupiedUnion)
-    values_ = &FuzzyGrid::Tile::occ_peak;
+    values = &Fields::occ_peak;
   else
     throw std::invalid_argument("GridWindow reads Layer::OccupiedMean or Layer::OccupiedUnion");
   constexpr int B = FuzzyGrid::kTileBits;
   tx0_ = min_ix >> B, ty0_ = min_iy >> B;
   tw_ = std::max(0, (max_ix >> B) - tx0_ + 1), th_ = std::max(0, (max_iy >> B) - ty0_ + 1);
   tiles_.assign(static_cast<size_t>(tw_) * th_, nullptr);
+  layer_.assign(tiles_.size(), FuzzyGrid::Tile::kNoObstacle.*values);
   for (int b = 0; b < th_; ++b)
     for (int a = 0; a < tw_; ++a) {
       auto it = grid.tiles_.find(FuzzyGrid::tileKey(tx0_ + a, ty0_ + b));
-      if (it != grid.tiles_.end()) tiles_[static_cast<size_t>(b) * tw_ + a] = it->second.get();
+      if (it == grid.tiles_.end()) continue;
+      tiles_[static_cast<size_t>(b) * tw_ + a] = it->second.get();
+      layer_[static_cast<size_t>(b) * tw_ + a] = it->second->obstacle().*values;
     }
   constexpr int S = FuzzyGrid::kTileSize;
   if (static_cast<long>(tw_) * th_ * S * S <= kDenseCells) {
@@ -254,10 +266,9 @@ GridWindow::GridWindow(const FuzzyGrid& grid, int min_ix, int min_iy, int max_ix
     dense_.assign(static_cast<size_t>(dense_width_) * dense_height_, 0.f);
     for (int b = 0; b < th_; ++b)
       for (int a = 0; a < tw_; ++a) {
-        const FuzzyGrid::Tile* t = tiles_[static_cast<size_t>(b) * tw_ + a];
-        if (!t) continue;
+        if (!tiles_[static_cast<size_t>(b) * tw_ + a]) continue;
         for (int r = 0; r < S; ++r) {
-          const float* row = &(t->*values_)[r * S];
+          const float* row = layer_[static_cast<size_t>(b) * tw_ + a] + r * S;
           std::copy(row, row + S, &dense_[static_cast<size_t>(b * S + r) * dense_width_ + a * S]);
         }
       }
@@ -275,8 +286,7 @@ double GridWindow::acrossTiles(double u, double v) const {
   auto at = [&](int i, int j) -> float {
     const unsigned a = static_cast<unsigned>(i >> B), b = static_cast<unsigned>(j >> B);
     if (a >= static_cast<unsigned>(tw_) || b >= static_cast<unsigned>(th_)) return 0.f;
-    const FuzzyGrid::Tile* t = tiles_[static_cast<size_t>(b) * tw_ + a];
-    return t ? (t->*values_)[(j & (S - 1)) * S + (i & (S - 1))] : 0.f;
+    return layer_[static_cast<size_t>(b) * tw_ + a][(j & (S - 1)) * S + (i & (S - 1))];
   };
   // The floor of u, v (truncation, less one below an integer).
   int i = static_cast<int>(u), j = static_cast<int>(v);

@@ -46,11 +46,13 @@ void MatchingAccumulator::integrate(const LocalFuzzyMap& local) {
             if (!t) t = tileFor(ix, iy);
             const int k = (iy & (S - 1)) * S + (ix & (S - 1));
             if (l.occupied > 0.f) {
+              if (!t->sums) t->sums = std::make_unique<Tile::Sums>();
+              Tile::Sums& o = *t->sums;
               if (mean_) {
-                t->sum[k] += l.occupied_shape;
-                t->count[k] += 1.f;
+                o.sum[k] += l.occupied_shape;
+                o.count[k] += 1.f;
               } else {
-                t->sum[k] = std::max(t->sum[k], l.occupied);
+                o.sum[k] = std::max(o.sum[k], l.occupied);
               }
               t->seen[k] |= l.occupied_shape > 0.f;
             } else {
@@ -63,8 +65,10 @@ void MatchingAccumulator::integrate(const LocalFuzzyMap& local) {
 }
 
 size_t MatchingAccumulator::memoryBytes() const {
+  size_t sums = 0;
+  for (const auto& kv : tiles_) sums += kv.second->sums ? sizeof(Tile::Sums) : 0;
   return sizeof(*this) + tiles_.size() * (sizeof(Tile) + sizeof(int64_t) + 2 * sizeof(void*)) +
-         tiles_.bucket_count() * sizeof(void*);
+         tiles_.bucket_count() * sizeof(void*) + sums;
 }
 
 }  // namespace fuzzy_slam
