@@ -236,9 +236,10 @@ class FuzzyGrid {
       return obstacle_fields ? *obstacle_fields : kNoObstacle;
     }
     ObstacleFields& obstacleToWrite() {
-      if (!obstacle_fields) obstacle_fields = std::make_unique<ObstacleFields>();
+      if (!obstacle_fields) makeObstacleFields();
       return *obstacle_fields;
     }
+    void makeObstacleFields();  // out of line: integration's loop stays small
     // Whether v is +0 (what an absent field reads): -0 must be stored.
     static bool zeroBits(float v) { return v == 0.f && !std::signbit(v); }
     Cell get(int k) const {
@@ -249,13 +250,24 @@ class FuzzyGrid {
       c.hits = o.hit_count[k], c.passes = pass_count[k];
       return c;
     }
-    // Adds counts, halving both while either exceeds 8 bits (keeps the ratio;
-    // a zero hit count stays zero, so it needs no obstacle fields).
-    void addReadings(int k, unsigned h, unsigned p) {
-      h += obstacle().hit_count[k], p += pass_count[k];
+    // Adds counts to a cell's, halving both while either exceeds 8 bits
+    // (keeps the ratio).
+    static void addReadings(uint8_t& hit_count, uint8_t& pass_count, unsigned h, unsigned p) {
+      h += hit_count, p += pass_count;
       while (h > 255 || p > 255) h = (h + 1) >> 1, p = (p + 1) >> 1;
-      if (h != 0) obstacleToWrite().hit_count[k] = static_cast<uint8_t>(h);
-      pass_count[k] = static_cast<uint8_t>(p);
+      hit_count = static_cast<uint8_t>(h), pass_count = static_cast<uint8_t>(p);
+    }
+    // The same with passes alone: a zero hit count stays zero, so a tile
+    // without obstacle fields needs none.
+    void addPasses(int k, unsigned p) {
+      if (pass_count[k] + p <= 255) {
+        pass_count[k] = static_cast<uint8_t>(pass_count[k] + p);
+      } else if (obstacle_fields) {
+        addReadings(obstacle_fields->hit_count[k], pass_count[k], 0, p);
+      } else {
+        uint8_t none = 0;
+        addReadings(none, pass_count[k], 0, p);
+      }
     }
     bool known(int k) const { return obstacle().occ_evidence[k] + space_evidence[k] > 0.f; }
     // mu_o, mu_s (the integration's formulas above) and the layers of cell k.
@@ -467,18 +479,22 @@ void FuzzyGrid::integrateInto(const LocalFuzzyMap& local, Write& write) {
             const int ix = tx * L + cx, iy = ty * L + cy;
             if (!t) t = tileFor(ix, iy, true);
             const int k = cellOf(ix, iy);
-            t->addReadings(k, l.hits, l.passes);
-            if (l.occupied > 0.f) {
-              // Obstacle evidence overrides the free cone's sliver in the same cell.
+            if (l.occupied > 0.f || l.hits != 0) {  // the cell's obstacle fields change
               Tile::ObstacleFields& o = t->obstacleToWrite();
-              o.occ_peak[k] = std::max(o.occ_peak[k], l.occupied);
-              o.occ_evidence[k] += l.occupied_shape;
-              o.occ_count[k] += 1.f;
-              o.occ_mean[k] = o.occ_evidence[k] / o.occ_count[k];
+              Tile::addReadings(o.hit_count[k], t->pass_count[k], l.hits, l.passes);
+              if (l.occupied > 0.f) {
+                // Obstacle evidence overrides the free cone's sliver in the same cell.
+                o.occ_peak[k] = std::max(o.occ_peak[k], l.occupied);
+                o.occ_evidence[k] += l.occupied_shape;
+                o.occ_count[k] += 1.f;
+                o.occ_mean[k] = o.occ_evidence[k] / o.occ_count[k];
+                continue;
+              }
             } else {
-              t->space_peak[k] = std::max(t->space_peak[k], l.space);
-              t->space_evidence[k] += l.space;
+              t->addPasses(k, l.passes);
             }
+            t->space_peak[k] = std::max(t->space_peak[k], l.space);
+            t->space_evidence[k] += l.space;
           }
         }
       }

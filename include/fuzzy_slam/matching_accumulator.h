@@ -52,6 +52,7 @@ class MatchingAccumulator {
       float sum[kCells] = {}, count[kCells] = {};
     };
     std::unique_ptr<Sums> sums;
+    Sums& makeSums();  // out of line: integration's loop stays small
     uint8_t seen[kCells] = {};
     float value(int k, bool mean) const {
       if (!sums) return 0.f;

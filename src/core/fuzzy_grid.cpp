@@ -25,6 +25,10 @@ double DenseLayer::sampleBilinear(double x, double y, double outside) const {
 
 const FuzzyGrid::Tile::ObstacleFields FuzzyGrid::Tile::kNoObstacle{};
 
+void FuzzyGrid::Tile::makeObstacleFields() {
+  obstacle_fields = std::make_unique<ObstacleFields>();
+}
+
 FuzzyGrid::FuzzyGrid(double resolution, double unknown_level, HitPositions hits)
     : resolution_(resolution), unknown_(unknown_level), keep_hits_(hits == HitPositions::Kept) {}
 

@@ -12,6 +12,11 @@ MatchingAccumulator::MatchingAccumulator(Layer layer) : mean_(layer == Layer::Oc
         "reads)");
 }
 
+MatchingAccumulator::Tile::Sums& MatchingAccumulator::Tile::makeSums() {
+  sums = std::make_unique<Sums>();
+  return *sums;
+}
+
 void MatchingAccumulator::clear() {
   tiles_.clear();
   last_tile_ = nullptr;
@@ -46,8 +51,7 @@ void MatchingAccumulator::integrate(const LocalFuzzyMap& local) {
             if (!t) t = tileFor(ix, iy);
             const int k = (iy & (S - 1)) * S + (ix & (S - 1));
             if (l.occupied > 0.f) {
-              if (!t->sums) t->sums = std::make_unique<Tile::Sums>();
-              Tile::Sums& o = *t->sums;
+              Tile::Sums& o = t->sums ? *t->sums : t->makeSums();
               if (mean_) {
                 o.sum[k] += l.occupied_shape;
                 o.count[k] += 1.f;
