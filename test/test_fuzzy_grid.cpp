@@ -438,8 +438,9 @@ TEST(FuzzyGrid, TilesOnlyFreeSpaceCrossedHoldNoObstacleFieldsAndReadAsFullOnes) 
         for (double x = -2.3; x < 2.3; x += 0.0191) {
           ASSERT_EQ(w.bilinear(x, y), 0.0) << x << "," << y;
           if (!marked(static_cast<int>(std::floor(x / 0.05)),
-                      static_cast<int>(std::floor(y / 0.05))))
+                      static_cast<int>(std::floor(y / 0.05)))) {
             ASSERT_EQ(w.known(x, y), v.known(x, y)) << x << "," << y;
+          }
         }
       size_t tiles_w = 0, tiles_v = 0;
       w.forEachTile([&](int, int, const float* values) {

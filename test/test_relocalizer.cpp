@@ -294,12 +294,16 @@ Kidnapping localizeKidnapped(Mapper& m, const World& w, const std::vector<Pose2D
     if (i > 0 && i != kidnap) odom = odom.compose(truth[i - 1].between(truth[i]));
     if (i == kidnap) odom = odom.compose(Pose2D(0.04, 0, 0));
     const MapperResult r = m.addScan(scanAt(w, truth[i], first_seed + static_cast<int>(i)), odom);
-    if (i + 1 == kidnap) EXPECT_EQ(r.localization, LocalizationState::Localized) << r.message;
+    if (i + 1 == kidnap) {
+      EXPECT_EQ(r.localization, LocalizationState::Localized) << r.message;
+    }
     if (i >= kidnap && !k.lost && r.localization != LocalizationState::Localized) k.lost = i;
     if (k.lost && !k.found && r.localization == LocalizationState::Localized) k.found = i;
     const Pose2D t = inMap(route, truth[i]);
     k.last_off = std::hypot(r.base_pose.x - t.x, r.base_pose.y - t.y);
-    if (k.found) EXPECT_LT(k.last_off, 0.05) << "scan " << i;
+    if (k.found) {
+      EXPECT_LT(k.last_off, 0.05) << "scan " << i;
+    }
   }
   return k;
 }

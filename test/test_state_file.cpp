@@ -219,10 +219,11 @@ TEST(StateOptions, EveryParameterComesBackExactly) {
   const fuzzy_slam::MapperOptions back = optionsFromState(readStateFile(path));
   for (const fuzzy_slam::MapperParameter& p : fuzzy_slam::mapperParameters()) {
     EXPECT_EQ(paramText(p, back), paramText(p, o)) << p.name;
-    if (p.kind == fuzzy_slam::ParameterKind::Real)
+    if (p.kind == fuzzy_slam::ParameterKind::Real) {
       EXPECT_EQ(p.real(const_cast<fuzzy_slam::MapperOptions&>(back)),
                 p.real(const_cast<fuzzy_slam::MapperOptions&>(o)))
           << p.name;
+    }
   }
   EXPECT_EQ(back.registration.window_xy, 0.123456789012);
   EXPECT_EQ(back.sensor.name, "sick_lms");

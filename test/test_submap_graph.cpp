@@ -46,7 +46,9 @@ TEST(CompactScan, KeepsEveryReadingAndItsKind) {
   for (size_t k = 0; k < s.ranges.size(); ++k) {
     ASSERT_EQ(kindOf(d, k), kindOf(s, k)) << "reading " << k << " = " << s.ranges[k];
     // Within a step (1 mm): a reading that rounds onto range_max steps back.
-    if (kindOf(s, k) == Kind::Hit) EXPECT_NEAR(d.ranges[k], s.ranges[k], 0.001) << k;
+    if (kindOf(s, k) == Kind::Hit) {
+      EXPECT_NEAR(d.ranges[k], s.ranges[k], 0.001) << k;
+    }
   }
   // Whole millimetres come back as the same floats; a reading rounded onto
   // range_max stays a hit.
