@@ -158,6 +158,17 @@ PoseGraphEdge loopEdge(const std::vector<Pose2D>& truth, size_t from, size_t to,
   e.information = Eigen::Vector3d(1000, 1000, 10000).asDiagonal();
   return e;
 }
+
+// driftedSquare with two new loop edges from edge `first` on: a right one
+// (0 -> 11) and a wrong one (2 -> 9, 0.5 m off, as the two wrong loops on
+// intel over 20 seeds).
+PoseGraph rightAndWrongLoops(std::vector<Pose2D>& truth, size_t& first) {
+  PoseGraph g = driftedSquare(truth);
+  first = g.edges().size();
+  g.addEdge(loopEdge(truth, 0, 11));
+  g.addEdge(loopEdge(truth, 2, 9, Pose2D(0.5, 0, 0)));
+  return g;
+}
 }  // namespace
 
 TEST(PoseGraph, RobustKernelDiscountsAWrongLoop) {
@@ -190,14 +201,11 @@ TEST(PoseGraph, KeepsARightLoopThatClosesTheDrift) {
 }
 
 TEST(PoseGraph, RefusesALoopTheGraphDisagreesWith) {
-  // A right loop and a wrong one (0.5 m off, as the two wrong loops on intel
-  // over 20 seeds) added together: the wrong one is removed and the graph is
-  // the one optimized without it.
+  // A right loop and a wrong one added together: the wrong one is removed
+  // and the graph is the one optimized without it.
   std::vector<Pose2D> truth;
-  PoseGraph g = driftedSquare(truth);
-  const size_t first = g.edges().size();
-  g.addEdge(loopEdge(truth, 0, 11));
-  g.addEdge(loopEdge(truth, 2, 9, Pose2D(0.5, 0, 0)));
+  size_t first = 0;
+  PoseGraph g = rightAndWrongLoops(truth, first);
   PoseGraph without = g;
   const auto refused = g.optimizeRefusing(first, 9.0);
   ASSERT_EQ(refused.size(), 1u);
@@ -219,6 +227,30 @@ TEST(PoseGraph, RefusesALoopTheGraphDisagreesWith) {
   EXPECT_GT(
       std::hypot(without.nodes()[9].x - ref.nodes()[9].x, without.nodes()[9].y - ref.nodes()[9].y),
       0.01);
+}
+
+TEST(PoseGraph, AnEdgeTiedToARefusedOneGoesWithIt) {
+  // A right loop and a wrong one, and a third right one tied to the wrong
+  // one (they stood together): the wrong one is refused, and the tied one
+  // with it; untied, the third stays.
+  std::vector<Pose2D> truth;
+  size_t first = 0;
+  PoseGraph g = rightAndWrongLoops(truth, first);
+  g.addEdge(loopEdge(truth, 3, 8));
+  PoseGraph untied = g;
+  const auto refused = g.optimizeRefusing(first, 9.0, PoseGraphOptions(), {-1, 7, 7});
+  ASSERT_EQ(refused.size(), 2u);
+  EXPECT_EQ(refused[0].index, first + 1);
+  EXPECT_FALSE(refused[0].tied);
+  EXPECT_EQ(refused[1].index, first + 2);
+  EXPECT_TRUE(refused[1].tied);
+  ASSERT_EQ(g.edges().size(), first + 1);
+  EXPECT_EQ(g.edges().back().from, 0u);
+  // Untied, the third right one stays.
+  const auto alone = untied.optimizeRefusing(first, 9.0);
+  ASSERT_EQ(alone.size(), 1u);
+  EXPECT_EQ(alone[0].index, first + 1);
+  EXPECT_EQ(untied.edges().size(), first + 2);
 }
 
 TEST(PoseGraph, RefusingEveryNewLoopLeavesTheGraphAsItWas) {
@@ -369,6 +401,22 @@ TEST(LoopDetector, RejectsAnOptimumAtTheEdgeOfTheWideWindow) {
   EXPECT_NE(edge.reason.find("edge of the search window"), std::string::npos) << edge.reason;
 }
 
+TEST(LoopDetector, SearchesAWindowCutAtTheLargestWhenItsLoopsAreHeld) {
+  // With hold_beyond_window the cut window is searched like any other (the
+  // loop consistency check then holds what it finds): the scan is found.
+  const OfficeMatch office;
+  LoopClosureOptions o;
+  o.hold_beyond_window = true;
+  const LoopDetector detector{o, RegistrationOptions()};
+  LoopWindow cut;
+  cut.covers_uncertainty = false;
+  const LoopMatch m = detector.match(office.pts, office.grid,
+                                     office.truth.compose(Pose2D(-0.3, 0.2, 0.05)), 1, cut);
+  EXPECT_TRUE(m.accepted) << m.reason;
+  EXPECT_FALSE(m.window.covers_uncertainty);
+  EXPECT_LT(std::hypot(m.pose.x - office.truth.x, m.pose.y - office.truth.y), 0.05);
+}
+
 TEST(LoopDetector, RefusesEarlyWhereNoPoseComesNearTheBound) {
   // The office's scan (OfficeMatch) matched 6 m off the map: no pose of the
   // window puts its points on the grid. With early refusal the coarse search
@@ -492,6 +540,11 @@ TEST(LoopWindow, TheCandidateRadiusGrowsWithTheWindow) {
   }
 }
 
+// Once round the pillared hall and 6 m on.
+std::vector<Pose2D> hallRound() {
+  return squareRoute(Pose2D(0, 0, 0), 10.0, 4, 6.0);
+}
+
 TEST(LoopClosure, ClosesALoopWithMetresOfDrift) {
   // The map follows the drifting odometry (registration confined to a
   // millimetre and a hundredth of a degree, no refinement), so after once
@@ -500,7 +553,7 @@ TEST(LoopClosure, ClosesALoopWithMetresOfDrift) {
   // model (sequential sigmas per metre) is this robot's: odometry alone, 3 %
   // long, turns 4 % short.
   const World w = pillaredHall();
-  const auto truth = squareRoute(Pose2D(0, 0, 0), 10.0, 4, 6.0);
+  const auto truth = hallRound();
   MapperOptions o = loopOptions();
   o.registration.window_xy = 0.001;
   o.registration.window_theta = 0.0002;
@@ -538,6 +591,38 @@ TEST(LoopClosure, ClosesALoopWithMetresOfDrift) {
   EXPECT_LT(std::hypot(end.x - ref.x, end.y - ref.y), 0.5);
   const Pose2D end_off = off.trajectory().back().base_pose;
   EXPECT_GT(std::hypot(end_off.x - ref.x, end_off.y - ref.y), 1.0);
+}
+
+TEST(LoopClosure, ALoopBeyondTheLargestWindowWaitsForASecondThatAgrees) {
+  // Round the pillared hall with an error model far above this robot's
+  // drift (as on a kilometre loop outdoors): 3 sigma of the chain at the
+  // return is beyond the largest window, while the estimate is well inside
+  // it. By default those candidates are refused unsearched; with
+  // hold_beyond_window each is searched in the largest window and held, and
+  // becomes an edge only together with a later candidate that agrees with it.
+  const auto truth = hallRound();
+  MapperOptions o = loopOptions();
+  o.loop_closure.sequential_sigma_xy_per_m = 0.1;
+  o.loop_closure.max_window_xy = 3.0;
+  MapperOptions held = o;
+  held.loop_closure.hold_beyond_window = true;
+  const Mapper refused = drive(pillaredHall(), truth, o);
+  const Mapper on = drive(pillaredHall(), truth, held);
+  size_t beyond = 0;
+  for (const auto& c : refused.submapGraph().loopCandidates())
+    beyond += c.reason.find("uncertainty beyond the largest window") != std::string::npos;
+  EXPECT_GT(beyond, 0u);
+  EXPECT_EQ(refused.submapGraph().poseGraph().loopEdgeCount(), 0u);
+  // No candidate of a cut window is an edge without one that agreed with it.
+  size_t cut_accepted = 0;
+  for (const auto& c : on.submapGraph().loopCandidates()) {
+    if (!c.accepted || c.match.window.covers_uncertainty) continue;
+    ++cut_accepted;
+    EXPECT_NE(c.reason.find("agreed"), std::string::npos) << c.reason;
+  }
+  EXPECT_GT(cut_accepted, 0u);
+  ASSERT_GT(on.submapGraph().poseGraph().loopEdgeCount(), 1u);
+  EXPECT_LT(worstLoopError(on, truth), 0.25);
 }
 
 TEST(SequentialEdge, WithoutTheRegistrationsWeightItIsTheIsotropicEdge) {

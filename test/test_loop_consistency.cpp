@@ -1,6 +1,6 @@
 // Loop consistency: two loops that agree are taken together, a loop that
 // contradicts the held one leaves it held, a held loop expires, and whether
-// a loop must wait follows its score and its correction.
+// a loop must wait follows its score, its window and its correction.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -121,4 +121,20 @@ TEST(LoopConsistency, AWeakScoreOrALargeCorrectionMustWait) {
   o.hold_correction = 0.5;  // 1 m of the 2 m half-width
   EXPECT_TRUE(LoopConsistency(o).mustWait(matchAt(0.7, far, 2.0), predicted));
   EXPECT_FALSE(LoopConsistency(o).mustWait(matchAt(0.7, far, 3.0), predicted));
+}
+
+TEST(LoopConsistency, AWindowCutAtTheLargestMustWaitWhenHeldBeyondIt) {
+  // A strong match, no larger correction than its neighbours: only the cut
+  // window (the chain's uncertainty beyond max_window_xy) makes it wait, and
+  // only with hold_beyond_window (without, the detector refuses it unsearched).
+  LoopClosureOptions o;
+  const Pose2D predicted(1.0, 2.0, 0.1);
+  LoopMatch cut = matchAt(0.8, predicted.compose({2.0, 0.0, 0.0}), o.max_window_xy);
+  cut.window.covers_uncertainty = false;
+  LoopMatch covered = cut;
+  covered.window.covers_uncertainty = true;
+  EXPECT_FALSE(LoopConsistency(o).mustWait(cut, predicted));
+  o.hold_beyond_window = true;
+  EXPECT_TRUE(LoopConsistency(o).mustWait(cut, predicted));
+  EXPECT_FALSE(LoopConsistency(o).mustWait(covered, predicted));
 }

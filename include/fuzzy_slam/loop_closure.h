@@ -41,8 +41,9 @@ struct LoopClosureOptions {
   // window_sigmas times the uncertainty of the pose graph's most certain
   // chain of edges between the two submaps (chainUncertainty), at most
   // max_window_xy / max_window_theta (a candidate whose position window
-  // would be wider is not searched); the candidates' search_radius grows by
-  // as much as the window (Decisions: loop window).
+  // would be wider is not searched, unless hold_beyond_window); the
+  // candidates' search_radius grows by as much as the window (Decisions: loop
+  // window).
   double window_xy = 1.0;                       // m, half-width
   double window_theta = 20.0 * M_PI / 180;      // rad, half-width
   double window_sigmas = 3.0;                   // times the chain's sigma
@@ -80,8 +81,15 @@ struct LoopClosureOptions {
   // agrees with it: their cycle closes within a chi^2 of consistency_chi2.
   // A pending candidate expires consistency_submaps submaps after its own
   // (Decisions: loop consistency, in bench/RESULTS.md).
+  // With hold_beyond_window, a candidate whose uncertainty exceeds the
+  // largest window is searched in the largest window and, found there, held
+  // the same way instead of refused (a single optimum in a cut window says
+  // nothing of the place beyond it, a second query agreeing with it does);
+  // it stands only with the loops it agreed with: one of them refused by
+  // max_loop_chi2 takes it along (Decisions: loop window).
   double weak_min_score = 0.4;
   double hold_correction = 0.0;
+  bool hold_beyond_window = false;
   double consistency_chi2 = 9.0;
   int consistency_submaps = 3;
   // Ambiguity: the best optimum at least this far from the first (m or rad)

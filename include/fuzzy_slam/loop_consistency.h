@@ -43,8 +43,9 @@ class LoopConsistency {
   void clear() { pending_.clear(); }
 
   // Whether a candidate the detector accepted must wait for another to
-  // agree: its score in the weak band, or its correction (the found pose
-  // against the prediction) beyond hold_correction of the window's half-width.
+  // agree: its score in the weak band, its window cut at the largest one
+  // (with hold_beyond_window), or its correction (the found pose against the
+  // prediction) beyond hold_correction of the window's half-width.
   bool mustWait(const LoopMatch& match, const Pose2D& predicted) const;
 
   struct Pending {

@@ -69,13 +69,17 @@ class PoseGraph {
   // the graph optimized again without them (not at all when none of the new
   // loop edges is left: the graph is then the one already optimized). Returns
   // the removed edges (their indices as they were, ascending), empty when all
-  // fit; max_chi2 <= 0: no check.
+  // fit; max_chi2 <= 0: no check. `ties` (for the edges from `first` on,
+  // -1: none) ties edges that stand or fall together: an edge of a refused
+  // one's tie is removed with it (`tied`).
   struct RefusedEdge {
     size_t index;
     double chi2;
+    bool tied = false;
   };
   std::vector<RefusedEdge> optimizeRefusing(size_t first, double max_chi2,
-                                            const PoseGraphOptions& options = PoseGraphOptions());
+                                            const PoseGraphOptions& options = PoseGraphOptions(),
+                                            const std::vector<int>& ties = {});
 
  private:
   std::vector<Pose2D> nodes_;

@@ -197,8 +197,11 @@ class SubmapGraph {
   // window, grown with the graph's uncertainty (chooseLoopTargets).
   std::vector<LoopTarget> selectLoopCandidates(size_t query) const;
   // Returns the loop log entries whose edges it added, in the order added
-  // (candidates held pending by consistency_ add none until one agrees).
-  std::vector<size_t> detectLoops(size_t query, double stamp);
+  // (candidates held pending by consistency_ add none until one agrees), and
+  // in `ties` (one per edge, -1: none) which of them stand or fall together:
+  // a candidate of a window cut at the largest (hold_beyond_window) and the
+  // ones it agreed with.
+  std::vector<size_t> detectLoops(size_t query, double stamp, std::vector<int>& ties);
   // Loop log entry `logged` as a candidate held for the consistency check.
   LoopConsistency::Pending pendingOf(size_t logged) const;
   // Close the open submap `query`: its matching layer, then detectLoops and,

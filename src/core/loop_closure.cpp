@@ -263,9 +263,10 @@ LoopMatch LoopDetector::match(const std::vector<WeightedPoint>& points, const Fu
                               const LoopWindow& window) const {
   LoopMatch m;
   m.window = window;
-  if (!window.covers_uncertainty) {
+  if (!window.covers_uncertainty && !options_.hold_beyond_window) {
     // A lookalike inside the window could not be told from the place beyond
-    // it (Decisions: loop window).
+    // it (Decisions: loop window); with hold_beyond_window, LoopConsistency
+    // holds what is found until another loop agrees.
     m.reason = "uncertainty beyond the largest window";
     return m;
   }

@@ -60,6 +60,7 @@ double cycleChi2(const PoseGraph& graph, const LoopHypothesis& a, const LoopHypo
 
 bool LoopConsistency::mustWait(const LoopMatch& match, const Pose2D& predicted) const {
   if (match.score < options_.min_score) return true;
+  if (options_.hold_beyond_window && !match.window.covers_uncertainty) return true;
   if (!(options_.hold_correction > 0.0)) return false;
   const Pose2D c = predicted.between(match.pose);
   return std::hypot(c.x, c.y) > options_.hold_correction * match.window.xy;

@@ -582,6 +582,9 @@ std::vector<Parameter<LoopClosureOptions>> buildLoopClosure() {
   t.real("loop_closure/hold_correction", "", atLeast(0), &O::hold_correction,
          "A loop whose correction exceeds this fraction of its search window's half-width "
          "waits for another loop to agree with it (0: none)");
+  t.flag("loop_closure/hold_beyond_window", &O::hold_beyond_window,
+         "A candidate whose uncertainty exceeds the largest window is searched in it and waits "
+         "for another loop to agree, instead of refused");
   t.real("loop_closure/consistency_chi2", "", above(0), &O::consistency_chi2,
          "Two loops agree when their cycle with the graph's chains closes within this chi^2");
   t.integer("loop_closure/consistency_submaps", atLeast(0), &O::consistency_submaps,

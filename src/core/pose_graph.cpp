@@ -85,7 +85,8 @@ PoseGraphReport PoseGraph::optimize(const PoseGraphOptions& options) {
 }
 
 std::vector<PoseGraph::RefusedEdge> PoseGraph::optimizeRefusing(size_t first, double max_chi2,
-                                                                const PoseGraphOptions& options) {
+                                                                const PoseGraphOptions& options,
+                                                                const std::vector<int>& ties) {
   const std::vector<Pose2D> before = nodes_;
   optimize(options);
   std::vector<RefusedEdge> refused;
@@ -96,6 +97,20 @@ std::vector<PoseGraph::RefusedEdge> PoseGraph::optimizeRefusing(size_t first, do
     if (c > max_chi2) refused.push_back({i, c});
   }
   if (refused.empty()) return refused;
+  auto tie = [&](size_t i) { return i >= first && i - first < ties.size() ? ties[i - first] : -1; };
+  std::vector<RefusedEdge> with_ties;
+  for (size_t i = first; i < edges_.size(); ++i) {
+    const auto own = std::find_if(refused.begin(), refused.end(),
+                                  [&](const RefusedEdge& r) { return r.index == i; });
+    if (own != refused.end()) {
+      with_ties.push_back(*own);
+    } else if (tie(i) >= 0 &&
+               std::any_of(refused.begin(), refused.end(),
+                           [&](const RefusedEdge& r) { return tie(r.index) == tie(i); })) {
+      with_ties.push_back({i, chi2(edges_[i]), true});
+    }
+  }
+  refused = std::move(with_ties);
   for (auto it = refused.rbegin(); it != refused.rend(); ++it)
     edges_.erase(edges_.begin() + static_cast<std::ptrdiff_t>(it->index));
   nodes_ = before;

@@ -175,7 +175,7 @@ LoopConsistency::Pending SubmapGraph::pendingOf(size_t logged) const {
   return p;
 }
 
-std::vector<size_t> SubmapGraph::detectLoops(size_t query, double stamp) {
+std::vector<size_t> SubmapGraph::detectLoops(size_t query, double stamp, std::vector<int>& ties) {
   const Submap& q = submaps_[query];
   const Pose2D qa = q.anchor();
   const double cpu0 = threadCpuSeconds();
@@ -197,6 +197,7 @@ std::vector<size_t> SubmapGraph::detectLoops(size_t query, double stamp) {
     e.kind = EdgeKind::Loop;
     graph_.addEdge(e);
     added.push_back(logged);
+    ties.push_back(-1);
   };
   for (const LoopTarget& target : selectLoopCandidates(query)) {
     const size_t j = target.submap;
@@ -254,10 +255,11 @@ std::vector<size_t> SubmapGraph::detectLoops(size_t query, double stamp) {
     LoopCandidate& lc = loop_log_[logged];
     if (agreeing.empty() && consistency_.mustWait(lc.match, lc.predicted)) {
       lc.accepted = false;
-      lc.reason =
-          std::string(kPending) + (lc.match.score < options_.min_score
-                                       ? "weak score, waits for another loop to agree"
-                                       : "large correction, waits for another loop to agree");
+      lc.reason = std::string(kPending) +
+                  (lc.match.score < options_.min_score   ? "weak score"
+                   : !lc.match.window.covers_uncertainty ? "uncertainty beyond the largest window"
+                                                         : "large correction") +
+                  ", waits for another loop to agree";
       consistency_.hold(mine);
       continue;
     }
@@ -268,7 +270,14 @@ std::vector<size_t> SubmapGraph::detectLoops(size_t query, double stamp) {
                             " to submap " + std::to_string(j) + ")";
       addEdge(k);
     }
-    if (!agreeing.empty()) lc.reason += " (agreed with a pending loop)";
+    if (agreeing.empty()) continue;
+    loop_log_[logged].reason += " (agreed with a pending loop)";
+    // A loop of a cut window stands only with the loops it agreed with.
+    bool cut = !loop_log_[logged].match.window.covers_uncertainty;
+    for (const size_t k : agreeing) cut = cut || !loop_log_[k].match.window.covers_uncertainty;
+    if (cut)
+      std::fill(ties.end() - static_cast<std::ptrdiff_t>(agreeing.size() + 1), ties.end(),
+                static_cast<int>(logged));
   }
   loop_search_seconds_ += threadCpuSeconds() - cpu0;
   return added;
@@ -332,16 +341,19 @@ bool SubmapGraph::closeSubmap(size_t query, double stamp) {
   keepLayer(query);
   const size_t first_edge = graph_.edges().size();
   // The k-th edge detectLoops added is the candidate of its k-th entry.
-  const std::vector<size_t> added = detectLoops(query, stamp);
+  std::vector<int> ties;
+  const std::vector<size_t> added = detectLoops(query, stamp, ties);
   if (added.empty()) return false;
-  const auto refused = graph_.optimizeRefusing(first_edge, options_.max_loop_chi2, options_.graph);
+  const auto refused =
+      graph_.optimizeRefusing(first_edge, options_.max_loop_chi2, options_.graph, ties);
   ++optimizations_;
   ++version_;
   for (const auto& r : refused) {
     LoopCandidate& c = loop_log_[added.at(r.index - first_edge)];
     c.accepted = false;
-    c.reason = "inconsistent with the pose graph: chi2 " + std::to_string(r.chi2) +
-               " after the optimization, above max_loop_chi2";
+    c.reason = r.tied ? "refused with the loop it agreed with (inconsistent with the pose graph)"
+                      : "inconsistent with the pose graph: chi2 " + std::to_string(r.chi2) +
+                            " after the optimization, above max_loop_chi2";
   }
   if (refused.size() == added.size()) return false;  // the graph is as it was
   applyGraph();
