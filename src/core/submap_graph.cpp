@@ -220,7 +220,7 @@ std::vector<size_t> SubmapGraph::detectLoops(size_t query, double stamp, std::ve
     // this submap (through the graph's chain from its query), in the fixed
     // window and with the ambiguity check (a corridor's lookalike tracked
     // there would agree with it), so that the two can agree.
-    bool confirming = false;
+    bool confirming = false, from_cut = false;
     if (!tracked && options_.track_neighbours >= 0)
       for (const LoopConsistency::Pending& p : consistency_.pending())
         if (std::abs(static_cast<long>(p.loop.target_node) - static_cast<long>(t.node)) <=
@@ -231,6 +231,8 @@ std::vector<size_t> SubmapGraph::detectLoops(size_t query, double stamp, std::ve
                                  .compose(n[p.loop.query_node].between(n[q.node]));
           c.predicted = t.correction.inverse().compose(via);
           confirming = true;
+          // Put where a loop of a cut window says, it is no surer than that loop.
+          from_cut = !loop_log_[p.id].match.window.covers_uncertainty;
           break;
         }
     const uint64_t seed = seed_ * 1000003ULL + query * 1009ULL + j * 7ULL;
@@ -239,6 +241,7 @@ std::vector<size_t> SubmapGraph::detectLoops(size_t query, double stamp, std::ve
               : confirming
                   ? detector.match(open_points_, target_, c.predicted, seed)
                   : detector.match(open_points_, target_, c.predicted, seed, target.window);
+    if (from_cut) c.match.window.covers_uncertainty = false;
     c.accepted = c.match.accepted;
     c.reason = c.match.reason;
     c.edge = t.origin.between(c.match.pose);
