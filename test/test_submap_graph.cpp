@@ -300,6 +300,14 @@ void expectSameMap(const FuzzyGrid& a, const FuzzyGrid& b) {
       ASSERT_EQ(p.occ_mean, q.occ_mean);
     }
 }
+
+// `m`'s map is, cell for cell, every scan drawn at the optimized poses: the
+// whole render into a grid of its own (render() only notes what it drew).
+void expectEveryScanAtItsPose(const Mapper& m, const MapperOptions& o) {
+  FuzzyGrid all(o.local_map.resolution, o.unknown_level);
+  const_cast<SubmapGraph&>(m.submapGraph()).render(all);
+  expectSameMap(m.map(), all);
+}
 }  // namespace
 
 namespace {
@@ -383,11 +391,7 @@ TEST(SubmapGraph, ARebuildInPartsEndsAsTheWholeRender) {
   EXPECT_GT(partial, 0u) << "some scans mapped while parts were stale";
   m.refreshMap();
   EXPECT_FALSE(m.submapGraph().stale());
-  // The whole render into a grid of its own (render() only notes what it
-  // drew: nothing is stale by now).
-  FuzzyGrid whole(o.local_map.resolution, o.unknown_level);
-  const_cast<SubmapGraph&>(m.submapGraph()).render(whole);
-  expectSameMap(m.map(), whole);
+  expectEveryScanAtItsPose(m, o);  // nothing is stale by now
 }
 
 TEST(SubmapGraph, DrawStaleLeavesNoPartWhereTheSubmapsWere) {
@@ -407,9 +411,7 @@ TEST(SubmapGraph, DrawStaleLeavesNoPartWhereTheSubmapsWere) {
   });
   ASSERT_GT(drawn, 0u) << "no correction left a part stale";
   EXPECT_FALSE(m.drawStale());
-  FuzzyGrid whole(o.local_map.resolution, o.unknown_level);
-  const_cast<SubmapGraph&>(m.submapGraph()).render(whole);
-  expectSameMap(m.map(), whole);
+  expectEveryScanAtItsPose(m, o);
 }
 
 TEST(SubmapGraph, ARedrawDrawsAgainOnlyTheSubmapsThatMoved) {
@@ -488,9 +490,7 @@ TEST(SubmapGraph, ARebuildDrawnInSquaresIsTheRebuildDrawnAtOnce) {
   expectSamePath(parts_path, whole_path);
   expectSamePath(between_path, whole_path);
   // And the map is every scan drawn at the optimized poses.
-  FuzzyGrid all(o.local_map.resolution, o.unknown_level);
-  const_cast<SubmapGraph&>(between.submapGraph()).render(all);
-  expectSameMap(between.map(), all);
+  expectEveryScanAtItsPose(between, o);
 }
 
 TEST(FuzzyGrid, ACopyHoldsEveryCellOfTheOriginal) {

@@ -482,17 +482,21 @@ bool SubmapGraph::renderStalePart(FuzzyGrid& map, int part_tiles) {
   auto range = [n](int sx, int sy) {
     return TileRange{sx * n, sy * n, sx * n + n - 1, sy * n + n - 1};
   };
-  // The squares with stale tiles (drawn first), then those a moved submap's
-  // scans reach (tiles they make where the map had none), each (row, column).
-  std::set<std::pair<int, int>> stale, reached;
-  for (const int64_t k : stale_)
-    stale.emplace(square(static_cast<int32_t>(k & 0xffffffff)), square(static_cast<int>(k >> 32)));
-  if (!stale.empty()) {
-    const auto [sy, sx] = *stale.begin();
+  // The squares with stale tiles first (the lowest (row, column) of them),
+  // then those a moved submap's scans reach (tiles they make where the map
+  // had none), in (row, column) order.
+  if (!stale_.empty()) {
+    std::pair<int, int> first{std::numeric_limits<int>::max(), std::numeric_limits<int>::max()};
+    for (const int64_t k : stale_) {
+      const int tx = static_cast<int>(k >> 32), ty = static_cast<int32_t>(k & 0xffffffff);
+      first = std::min(first, {square(ty), square(tx)});
+    }
+    const auto [sy, sx] = first;
     const TileRange r = range(sx, sy);
     renderRegion(map, &r);
     return true;
   }
+  std::set<std::pair<int, int>> reached;
   for (const Submap& s : submaps_) {
     if (!s.redraw || s.extent.empty()) continue;
     const Box e = s.extent.moved(s.rendered_correction);
