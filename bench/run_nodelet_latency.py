@@ -23,7 +23,6 @@ Run from a built workspace (scripts/build.sh); it starts its own roscore on --po
 and writes the table as the section "## Nodelet latency: LABEL" of bench/RESULTS.md."""
 import argparse
 import os
-import signal
 import subprocess
 import sys
 import threading
@@ -33,6 +32,9 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
 sys.path.insert(0, HERE)
 import bench_common  # noqa: E402
+
+sys.path.insert(0, os.path.join(os.path.dirname(HERE), 'scripts'))
+import process_groups  # noqa: E402
 
 CASES = {'infinite-corridor': 'infinite-corridor.raw.log.gz', 'intel': 'intel.raw.log.gz'}
 
@@ -165,16 +167,7 @@ def run_one(env, rec, bag, scans_in_bag, rate, queue, out_dir, case, play_rate):
         dynamic_map_s = time.time() - t0
         time.sleep(2.5)
     finally:
-        for p in reversed(procs):
-            try:
-                os.killpg(p.pid, signal.SIGINT)
-            except ProcessLookupError:
-                pass
-        for p in reversed(procs):
-            try:
-                p.wait(timeout=20)
-            except subprocess.TimeoutExpired:
-                os.killpg(p.pid, signal.SIGKILL)
+        process_groups.stop_groups(procs, timeout=20)
         log.close()
     with rec.lock:
         lat = sorted(rec.poses[k] - rec.scans[k] for k in rec.poses if k in rec.scans)
@@ -252,8 +245,7 @@ def main():
                 print(r, flush=True)
                 rows.append(r)
     finally:
-        os.killpg(core.pid, signal.SIGINT)
-        core.wait(timeout=30)
+        process_groups.stop_groups([core], timeout=30)
     f = bench_common.fmt
     lines = ['| case | rate (scans/s) | scans in bag / received / lost (seq gaps) / skipped (tf) / '
              'placed | longest scan wait for the lock (ms) | longest mapping of one scan / scan '

@@ -16,7 +16,6 @@ Environment is passed to demo.sh (SKIP_INSTALL=1 SKIP_BUILD=1 FUZZY_SLAM_WS=...)
 import argparse
 import os
 import shutil
-import signal
 import socket
 import subprocess
 import sys
@@ -24,6 +23,8 @@ import time
 
 import numpy as np
 import yaml
+
+import process_groups  # scripts/, beside this file
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 # Debian's tools (ROS, Xvfb, xwd, ImageMagick) before anything shadowing them.
@@ -154,15 +155,7 @@ def main():
         print("rviz_screenshot: demo exited with %d (log: %s)" % (demo.returncode,
                                                                   os.path.join(work, "demo.log")))
     finally:
-        for p in reversed(procs):
-            if p.poll() is None:
-                os.killpg(p.pid, signal.SIGINT)
-        for p in reversed(procs):
-            try:
-                p.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                os.killpg(p.pid, signal.SIGKILL)
-                p.wait()
+        process_groups.stop_groups(procs, timeout=10)
     keep = passed or last
     if keep:
         shutil.copy(keep, args.out)
