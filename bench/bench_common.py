@@ -17,11 +17,23 @@ import score  # noqa: E402
 
 MRPT_DATASETS = '/usr/share/mrpt/datasets/graphslam-engine-demos/action_observations_map'
 LOOP_ON = ['--param', 'loop_closure/enabled=true']
+# The scan-to-map mapper alone: loop closure is on by default, so a run meant
+# without it says so.
+LOOP_OFF = ['--param', 'loop_closure/enabled=false']
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
 def loop_closure_on(args):
-    return LOOP_ON[1] in ' '.join(args)
+    """Whether a run given these arguments closes loops (the default, unless switched off)."""
+    return LOOP_OFF[1] not in ' '.join(args)
+
+
+def pin_loop_closure(cases):
+    """Each case's runs without LOOP_ON switched off explicitly (LOOP_OFF), whatever the default is."""
+    for c in cases:
+        if LOOP_ON[1] not in ' '.join(c['args']) and LOOP_OFF[1] not in ' '.join(c['args']):
+            c['args'] = c['args'] + LOOP_OFF
+    return cases
 
 
 def parse_time_v(path):

@@ -14,7 +14,7 @@ import sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import score  # noqa: E402
 from bench_common import (LOOP_ON, MRPT_DATASETS, code_version, fmt, judge_loops, machine,  # noqa: E402
-                          med_worst, median, replace_section, run_one)
+                          med_worst, median, pin_loop_closure, replace_section, run_one)
 
 SECTION = '## Accuracy (bench/run_accuracy.sh)'
 
@@ -22,7 +22,8 @@ SECTION = '## Accuracy (bench/run_accuracy.sh)'
 def cases(data, derived):
     """name, label, input, offline args, reference (None: no ground truth),
     reference offset, odometry baseline file (None: the run's odometry.tum)."""
-    return [
+    # A case without LOOP_ON runs the scan-to-map mapper alone (LOOP_OFF).
+    return pin_loop_closure([
         dict(name='intel', label='intel, with odometry', input=data + '/intel.raw.log.gz', args=[],
              ref=data + '/intel.gt.tum', ref_offset=None, odom=data + '/intel.odom.tum'),
         # simul.rawlog.GT.txt holds the robot base; the laser is 0.2 m ahead.
@@ -60,7 +61,7 @@ def cases(data, derived):
         dict(name='urg_noodom', label='URG-04LX exp2, without odometry',
              input=data + '/urg04lx-mines-exp2.dat.gz', args=['--no-odometry'], ref=None, ref_offset=None,
              odom=None),
-    ]
+    ])
 
 
 def main():

@@ -32,7 +32,8 @@ def run(binary, map_log, loc_log, out, starts, scans=0, params=()):
            loc_log, '--output', out, '--starts', ','.join(map(str, starts))]
     if scans:
         cmd += ['--scans', str(scans)]
-    for p in params:
+    # The map of the scan-to-map mapper (loop closure off), as the recorded numbers; --param can override.
+    for p in ['loop_closure/enabled=false'] + list(params):
         cmd += ['--param', p]
     p = subprocess.run(cmd, capture_output=True, text=True, check=True)
     rss = re.search(r'Maximum resident set size \(kbytes\): (\d+)', p.stderr)

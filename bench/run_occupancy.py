@@ -16,7 +16,7 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from bench_common import MRPT_DATASETS, code_version, machine, replace_section  # noqa: E402
+from bench_common import MRPT_DATASETS, code_version, machine, pin_loop_closure, replace_section  # noqa: E402
 
 SECTION = '## Occupancy grid against the laser\'s own evidence (bench/run_occupancy.sh)'
 SICK = ['--sensor', 'sick_lms']
@@ -24,7 +24,8 @@ SICK = ['--sensor', 'sick_lms']
 
 def cases(data):
     """name, label, input, arguments given to both the runner and the check."""
-    return [
+    # Loop closure off (LOOP_OFF): the scan-to-map mapper's map.
+    return pin_loop_closure([
         dict(name='intel', label='intel', input=data + '/intel.raw.log.gz', args=SICK),
         dict(name='exp2', label='urg04lx-mines-exp2, with odometry', input=data + '/urg04lx-mines-exp2.dat.gz',
              args=['--sensor', 'urg04lx']),
@@ -36,7 +37,7 @@ def cases(data):
         dict(name='orebro', label='orebro', input=data + '/orebro.raw.log.gz', args=SICK),
         dict(name='seattle', label='seattle', input=data + '/seattle.raw.log.gz', args=SICK),
         dict(name='simul', label='MRPT simul.rawlog', input=MRPT_DATASETS + '/simul.rawlog', args=[]),
-    ]
+    ])
 
 
 def run_one(offline, check, case, seed, out_root):

@@ -22,6 +22,7 @@ import sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import faulty_logs  # noqa: E402
 import score  # noqa: E402
+from bench_common import pin_loop_closure  # noqa: E402
 
 MRPT_SIMUL = '/usr/share/mrpt/datasets/graphslam-engine-demos/action_observations_map/simul.rawlog'
 
@@ -31,7 +32,8 @@ def cases(data, derived):
     def carmen(name, args):
         return dict(name=name, input='%s/%s.raw.log.gz' % (data, name), args=args,
                     ref='%s/%s.gt.tum' % (data, name), ref_offset=None)
-    return [
+    # Loop closure off (LOOP_OFF): the scan-to-map mapper's tracking.
+    return pin_loop_closure([
         carmen('intel', []),
         carmen('infinite-corridor', ['--param', 'sensor/range_max=50.9']),
         carmen('belgioioso', ['--sensor', 'sick_lms']),
@@ -47,7 +49,7 @@ def cases(data, derived):
              ref=data + '/intel.gt.tum', ref_offset=None),
         dict(name='intel_rot88', input=derived + '/intel_rot88.log', args=[],
              ref=data + '/intel.gt.tum', ref_offset=None),
-    ]
+    ])
 
 
 def ate(est, ref, offset=None):

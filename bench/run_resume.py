@@ -15,7 +15,7 @@ import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from bench_common import LOOP_ON, code_version, machine, replace_section, run_one  # noqa: E402
+from bench_common import LOOP_OFF, LOOP_ON, code_version, machine, replace_section, run_one  # noqa: E402
 import score  # noqa: E402
 
 import numpy as np  # noqa: E402
@@ -64,10 +64,10 @@ def main():
                                                  args=base['args'] + ['--max-scans', str(half),
                                                                       '--save-state', state]),
                                   seed, a.out, timed=True)
-        # Loop closure off (the default): the first half's state against its PNGs.
+        # Loop closure off: the first half's state against its PNGs.
         state_off = os.path.join(a.out, 'state_off_seed%d.fzs' % seed)
         off_out, off = run_one(a.binary, {'input': log, 'name': 'first_half_loop_closure_off',
-                                          'args': ['--max-scans', str(half), '--save-state', state_off]},
+                                          'args': LOOP_OFF + ['--max-scans', str(half), '--save-state', state_off]},
                                seed, a.out, timed=True)
         resumed = {}
         pose = ','.join('%.9f' % v for v in known_pose(half_out, full_out))

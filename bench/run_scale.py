@@ -21,8 +21,8 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import repeat_log  # noqa: E402
 import score  # noqa: E402
-from bench_common import (LOOP_ON, MRPT_DATASETS, REPO, code_version, fmt, judge_loops, machine,  # noqa: E402
-                          med_worst, median, replace_section, run_one)
+from bench_common import (LOOP_OFF, LOOP_ON, MRPT_DATASETS, REPO, code_version, fmt, judge_loops,  # noqa: E402
+                          loop_closure_on, machine, med_worst, median, replace_section, run_one)
 
 SECTION = '## Scale (bench/run_scale.sh)'
 
@@ -65,8 +65,9 @@ LOGS = {
 }
 
 SHARED = ['intel', 'infinite_corridor', 'belgioioso', 'freiburg_101', 'orebro', 'seattle', 'urg', 'simul']
-# The cases whose loop-closure-off twin runs by default: the shared logs and the campus.
-OFF_TWINS = SHARED + ['sim_campus']
+# The cases whose loop-closure-off twin runs by default: every one but the repeated log (the
+# evidence for loop closure on by default).
+OFF_TWINS = SHARED + ['ic_half', 'ic_odom2', 'sim_loop', 'sim_campus']
 LAPS, PASSES = 10, 5
 
 
@@ -178,7 +179,7 @@ def with_twins(on_cases):
         on = dict(c, args=settings['args'] + c['args'] + LOOP_ON,
                   laser_on_base=settings.get('laser_on_base'))
         off = dict(on, name=c['name'] + '_off', label=c['label'] + ', loop closure off', targets=[],
-                   args=settings['args'] + c['args'])
+                   args=settings['args'] + c['args'] + LOOP_OFF)
         every += [on, off]
     return every
 
@@ -345,7 +346,7 @@ def main():
             memory = 'pass 1 %s -> %d passes %s: %sx (worst %sx)' % (
                 fmt(max(s['pass1_mem']), 1), PASSES, memory, fmt(median(s['ratio']), 2), fmt(max(s['ratio']), 2))
         loops = '-'
-        if LOOP_ON[1] in ' '.join(c['args']):
+        if loop_closure_on(c['args']):
             loops = '%s; %s / %s' % (fmt(median(s['accepted']), 0), sum(s['wrong_a']) if s['wrong_a'] else '-',
                                      sum(s['wrong_c']) if s['wrong_c'] else '-')
         verdicts = []
@@ -377,7 +378,7 @@ def main():
         'Machine: %s. Date: %s. Code: %s. Load average (1 min) at the start / end: %.1f / %.1f: the machine is '
         'shared, so the CPU times were taken while other work ran.' % (machine(), now, commit, load_start, load_end),
         'Command: `%s` (%s; %s; each run `fuzzy_slam_offline --input LOG --output DIR --seed N '
-        '[the log\'s settings below] [--param loop_closure/enabled=true]` under `/usr/bin/time -v`).'
+        '[the log\'s settings below] --param loop_closure/enabled=true` (its twin: `=false`) under `/usr/bin/time -v`).'
         % (a.command, seeds, 'one run at a time' if a.jobs == 1 else '%d runs at a time' % a.jobs),
         '',
         'ATE RMSE and RPE 5 m (m / deg): `bench/score.py`, the median (worst) of the seeds, RPE the median. '

@@ -40,25 +40,30 @@ double worstError(const Mapper& m, const std::vector<Pose2D>& truth) {
 TEST(Mapper, TracksWithDriftingOdometry) {
   const World w = officeWorld();
   const auto truth = route(60, 0.05, 0.1);
-  MapperOptions o;
-  Mapper m(o);
-  std::mt19937 rng(3);
-  std::normal_distribution<double> n(0, 1);
-  Pose2D odom;
-  for (size_t i = 0; i < truth.size(); ++i) {
-    if (i > 0) {  // odometry: 3 % long, turns 5 % short, plus noise
-      const Pose2D d = truth[i - 1].between(truth[i]);
-      odom = odom.compose(
-          Pose2D(d.x * 1.03 + 0.003 * n(rng), 0.002 * n(rng), d.theta * 0.95 + 0.003 * n(rng)));
+  for (const bool loops : {true, false}) {  // the default, and the scan-to-map mapper alone
+    MapperOptions o;
+    o.loop_closure.enabled = loops;
+    Mapper m(o);
+    std::mt19937 rng(3);
+    std::normal_distribution<double> n(0, 1);
+    Pose2D odom;
+    for (size_t i = 0; i < truth.size(); ++i) {
+      if (i > 0) {  // odometry: 3 % long, turns 5 % short, plus noise
+        const Pose2D d = truth[i - 1].between(truth[i]);
+        odom = odom.compose(
+            Pose2D(d.x * 1.03 + 0.003 * n(rng), 0.002 * n(rng), d.theta * 0.95 + 0.003 * n(rng)));
+      }
+      const Scan s = makeScan(w, truth[i], LaserSpec(), 0.01, static_cast<uint32_t>(i), 0.1 * i);
+      const MapperResult r = m.addScan(s, odom);
+      EXPECT_NE(r.status, MapperResult::Status::Rejected) << r.message;
     }
-    const Scan s = makeScan(w, truth[i], LaserSpec(), 0.01, static_cast<uint32_t>(i), 0.1 * i);
-    const MapperResult r = m.addScan(s, odom);
-    EXPECT_NE(r.status, MapperResult::Status::Rejected) << r.message;
+    EXPECT_EQ(m.trajectory().size(), truth.size()) << loops;
+    EXPECT_LT(worstError(m, truth), 0.05) << loops;
+    EXPECT_EQ(m.registrationFailures(), 0u) << loops;
+    EXPECT_GT(m.scansIntegrated(), 0u) << loops;
+    EXPECT_EQ(m.submapGraph().submaps().empty(), !loops);  // and the kept scans in the graph
+    EXPECT_EQ(m.keptScans().empty(), loops);
   }
-  EXPECT_EQ(m.trajectory().size(), truth.size());
-  EXPECT_LT(worstError(m, truth), 0.05);
-  EXPECT_EQ(m.registrationFailures(), 0u);
-  EXPECT_GT(m.scansIntegrated(), 0u);
 }
 
 TEST(Mapper, TracksATurningRobotAt10HzWithoutOdometry) {

@@ -47,6 +47,14 @@ Drive officeDrive(int laps, bool millimetres = true) {
   return d;
 }
 
+// The scan-to-map mapper alone (loop closure off), seed 5.
+MapperOptions scanToMapOptions() {
+  MapperOptions o;
+  o.loop_closure.enabled = false;
+  o.seed = 5;
+  return o;
+}
+
 MapperOptions loopOptions() {
   MapperOptions o;
   o.loop_closure.enabled = true;
@@ -213,9 +221,7 @@ TEST(StateMapper, LoopsWaitingForAgreementAreHeldAgainAfterALoad) {
 
 TEST(StateMapper, WithoutLoopClosureTheMapIsDrawnFromTheKeptScans) {
   const Drive d = officeDrive(1);
-  MapperOptions o;
-  o.seed = 5;
-  SavedHalfway s(o, d);
+  SavedHalfway s(scanToMapOptions(), d);
   // The file keeps the integrated scans, not the grid, and the map drawn
   // from them on load is the saved one, every field of every cell.
   const io::StateFile file = io::readStateFile(s.path);
@@ -236,9 +242,7 @@ TEST(StateMapper, WithoutLoopClosureScansNotInMillimetresAreDrawnAgainOnSave) {
   // both runs go on alike.
   const Drive d = officeDrive(1, false);
   ASSERT_FALSE(CompactScan(d.scans[0], Pose2D()).exact());
-  MapperOptions o;
-  o.seed = 5;
-  SavedHalfway s(o, d);
+  SavedHalfway s(scanToMapOptions(), d);
   expectSameRun(s.whole, *s.resumed);
   feed(s.whole, d, s.half, d.scans.size());
   feed(*s.resumed, d, s.half, d.scans.size());
@@ -381,8 +385,7 @@ TEST(StateMapper, SectionsThatDisagreeAreRefusedNamingWhat) {
             std::string::npos)
       << why;
   // Without loop closure: kept scans of another run's length.
-  MapperOptions off;
-  off.seed = 5;
+  const MapperOptions off = scanToMapOptions();
   Mapper m_off(off), shorter_off(off);
   feed(m_off, d, 0, 60);
   feed(shorter_off, d, 0, 30);

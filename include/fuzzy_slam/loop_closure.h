@@ -22,7 +22,9 @@
 namespace fuzzy_slam {
 
 struct LoopClosureOptions {
-  bool enabled = false;
+  // Submaps, loop detection and the pose graph (Decisions: loop closure on by
+  // default, in bench/RESULTS.md); false: the scan-to-map mapper alone.
+  bool enabled = true;
   // A new submap (and pose graph node) after this much path or turning.
   double submap_distance = 5.0;              // m
   double submap_angle = 120.0 * M_PI / 180;  // rad
