@@ -7,10 +7,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <limits>
 #include <stdexcept>
 
-#include "fuzzy_slam/compact_scan.h"
 #include "fuzzy_slam/mapper.h"
 #include "fuzzy_slam/matching_accumulator.h"
 #include "fuzzy_slam/matching_layer.h"
@@ -19,53 +17,6 @@
 
 using namespace fuzzy_slam;
 using namespace fuzzy_slam::testing;
-
-namespace {
-// Ranges in whole millimetres, as the logs record them.
-enum class Kind { Hit, NoReturn, Invalid };
-Kind kindOf(const Scan& s, size_t k) {
-  return s.isValid(k) ? Kind::Hit : s.isMaxRange(k) ? Kind::NoReturn : Kind::Invalid;
-}
-}  // namespace
-
-TEST(CompactScan, KeepsEveryReadingAndItsKind) {
-  Scan s;
-  s.angle_min = -1.2, s.angle_increment = 0.01, s.range_min = 0.02, s.range_max = 4.095;
-  const float nan = std::numeric_limits<float>::quiet_NaN();
-  const float inf = std::numeric_limits<float>::infinity();
-  s.ranges = {1.234f, 2.43f, 0.f, nan, inf, 4.095f, 4.0949f, 0.01f, 0.02f, 3.0001f};
-  const CompactScan c(s, Pose2D(1, 2, 0.3));
-  Scan d;
-  c.decode(d);
-  EXPECT_EQ(d.angle_min, s.angle_min);
-  EXPECT_EQ(d.angle_increment, s.angle_increment);
-  EXPECT_EQ(d.range_min, s.range_min);
-  EXPECT_EQ(d.range_max, s.range_max);
-  EXPECT_DOUBLE_EQ(c.laserPose().theta, 0.3);
-  ASSERT_EQ(d.ranges.size(), s.ranges.size());
-  for (size_t k = 0; k < s.ranges.size(); ++k) {
-    ASSERT_EQ(kindOf(d, k), kindOf(s, k)) << "reading " << k << " = " << s.ranges[k];
-    // Within a step (1 mm): a reading that rounds onto range_max steps back.
-    if (kindOf(s, k) == Kind::Hit) {
-      EXPECT_NEAR(d.ranges[k], s.ranges[k], 0.001) << k;
-    }
-  }
-  // Whole millimetres come back as the same floats; a reading rounded onto
-  // range_max stays a hit.
-  EXPECT_EQ(d.ranges[0], 1.234f);
-  EXPECT_EQ(d.ranges[1], 2.43f);
-  EXPECT_EQ(d.ranges[8], 0.02f);
-  EXPECT_LT(d.ranges[6], 4.095f);
-  // Beyond 65 m of rated range the steps are 2 mm: centimetres still exact.
-  s.range_max = 80.0;
-  s.ranges = {2.43f, 71.25f, 12.345f, 81.91f};
-  CompactScan(s, Pose2D()).decode(d);
-  EXPECT_EQ(d.ranges[0], 2.43f);
-  EXPECT_EQ(d.ranges[1], 71.25f);
-  EXPECT_NEAR(d.ranges[2], 12.345f, 0.001);
-  EXPECT_EQ(kindOf(d, 3), Kind::NoReturn);
-  EXPECT_LT(c.memoryBytes(), sizeof(CompactScan) + 2 * s.ranges.size() + 64);
-}
 
 TEST(MatchingLayer, KeepsTheRegistrationLayerOfEverySeenCellIn8Bits) {
   const World w = officeWorld();

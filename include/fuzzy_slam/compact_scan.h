@@ -3,7 +3,8 @@
 // same local map of eqs. 5-6, at the new pose). Ranges are kept in 16-bit
 // steps of 1 mm (2 mm when the rated range exceeds 65 m): lossless for logs
 // that record millimetres or centimetres; a reading keeps its kind (a hit, a
-// no-return, invalid).
+// no-return, invalid). The codes are packed (PackedRangeCodes) and unpack to
+// the same codes.
 #pragma once
 
 #include <cstddef>
@@ -13,6 +14,7 @@
 #include "fuzzy_slam/fuzzy_grid.h"
 #include "fuzzy_slam/local_fuzzy_map.h"
 #include "fuzzy_slam/local_map_builder.h"
+#include "fuzzy_slam/packed_range_codes.h"
 #include "fuzzy_slam/pose2d.h"
 #include "fuzzy_slam/scan.h"
 
@@ -31,7 +33,7 @@ class CompactScan {
   // Whether decode() gives every valid reading back to the bit (a log in
   // millimetres or centimetres): a map drawn from it is the one drawn live.
   bool exact() const { return exact_; }
-  size_t memoryBytes() const { return sizeof(*this) + ranges_.capacity() * sizeof(uint16_t); }
+  size_t memoryBytes() const { return sizeof(*this) + ranges_.heapBytes(); }
 
   // What it keeps, for a state file; the constructor from it throws
   // std::invalid_argument on a step other than 1 or 2 mm.
@@ -43,12 +45,13 @@ class CompactScan {
   };
   Stored stored() const {
     return {laser_pose_, angle_min_,   angle_increment_, range_min_,
-            range_max_,  mm_per_step_, ranges_};
+            range_max_,  mm_per_step_, ranges_.codes()};
   }
   explicit CompactScan(Stored s);
 
  private:
-  static constexpr uint16_t kInvalid = 0, kNoReturn = 0xffff;
+  static constexpr uint16_t kInvalid = PackedRangeCodes::kInvalid,
+                            kNoReturn = PackedRangeCodes::kNoReturn;
   // Whole millimetres over 1000: the float a reader makes of the logged
   // decimal (2.43 -> 2.43f, not 2430 * 0.001f).
   float metres(uint16_t code) const {
@@ -58,7 +61,7 @@ class CompactScan {
   double angle_min_, angle_increment_, range_min_, range_max_;
   int mm_per_step_;
   bool exact_ = true;
-  std::vector<uint16_t> ranges_;
+  PackedRangeCodes ranges_;
 };
 
 // Drawing a map again from kept scans, the one way for the submaps and for the

@@ -143,7 +143,8 @@ class SubmapGraph {
   // optimization): publishers compare it instead of the graph itself.
   uint64_t version() const { return version_; }
   // Everything the graph keeps: scans, matching layers, the open submap's
-  // accumulated layer and points, the pose graph.
+  // accumulated layer and points, the pose graph, the loop log (with the
+  // text of its reasons).
   size_t memoryBytes() const;
 
   // What a state file keeps of it (io/state_mapper.h): the parts above and

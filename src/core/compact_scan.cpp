@@ -13,17 +13,17 @@ CompactScan::CompactScan(const Scan& scan, const Pose2D& laser_pose)
       range_min_(scan.range_min),
       range_max_(scan.range_max),
       mm_per_step_(scan.range_max > 65.0 ? 2 : 1) {
-  ranges_.resize(scan.ranges.size());
+  std::vector<uint16_t> codes(scan.ranges.size());
   Scan probe;  // one reading, to check that a code decodes to the same kind
   probe.range_min = range_min_, probe.range_max = range_max_;
   probe.ranges.resize(1);
   for (size_t k = 0; k < scan.ranges.size(); ++k) {
     if (scan.isMaxRange(k)) {
-      ranges_[k] = kNoReturn;
+      codes[k] = kNoReturn;
       continue;
     }
     if (!scan.isValid(k)) {
-      ranges_[k] = kInvalid;
+      codes[k] = kInvalid;
       continue;
     }
     const long code = std::lround(scan.ranges[k] * 1000.0 / mm_per_step_);
@@ -38,9 +38,10 @@ CompactScan::CompactScan(const Scan& scan, const Pose2D& laser_pose)
         break;
       }
     }
-    ranges_[k] = best;
+    codes[k] = best;
     if (best == kInvalid || metres(best) != scan.ranges[k]) exact_ = false;
   }
+  ranges_ = PackedRangeCodes(codes);
 }
 
 CompactScan::CompactScan(Stored s)
@@ -50,7 +51,7 @@ CompactScan::CompactScan(Stored s)
       range_min_(s.range_min),
       range_max_(s.range_max),
       mm_per_step_(s.mm_per_step),
-      ranges_(std::move(s.ranges)) {
+      ranges_(s.ranges) {
   if (mm_per_step_ != 1 && mm_per_step_ != 2)
     throw std::invalid_argument("compact scan with a range step of " +
                                 std::to_string(mm_per_step_) + " mm (1 or 2 expected)");
@@ -62,12 +63,11 @@ void CompactScan::decode(Scan& out) const {
   out.sensor_pose = Pose2D();
   out.time_increment = out.stamp_beam = 0.0;
   out.ranges.resize(ranges_.size());
-  for (size_t k = 0; k < ranges_.size(); ++k) {
-    const uint16_t c = ranges_[k];
+  ranges_.forEach([&](size_t k, uint16_t c) {
     out.ranges[k] = c == kNoReturn  ? std::numeric_limits<float>::infinity()
                     : c == kInvalid ? std::numeric_limits<float>::quiet_NaN()
                                     : metres(c);
-  }
+  });
 }
 
 void buildLocalMap(const CompactScan& scan, const Pose2D& laser, const LocalMapBuilder& builder,

@@ -341,6 +341,9 @@ void SubmapGraph::keepLayer(size_t query) {
 }
 
 bool SubmapGraph::closeSubmap(size_t query, double stamp) {
+  // Its scans are all in: no room is kept for more.
+  submaps_[query].scans.shrink_to_fit();
+  submaps_[query].footprints.shrink_to_fit();
   keepLayer(query);
   const size_t first_edge = graph_.edges().size();
   // The k-th edge detectLoops added is the candidate of its k-th entry.
@@ -765,6 +768,10 @@ size_t SubmapGraph::memoryBytes() const {
              entry_submap_.capacity() * sizeof(size_t);
   n +=
       stale_.size() * (sizeof(int64_t) + 2 * sizeof(void*)) + stale_.bucket_count() * sizeof(void*);
+  // The reasons' text beyond what a string holds in place.
+  const size_t in_place = std::string().capacity();
+  auto text = [&](const std::string& t) { return t.capacity() > in_place ? t.capacity() + 1 : 0; };
+  for (const LoopCandidate& c : loop_log_) n += text(c.reason) + text(c.match.reason);
   for (const Submap& s : submaps_) {
     n += s.layer.memoryBytes() - sizeof(MatchingLayer) + s.footprints.capacity() * sizeof(Box);
     for (const CompactScan& cs : s.scans) n += cs.memoryBytes();
