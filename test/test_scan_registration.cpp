@@ -23,6 +23,17 @@ struct Fixture {
     for (const Pose2D& p : {Pose2D(0, 0, 0), Pose2D(0.5, 0.2, 0.5)})
       grid.integrate(builder.build(makeScan(world, p, LaserSpec(), 0.01, 3), p));
   }
+  // Scan `seed` of the rooms: its true pose, a prediction 10 cm and 2.5 deg
+  // off, its points.
+  struct Case {
+    Pose2D truth, predicted;
+    std::vector<WeightedPoint> points;
+  };
+  Case scanCase(uint64_t seed) const {
+    const Pose2D truth(0.6 + 0.03 * seed, -0.3, 0.2 + 0.02 * seed);
+    const Pose2D predicted(truth.x + 0.08, truth.y - 0.06, truth.theta + 2.5 * M_PI / 180);
+    return {truth, predicted, builder.hitPoints(makeScan(world, truth, LaserSpec(), 0.01, seed))};
+  }
 };
 }  // namespace
 
@@ -31,10 +42,8 @@ TEST(ScanRegistration, RecoversTheTruePoseFromAWrongPrediction) {
   const ScanRegistration reg;
   int ok = 0;
   for (uint64_t seed = 1; seed <= 10; ++seed) {
-    const Pose2D truth(0.6 + 0.03 * seed, -0.3, 0.2 + 0.02 * seed);
-    const Scan s = makeScan(f.world, truth, LaserSpec(), 0.01, seed);
-    const Pose2D predicted(truth.x + 0.08, truth.y - 0.06, truth.theta + 2.5 * M_PI / 180);
-    const RegistrationResult r = reg.registerScan(f.builder.hitPoints(s), f.grid, predicted, seed);
+    const auto [truth, predicted, pts] = f.scanCase(seed);
+    const RegistrationResult r = reg.registerScan(pts, f.grid, predicted, seed);
     ASSERT_TRUE(r.ok) << r.failure;
     EXPECT_GT(r.score, 0.3);
     const double e = std::hypot(r.pose.x - truth.x, r.pose.y - truth.y);
@@ -66,10 +75,7 @@ TEST(ScanRegistration, HitRefinementRemovesTheCellQuantization) {
   const ScanRegistration on(on_options), off(off_options);
   double err_on = 0, err_off = 0;
   for (uint64_t seed = 1; seed <= 10; ++seed) {
-    const Pose2D truth(0.6 + 0.03 * seed, -0.3, 0.2 + 0.02 * seed);
-    const Scan s = makeScan(f.world, truth, LaserSpec(), 0.01, seed);
-    const Pose2D predicted(truth.x + 0.08, truth.y - 0.06, truth.theta + 2.5 * M_PI / 180);
-    const auto pts = f.builder.hitPoints(s);
+    const auto [truth, predicted, pts] = f.scanCase(seed);
     const RegistrationResult a = on.registerScan(pts, f.grid, predicted, seed);
     const RegistrationResult b = off.registerScan(pts, f.grid, predicted, seed);
     ASSERT_TRUE(a.ok && b.ok);
@@ -273,5 +279,65 @@ TEST(ScanRegistration, DegenerateDirectionKeepsThePredictionAlongTheRoad) {
     ASSERT_TRUE(r.ok) << r.failure;
     EXPECT_NEAR(r.pose.x, predicted.x, 0.01) << "seed " << seed;
     EXPECT_NEAR(r.pose.y, road.truth.y, 0.03) << "seed " << seed;  // as RecoversTheTruePose...
+  }
+}
+
+namespace {
+// The flatness test on surface reads at the point-by-point optimum
+// (RegistrationOptions::surface_reads_in_search false).
+RegistrationOptions flatnessOnSurfaceReads() {
+  RegistrationOptions o;
+  o.surface_reach = 1.0, o.surface_min_gap = 0.1, o.degenerate_curvature_ratio = 0.05;
+  o.surface_reads_in_search = false;
+  return o;
+}
+}  // namespace
+
+// The road without the face, searched point by point: the blobs hold the scan
+// at the standing pose, and the point-by-point score curves along the road
+// there, so a flatness test on it does not trip. Read along the surfaces at
+// that optimum the score is flat along the road: the prediction holds there.
+TEST(ScanRegistration, FlatnessOnSurfaceReadsKeepsThePredictionAlongTheRoad) {
+  const Road road(false);
+  RegistrationOptions plain, point_flatness = plain;
+  point_flatness.degenerate_curvature_ratio = 0.05;
+  const RegistrationOptions rule = flatnessOnSurfaceReads();
+  int held_back = 0, point_held_back = 0;
+  for (uint64_t seed = 1; seed <= 5; ++seed) {
+    const Pose2D predicted(0.10, 0.06, 0.0);  // 2 cm short, 6 cm off to the side
+    const auto pts = road.pointsAtTruth(seed);
+    const RegistrationResult a =
+        ScanRegistration(plain).registerScan(pts, road.grid, predicted, seed);
+    const RegistrationResult p =
+        ScanRegistration(point_flatness).registerScan(pts, road.grid, predicted, seed);
+    const RegistrationResult r =
+        ScanRegistration(rule).registerScan(pts, road.grid, predicted, seed);
+    ASSERT_TRUE(a.ok && p.ok && r.ok) << a.failure << p.failure << r.failure;
+    std::printf("seed %d: x %.3f point by point, %.3f with its flatness test, %.3f with the rule\n",
+                static_cast<int>(seed), a.pose.x, p.pose.x, r.pose.x);
+    held_back += std::abs(a.pose.x - road.standing.x) < 0.04;
+    point_held_back += std::abs(p.pose.x - road.standing.x) < 0.04;
+    EXPECT_NEAR(r.pose.x, predicted.x, 0.01) << "seed " << seed;
+    EXPECT_NEAR(r.pose.y, road.truth.y, 0.03) << "seed " << seed;
+  }
+  EXPECT_GE(held_back, 4) << "the stall: point by point the scan is held at the standing pose";
+  EXPECT_GE(point_held_back, 4) << "point by point the road does not look flat";
+}
+
+// Among the office world's rooms the score curves along every direction: the
+// rule does not trip and the registration is the point-by-point one, bit for
+// bit.
+TEST(ScanRegistration, FlatnessOnSurfaceReadsDoesNotTripInAClutteredScene) {
+  Fixture f;
+  const ScanRegistration plain, rule(flatnessOnSurfaceReads());
+  for (uint64_t seed = 1; seed <= 10; ++seed) {
+    const auto [truth, predicted, pts] = f.scanCase(seed);
+    const RegistrationResult a = plain.registerScan(pts, f.grid, predicted, seed);
+    const RegistrationResult r = rule.registerScan(pts, f.grid, predicted, seed);
+    ASSERT_TRUE(a.ok && r.ok) << a.failure << r.failure;
+    EXPECT_EQ(r.pose.x, a.pose.x) << "seed " << seed;
+    EXPECT_EQ(r.pose.y, a.pose.y) << "seed " << seed;
+    EXPECT_EQ(r.pose.theta, a.pose.theta) << "seed " << seed;
+    EXPECT_EQ(r.score, a.score) << "seed " << seed;
   }
 }

@@ -70,6 +70,12 @@ struct RegistrationOptions {
   // (Decisions: surface reads).
   double surface_reach = 0.0;
   double surface_min_gap = 0.2;  // m
+  // Whether surface reads score the search, its refinement and the
+  // covariance (true), or only the flatness test of
+  // degenerate_curvature_ratio at the point-by-point optimum (false): the
+  // search then finds the same optimum as without them (Decisions: surface
+  // reads).
+  bool surface_reads_in_search = true;
   // When the score's curvature along one direction of translation is below
   // this fraction of that across it (a corridor, a road between parallel
   // walls), the correction along it is dropped: the prediction holds there.

@@ -338,6 +338,9 @@ std::vector<Parameter<RegistrationOptions>> buildRegistration() {
          "neighbouring hits, half-way and at most this far (0: off)");
   t.real("registration/surface_min_gap", "m", atLeast(0), &O::surface_min_gap,
          "Surface reads only toward a neighbouring hit at least this far");
+  t.flag("registration/surface_reads_in_search", &O::surface_reads_in_search,
+         "Surface reads score the search and the covariance (false: only the flatness test of "
+         "degenerate_curvature_ratio, at the point-by-point optimum)");
   t.real("registration/degenerate_curvature_ratio", "", closed(0, 1),
          &O::degenerate_curvature_ratio,
          "Keep the prediction along a direction of translation the score curves less than "

@@ -53,6 +53,36 @@ constexpr double kRefineScoreSlack = 0.05;
 ScanRegistration::ScanRegistration(RegistrationOptions options) : options_(options) {}
 
 namespace {
+// Finite-difference Hessian of `cost` at `at` (cost(at) = `at_cost`, steps
+// `h`) over its first `n` coordinates; the rest of the matrix is zero.
+template <typename Cost>
+Eigen::Matrix3d curvature(Cost&& cost, const std::vector<double>& at, double at_cost,
+                          const double h[3], int n) {
+  Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+  auto J = [&](double a, double b, double c) {
+    return cost(std::vector<double>{at[0] + a, at[1] + b, at[2] + c});
+  };
+  double jp[3], jm[3];
+  for (int i = 0; i < n; ++i) {
+    double e[3] = {0, 0, 0};
+    e[i] = h[i];
+    jp[i] = J(e[0], e[1], e[2]);
+    e[i] = -h[i];
+    jm[i] = J(e[0], e[1], e[2]);
+    H(i, i) = (jp[i] - 2 * at_cost + jm[i]) / (h[i] * h[i]);
+  }
+  for (int i = 0; i < n; ++i)
+    for (int k = i + 1; k < n; ++k) {
+      double e[3] = {0, 0, 0};
+      e[i] = h[i], e[k] = h[k];
+      const double jpp = J(e[0], e[1], e[2]);
+      H(i, k) = H(k, i) = (jpp - jp[i] - jp[k] + at_cost) / (h[i] * h[k]);
+    }
+  return H;
+}
+}  // namespace
+
+namespace {
 // Normalized fuzzy overlap: sum_k w_k * M_ref(T p_k) / sum_k w_k, in [0, 1]
 // (w_k is the new scan's occupied confidence at its point). T p = (tx + c x -
 // s y, ty + s x + c y), in whatever units `sample` reads.
@@ -399,12 +429,14 @@ RegistrationResult ScanRegistration::registerScan(const std::vector<WeightedPoin
     for (WeightedPoint& wp : pts) wp.w = 1.f;
   res.points = pts.size();
   const OverlapPoints scored(pts);
-  // Surface reads (RegistrationOptions::surface_reach), a sample per cell.
+  // Surface reads (RegistrationOptions::surface_reach), a sample per cell:
+  // the score of the search too, or only of the flatness test at its optimum.
   const bool surface = options_.surface_reach > 0;
+  const bool surface_search = surface && options_.surface_reads_in_search;
   const SurfacePoints surfaced =
       surface ? surfacePoints(points, kept, reference.resolution()) : SurfacePoints();
   auto sharpScore = [&](const Pose2D& p) {
-    return surface ? overlapScore(surfaced, window, p) : overlapScore(scored, window, p);
+    return surface_search ? overlapScore(surfaced, window, p) : overlapScore(scored, window, p);
   };
 
   auto poseOf = [&](const std::vector<double>& d) {
@@ -475,28 +507,9 @@ RegistrationResult ScanRegistration::registerScan(const std::vector<WeightedPoin
   // Covariance from the curvature of the cost 1 - score at the optimum
   // (finite differences), scaled by the residual misfit per point.
   const double h[3] = {reference.resolution(), reference.resolution(), 1.0 * M_PI / 180.0};
-  Eigen::Matrix3d H;
   const double j0 = 1.0 + best_cost;
-  auto J = [&](double a, double b, double c) {
-    std::vector<double> t = {best[0] + a, best[1] + b, best[2] + c};
-    return 1.0 + sharpCost(t);
-  };
-  double jp[3], jm[3];
-  for (int i = 0; i < 3; ++i) {
-    double e[3] = {0, 0, 0};
-    e[i] = h[i];
-    jp[i] = J(e[0], e[1], e[2]);
-    e[i] = -h[i];
-    jm[i] = J(e[0], e[1], e[2]);
-    H(i, i) = (jp[i] - 2 * j0 + jm[i]) / (h[i] * h[i]);
-  }
-  for (int i = 0; i < 3; ++i)
-    for (int k = i + 1; k < 3; ++k) {
-      double e[3] = {0, 0, 0};
-      e[i] = h[i], e[k] = h[k];
-      const double jpp = J(e[0], e[1], e[2]);
-      H(i, k) = H(k, i) = (jpp - jp[i] - jp[k] + j0) / (h[i] * h[k]);
-    }
+  const Eigen::Matrix3d H =
+      curvature([&](const std::vector<double>& t) { return 1.0 + sharpCost(t); }, best, j0, h, 3);
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(H);
   Eigen::Vector3d ev = es.eigenvalues();
   // A flat direction (a corridor) must show as a large variance, not a crash.
@@ -510,8 +523,19 @@ RegistrationResult ScanRegistration::registerScan(const std::vector<WeightedPoin
     for (int k = 0; k < 3; ++k) res.cov[i * 3 + k] = cov(i, k);
   if (options_.degenerate_curvature_ratio > 0) {
     // A direction of translation the score hardly curves along says nothing
-    // of the motion there: keep the prediction's component along it.
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> et(H.topLeftCorner<2, 2>().eval());
+    // of the motion there: keep the prediction's component along it. Read
+    // point by point, the hit blobs of a wall seen at grazing incidence curve
+    // the score toward where they were drawn from; read along the surfaces
+    // they do not.
+    Eigen::Matrix2d Ht = H.topLeftCorner<2, 2>();
+    if (surface && !surface_search) {
+      auto surfaceCost = [&](const std::vector<double>& t) {
+        ++res.evaluations;
+        return 1.0 - overlapScore(surfaced, window, poseOf(t)) + prior(t);
+      };
+      Ht = curvature(surfaceCost, best, surfaceCost(best), h, 2).topLeftCorner<2, 2>();
+    }
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> et(Ht);
     const Eigen::Vector2d ct = et.eigenvalues();
     if (ct[0] < options_.degenerate_curvature_ratio * ct[1]) {
       const Eigen::Vector2d v = et.eigenvectors().col(0);
