@@ -289,6 +289,7 @@ RegistrationOptions flatnessOnSurfaceReads() {
   RegistrationOptions o;
   o.surface_reach = 1.0, o.surface_min_gap = 0.1, o.degenerate_curvature_ratio = 0.05;
   o.surface_reads_in_search = false;
+  o.flatness_min_surface_share = 0.5;
   return o;
 }
 }  // namespace
@@ -325,19 +326,46 @@ TEST(ScanRegistration, FlatnessOnSurfaceReadsKeepsThePredictionAlongTheRoad) {
 }
 
 // Among the office world's rooms the score curves along every direction: the
-// rule does not trip and the registration is the point-by-point one, bit for
-// bit.
+// flatness test does not trip, whatever the share of points read along
+// surfaces, and the registration is the point-by-point one, bit for bit.
 TEST(ScanRegistration, FlatnessOnSurfaceReadsDoesNotTripInAClutteredScene) {
   Fixture f;
-  const ScanRegistration plain, rule(flatnessOnSurfaceReads());
-  for (uint64_t seed = 1; seed <= 10; ++seed) {
-    const auto [truth, predicted, pts] = f.scanCase(seed);
-    const RegistrationResult a = plain.registerScan(pts, f.grid, predicted, seed);
-    const RegistrationResult r = rule.registerScan(pts, f.grid, predicted, seed);
-    ASSERT_TRUE(a.ok && r.ok) << a.failure << r.failure;
+  const ScanRegistration plain;
+  for (const double share : {0.0, 0.5}) {
+    RegistrationOptions o = flatnessOnSurfaceReads();
+    o.flatness_min_surface_share = share;
+    const ScanRegistration rule(o);
+    for (uint64_t seed = 1; seed <= 10; ++seed) {
+      const auto [truth, predicted, pts] = f.scanCase(seed);
+      const RegistrationResult a = plain.registerScan(pts, f.grid, predicted, seed);
+      const RegistrationResult r = rule.registerScan(pts, f.grid, predicted, seed);
+      ASSERT_TRUE(a.ok && r.ok) << a.failure << r.failure;
+      EXPECT_EQ(r.pose.x, a.pose.x) << "share " << share << " seed " << seed;
+      EXPECT_EQ(r.pose.y, a.pose.y) << "share " << share << " seed " << seed;
+      EXPECT_EQ(r.pose.theta, a.pose.theta) << "share " << share << " seed " << seed;
+      EXPECT_EQ(r.score, a.score) << "share " << share << " seed " << seed;
+    }
+  }
+}
+
+// The road's points nearly all read along its walls, but not every one (the
+// first and last beams have one neighbour): asking for all of them leaves the
+// registration the point-by-point one, held at the standing pose.
+TEST(ScanRegistration, FlatnessNeedsTheShareOfPointsReadAlongSurfaces) {
+  const Road road(false);
+  RegistrationOptions every = flatnessOnSurfaceReads();
+  every.flatness_min_surface_share = 1.0;
+  for (uint64_t seed = 1; seed <= 3; ++seed) {
+    const Pose2D predicted(0.10, 0.06, 0.0);
+    const auto pts = road.pointsAtTruth(seed);
+    const RegistrationResult a = ScanRegistration().registerScan(pts, road.grid, predicted, seed);
+    const RegistrationResult r =
+        ScanRegistration(every).registerScan(pts, road.grid, predicted, seed);
+    const RegistrationResult half =
+        ScanRegistration(flatnessOnSurfaceReads()).registerScan(pts, road.grid, predicted, seed);
+    ASSERT_TRUE(a.ok && r.ok && half.ok);
     EXPECT_EQ(r.pose.x, a.pose.x) << "seed " << seed;
     EXPECT_EQ(r.pose.y, a.pose.y) << "seed " << seed;
-    EXPECT_EQ(r.pose.theta, a.pose.theta) << "seed " << seed;
-    EXPECT_EQ(r.score, a.score) << "seed " << seed;
+    EXPECT_NEAR(half.pose.x, predicted.x, 0.01) << "seed " << seed;
   }
 }

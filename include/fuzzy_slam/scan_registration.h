@@ -81,6 +81,12 @@ struct RegistrationOptions {
   // walls), the correction along it is dropped: the prediction holds there.
   // 0 = off (Decisions: surface reads).
   double degenerate_curvature_ratio = 0.0;
+  // The flatness test applies only when at least this share of the points
+  // read along surfaces: elsewhere the surface reads leave the point-by-point
+  // curvature nearly as it is, and a weakly curved direction there is
+  // information the prediction would lose (Decisions: surface reads). 0 =
+  // always.
+  double flatness_min_surface_share = 0.0;
 };
 
 struct RegistrationResult {
@@ -130,6 +136,7 @@ struct SurfacePoints {
   std::vector<uint32_t> begin;
   std::vector<float> w;
   double weight_sum = 0.0;
+  size_t read_along = 0;  // points with samples beyond their own
 };
 
 class ScanRegistration {

@@ -345,6 +345,10 @@ std::vector<Parameter<RegistrationOptions>> buildRegistration() {
          &O::degenerate_curvature_ratio,
          "Keep the prediction along a direction of translation the score curves less than "
          "this fraction of across it (0: off)");
+  t.real("registration/flatness_min_surface_share", "", closed(0, 1),
+         &O::flatness_min_surface_share,
+         "The flatness test applies only when at least this share of the points read along "
+         "surfaces (0: always)");
   return t.take();
 }
 

@@ -320,6 +320,7 @@ SurfacePoints ScanRegistration::surfacePoints(const std::vector<WeightedPoint>& 
     const double ux = cx / chord, uy = cy / chord;  // along the surface, toward b[1]
     if (std::abs(ux * (a.y - b[0].y) - uy * (a.x - b[0].x)) > kSurfaceStraightness * step) continue;
     // Along the chord's direction (the neighbours' noise averaged), both ways.
+    const size_t before = out.x.size();
     for (int i = 0; i < 2; ++i) {
       if (d[i] < options_.surface_min_gap) continue;
       const double sign = i == 0 ? -1.0 : 1.0;
@@ -327,6 +328,7 @@ SurfacePoints ScanRegistration::surfacePoints(const std::vector<WeightedPoint>& 
       for (int j = 1; j <= samples; ++j)
         out.x.push_back(a.x + sign * j * step * ux), out.y.push_back(a.y + sign * j * step * uy);
     }
+    out.read_along += out.x.size() > before;
   }
   out.begin.push_back(static_cast<uint32_t>(out.x.size()));
   return out;
@@ -521,7 +523,9 @@ RegistrationResult ScanRegistration::registerScan(const std::vector<WeightedPoin
   cov = 0.5 * (cov + cov.transpose()).eval();  // V D V^T is symmetric only to rounding
   for (int i = 0; i < 3; ++i)
     for (int k = 0; k < 3; ++k) res.cov[i * 3 + k] = cov(i, k);
-  if (options_.degenerate_curvature_ratio > 0) {
+  const bool surfaces_enough =
+      surfaced.read_along >= options_.flatness_min_surface_share * static_cast<double>(pts.size());
+  if (options_.degenerate_curvature_ratio > 0 && surfaces_enough) {
     // A direction of translation the score hardly curves along says nothing
     // of the motion there: keep the prediction's component along it. Read
     // point by point, the hit blobs of a wall seen at grazing incidence curve
