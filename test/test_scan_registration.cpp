@@ -215,6 +215,13 @@ TEST(ScanRegistration, OverlapScoreIsThePointByPointSumBitForBit) {
 }
 
 namespace {
+// The registration read point by point: no surface reads, no flatness test.
+RegistrationOptions pointByPoint() {
+  RegistrationOptions o;
+  o.surface_reach = 0.0, o.degenerate_curvature_ratio = 0.0;
+  return o;
+}
+
 // A road between walls 14 m to the left and 16 m to the right, parallel to
 // the motion, optionally a short face 30 m ahead; a SICK LMS (0.5 deg beams);
 // the map of one scan from the standing pose.
@@ -243,8 +250,9 @@ struct Road {
 // walls do not tell along the road and the face ahead places the scan.
 TEST(ScanRegistration, SurfaceReadsLetTheFaceAheadPlaceAScanAlongParallelWalls) {
   const Road road(true);
-  RegistrationOptions plain, surface;
-  surface.surface_reach = 1.0;
+  const RegistrationOptions plain = pointByPoint();
+  RegistrationOptions surface = plain;
+  surface.surface_reach = 1.0, surface.surface_reads_in_search = true;
   // Down to 2 cells: at 0.2 m the nearer wall points, 0.1-0.2 m apart and
   // still between blobs, leave a ripple along the road as large as the face.
   surface.surface_min_gap = 0.1;
@@ -267,11 +275,13 @@ TEST(ScanRegistration, SurfaceReadsLetTheFaceAheadPlaceAScanAlongParallelWalls) 
 
 // The same road without the face ahead: nothing tells the motion along it.
 // Dropping the correction along the direction the score does not curve
-// keeps the prediction there and still corrects across the road.
+// keeps the prediction there and still corrects across the road (surface
+// reads in the search as well).
 TEST(ScanRegistration, DegenerateDirectionKeepsThePredictionAlongTheRoad) {
   const Road road(false);
   RegistrationOptions o;
   o.surface_reach = 1.0, o.surface_min_gap = 0.1, o.degenerate_curvature_ratio = 0.05;
+  o.surface_reads_in_search = true, o.flatness_min_surface_share = 0.0;
   for (uint64_t seed = 1; seed <= 5; ++seed) {
     const Pose2D predicted(0.10, 0.06, 0.0);  // 2 cm short, 6 cm off to the side
     const RegistrationResult r =
@@ -300,7 +310,8 @@ RegistrationOptions flatnessOnSurfaceReads() {
 // that optimum the score is flat along the road: the prediction holds there.
 TEST(ScanRegistration, FlatnessOnSurfaceReadsKeepsThePredictionAlongTheRoad) {
   const Road road(false);
-  RegistrationOptions plain, point_flatness = plain;
+  const RegistrationOptions plain = pointByPoint();
+  RegistrationOptions point_flatness = plain;
   point_flatness.degenerate_curvature_ratio = 0.05;
   const RegistrationOptions rule = flatnessOnSurfaceReads();
   int held_back = 0, point_held_back = 0;
@@ -330,7 +341,7 @@ TEST(ScanRegistration, FlatnessOnSurfaceReadsKeepsThePredictionAlongTheRoad) {
 // surfaces, and the registration is the point-by-point one, bit for bit.
 TEST(ScanRegistration, FlatnessOnSurfaceReadsDoesNotTripInAClutteredScene) {
   Fixture f;
-  const ScanRegistration plain;
+  const ScanRegistration plain(pointByPoint());
   for (const double share : {0.0, 0.5}) {
     RegistrationOptions o = flatnessOnSurfaceReads();
     o.flatness_min_surface_share = share;
@@ -358,7 +369,8 @@ TEST(ScanRegistration, FlatnessNeedsTheShareOfPointsReadAlongSurfaces) {
   for (uint64_t seed = 1; seed <= 3; ++seed) {
     const Pose2D predicted(0.10, 0.06, 0.0);
     const auto pts = road.pointsAtTruth(seed);
-    const RegistrationResult a = ScanRegistration().registerScan(pts, road.grid, predicted, seed);
+    const RegistrationResult a =
+        ScanRegistration(pointByPoint()).registerScan(pts, road.grid, predicted, seed);
     const RegistrationResult r =
         ScanRegistration(every).registerScan(pts, road.grid, predicted, seed);
     const RegistrationResult half =

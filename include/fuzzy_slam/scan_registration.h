@@ -68,25 +68,25 @@ struct RegistrationOptions {
   // at grazing incidence is drawn as blobs one beam apart that move with the
   // robot; a point read alone prefers the pose the blobs were drawn from
   // (Decisions: surface reads).
-  double surface_reach = 0.0;
-  double surface_min_gap = 0.2;  // m
+  double surface_reach = 1.0;
+  double surface_min_gap = 0.1;  // m
   // Whether surface reads score the search, its refinement and the
   // covariance (true), or only the flatness test of
   // degenerate_curvature_ratio at the point-by-point optimum (false): the
   // search then finds the same optimum as without them (Decisions: surface
   // reads).
-  bool surface_reads_in_search = true;
+  bool surface_reads_in_search = false;
   // When the score's curvature along one direction of translation is below
   // this fraction of that across it (a corridor, a road between parallel
   // walls), the correction along it is dropped: the prediction holds there.
   // 0 = off (Decisions: surface reads).
-  double degenerate_curvature_ratio = 0.0;
+  double degenerate_curvature_ratio = 0.1;
   // The flatness test applies only when at least this share of the points
   // read along surfaces: elsewhere the surface reads leave the point-by-point
   // curvature nearly as it is, and a weakly curved direction there is
   // information the prediction would lose (Decisions: surface reads). 0 =
   // always.
-  double flatness_min_surface_share = 0.0;
+  double flatness_min_surface_share = 0.5;
 };
 
 struct RegistrationResult {

@@ -59,6 +59,9 @@ LoopDetector::LoopDetector(LoopClosureOptions options, RegistrationOptions fine)
   // cell): the mapper's one-cell tolerance let a wrong loop through
   // (Decisions: loop crop, in bench/RESULTS.md).
   fine_.crop_tolerance = 0.0;
+  // The fine registration starts from the wide search's optimum, not from a
+  // motion prediction: there is nothing to keep along a flat direction.
+  fine_.degenerate_curvature_ratio = 0.0;
 }
 
 LoopMatch LoopDetector::match(const std::vector<WeightedPoint>& points, const FuzzyGrid& reference,
