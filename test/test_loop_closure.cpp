@@ -383,11 +383,14 @@ TEST(LoopDetector, RejectsAnOptimumAtTheEdgeOfTheWideWindow) {
   const FuzzyGrid& grid = office.grid;
   const Pose2D& truth = office.truth;
   const std::vector<WeightedPoint>& pts = office.pts;
-  const LoopDetector detector{LoopClosureOptions(), RegistrationOptions()};
+  LoopClosureOptions refusing;
+  refusing.hold_beyond_window = false;
+  const LoopDetector detector{refusing, RegistrationOptions()};
   const LoopMatch inside = detector.match(pts, grid, truth.compose(Pose2D(-0.3, 0.2, 0.05)), 1);
   EXPECT_TRUE(inside.accepted) << inside.reason;
   // The same search in a window cut below the uncertainty it was grown for
-  // is refused: a lookalike in it could not be told from the place beyond.
+  // is refused (without hold_beyond_window): a lookalike in it could not be
+  // told from the place beyond.
   LoopWindow cut;
   cut.covers_uncertainty = false;
   const LoopMatch uncovered =
@@ -597,13 +600,14 @@ TEST(LoopClosure, ALoopBeyondTheLargestWindowWaitsForASecondThatAgrees) {
   // Round the pillared hall with an error model far above this robot's
   // drift (as on a kilometre loop outdoors): 3 sigma of the chain at the
   // return is beyond the largest window, while the estimate is well inside
-  // it. By default those candidates are refused unsearched; with
-  // hold_beyond_window each is searched in the largest window and held, and
-  // becomes an edge only together with a later candidate that agrees with it.
+  // it. Without hold_beyond_window those candidates are refused unsearched;
+  // with it each is searched in the largest window and held, and becomes an
+  // edge only together with a later candidate that agrees with it.
   const auto truth = hallRound();
   MapperOptions o = loopOptions();
   o.loop_closure.sequential_sigma_xy_per_m = 0.1;
   o.loop_closure.max_window_xy = 3.0;
+  o.loop_closure.hold_beyond_window = false;
   MapperOptions held = o;
   held.loop_closure.hold_beyond_window = true;
   const Mapper refused = drive(pillaredHall(), truth, o);

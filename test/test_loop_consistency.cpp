@@ -128,6 +128,7 @@ TEST(LoopConsistency, AWindowCutAtTheLargestMustWaitWhenHeldBeyondIt) {
   // window (the chain's uncertainty beyond max_window_xy) makes it wait, and
   // only with hold_beyond_window (without, the detector refuses it unsearched).
   LoopClosureOptions o;
+  o.hold_beyond_window = false;
   const Pose2D predicted(1.0, 2.0, 0.1);
   LoopMatch cut = matchAt(0.8, predicted.compose({2.0, 0.0, 0.0}), o.max_window_xy);
   cut.window.covers_uncertainty = false;

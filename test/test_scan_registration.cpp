@@ -312,7 +312,7 @@ TEST(ScanRegistration, FlatnessOnSurfaceReadsKeepsThePredictionAlongTheRoad) {
   const Road road(false);
   const RegistrationOptions plain = pointByPoint();
   RegistrationOptions point_flatness = plain;
-  point_flatness.degenerate_curvature_ratio = 0.05;
+  point_flatness.degenerate_curvature_ratio = 0.05, point_flatness.flatness_min_surface_share = 0;
   const RegistrationOptions rule = flatnessOnSurfaceReads();
   int held_back = 0, point_held_back = 0;
   for (uint64_t seed = 1; seed <= 5; ++seed) {

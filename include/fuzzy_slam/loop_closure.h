@@ -89,7 +89,7 @@ struct LoopClosureOptions {
   // max_loop_chi2 takes it along (Decisions: loop window).
   double weak_min_score = 0.4;
   double hold_correction = 0.0;
-  bool hold_beyond_window = false;
+  bool hold_beyond_window = true;
   double consistency_chi2 = 9.0;
   int consistency_submaps = 3;
   // Ambiguity: the best optimum at least this far from the first (m or rad)

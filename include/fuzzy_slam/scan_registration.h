@@ -79,13 +79,14 @@ struct RegistrationOptions {
   // When the score's curvature along one direction of translation is below
   // this fraction of that across it (a corridor, a road between parallel
   // walls), the correction along it is dropped: the prediction holds there.
-  // 0 = off (Decisions: surface reads).
+  // Not in the loop detector's fine registration. 0 = off (Decisions:
+  // surface reads).
   double degenerate_curvature_ratio = 0.1;
   // The flatness test applies only when at least this share of the points
   // read along surfaces: elsewhere the surface reads leave the point-by-point
   // curvature nearly as it is, and a weakly curved direction there is
   // information the prediction would lose (Decisions: surface reads). 0 =
-  // always.
+  // always (the only way to test point by point, with surface_reach 0).
   double flatness_min_surface_share = 0.5;
 };
 

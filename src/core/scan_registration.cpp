@@ -433,7 +433,8 @@ RegistrationResult ScanRegistration::registerScan(const std::vector<WeightedPoin
   const OverlapPoints scored(pts);
   // Surface reads (RegistrationOptions::surface_reach), a sample per cell:
   // the score of the search too, or only of the flatness test at its optimum.
-  const bool surface = options_.surface_reach > 0;
+  const bool surface = options_.surface_reach > 0 && (options_.surface_reads_in_search ||
+                                                      options_.degenerate_curvature_ratio > 0);
   const bool surface_search = surface && options_.surface_reads_in_search;
   const SurfacePoints surfaced =
       surface ? surfacePoints(points, kept, reference.resolution()) : SurfacePoints();
