@@ -174,6 +174,10 @@ class ScanRegistration {
   // `step` m up to surface_reach.
   SurfacePoints surfacePoints(const std::vector<WeightedPoint>& points,
                               const std::vector<size_t>& kept, double step) const;
+  // How many of them read along a surface (SurfacePoints::read_along),
+  // without making the samples.
+  size_t surfaceReadCount(const std::vector<WeightedPoint>& points, const std::vector<size_t>& kept,
+                          double step) const;
   GridWindow referenceWindow(const std::vector<WeightedPoint>& points, const FuzzyGrid& reference,
                              const Pose2D& predicted) const;
   RegistrationReference cropReference(const std::vector<WeightedPoint>& points,
@@ -183,6 +187,15 @@ class ScanRegistration {
                  const Pose2D& predicted, int& ix0, int& iy0, int& ix1, int& iy1) const;
 
  private:
+  // Point k's reads along the straight surface through it and its neighbouring
+  // hits: the unit direction toward the next hit and the samples, every `step`
+  // m, toward the previous and the next one (none off a straight surface).
+  struct SurfaceRun {
+    double ux = 0, uy = 0;
+    int samples[2] = {0, 0};
+    bool any() const { return samples[0] + samples[1] > 0; }
+  };
+  SurfaceRun surfaceRun(const std::vector<WeightedPoint>& points, size_t k, double step) const;
   // Gauss-Newton on point-to-mean-hit distances from `pose`; the pose is left
   // unchanged when too few points pair up.
   Pose2D refineOnHits(const std::vector<WeightedPoint>& points, const GridWindow& window,

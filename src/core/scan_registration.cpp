@@ -298,40 +298,55 @@ std::vector<size_t> ScanRegistration::cropIndices(const std::vector<WeightedPoin
   return kept;
 }
 
+ScanRegistration::SurfaceRun ScanRegistration::surfaceRun(const std::vector<WeightedPoint>& points,
+                                                          size_t k, double step) const {
+  SurfaceRun run;
+  // Toward the neighbouring hits when the three lie on one straight surface.
+  if (k == 0 || k + 1 >= points.size()) return run;
+  const Point2D a = points[k].p, b[2] = {points[k - 1].p, points[k + 1].p};
+  const double d[2] = {std::hypot(b[0].x - a.x, b[0].y - a.y),
+                       std::hypot(b[1].x - a.x, b[1].y - a.y)};
+  const double gap = kSurfaceGapPerRange * std::hypot(a.x, a.y);
+  if (d[0] > gap || d[1] > gap) return run;
+  const double cx = b[1].x - b[0].x, cy = b[1].y - b[0].y, chord = std::hypot(cx, cy);
+  if (!(chord > 0)) return run;
+  const double ux = cx / chord, uy = cy / chord;  // along the surface, toward b[1]
+  if (std::abs(ux * (a.y - b[0].y) - uy * (a.x - b[0].x)) > kSurfaceStraightness * step) return run;
+  // Along the chord's direction (the neighbours' noise averaged), both ways.
+  run.ux = ux, run.uy = uy;
+  for (int i = 0; i < 2; ++i)
+    if (d[i] >= options_.surface_min_gap)
+      run.samples[i] = static_cast<int>(std::min(0.5 * d[i], options_.surface_reach) / step);
+  return run;
+}
+
 SurfacePoints ScanRegistration::surfacePoints(const std::vector<WeightedPoint>& points,
                                               const std::vector<size_t>& kept, double step) const {
   SurfacePoints out;
-  const double reach = options_.surface_reach;
   for (const size_t k : kept) {
     const Point2D a = points[k].p;
     out.begin.push_back(static_cast<uint32_t>(out.x.size()));
     out.x.push_back(a.x), out.y.push_back(a.y);
     out.w.push_back(options_.confidence_weights ? points[k].w : 1.f);
     out.weight_sum += out.w.back();
-    // Toward the neighbouring hits when the three lie on one straight surface.
-    if (k == 0 || k + 1 >= points.size()) continue;
-    const Point2D b[2] = {points[k - 1].p, points[k + 1].p};
-    const double d[2] = {std::hypot(b[0].x - a.x, b[0].y - a.y),
-                         std::hypot(b[1].x - a.x, b[1].y - a.y)};
-    const double gap = kSurfaceGapPerRange * std::hypot(a.x, a.y);
-    if (d[0] > gap || d[1] > gap) continue;
-    const double cx = b[1].x - b[0].x, cy = b[1].y - b[0].y, chord = std::hypot(cx, cy);
-    if (!(chord > 0)) continue;
-    const double ux = cx / chord, uy = cy / chord;  // along the surface, toward b[1]
-    if (std::abs(ux * (a.y - b[0].y) - uy * (a.x - b[0].x)) > kSurfaceStraightness * step) continue;
-    // Along the chord's direction (the neighbours' noise averaged), both ways.
-    const size_t before = out.x.size();
+    const SurfaceRun run = surfaceRun(points, k, step);
     for (int i = 0; i < 2; ++i) {
-      if (d[i] < options_.surface_min_gap) continue;
       const double sign = i == 0 ? -1.0 : 1.0;
-      const int samples = static_cast<int>(std::min(0.5 * d[i], reach) / step);
-      for (int j = 1; j <= samples; ++j)
-        out.x.push_back(a.x + sign * j * step * ux), out.y.push_back(a.y + sign * j * step * uy);
+      for (int j = 1; j <= run.samples[i]; ++j)
+        out.x.push_back(a.x + sign * j * step * run.ux),
+            out.y.push_back(a.y + sign * j * step * run.uy);
     }
-    out.read_along += out.x.size() > before;
+    out.read_along += run.any();
   }
   out.begin.push_back(static_cast<uint32_t>(out.x.size()));
   return out;
+}
+
+size_t ScanRegistration::surfaceReadCount(const std::vector<WeightedPoint>& points,
+                                          const std::vector<size_t>& kept, double step) const {
+  size_t n = 0;
+  for (const size_t k : kept) n += surfaceRun(points, k, step).any();
+  return n;
 }
 
 double ScanRegistration::overlapScore(const SurfacePoints& points, const GridWindow& window,
@@ -432,12 +447,12 @@ RegistrationResult ScanRegistration::registerScan(const std::vector<WeightedPoin
   res.points = pts.size();
   const OverlapPoints scored(pts);
   // Surface reads (RegistrationOptions::surface_reach), a sample per cell:
-  // the score of the search too, or only of the flatness test at its optimum.
-  const bool surface = options_.surface_reach > 0 && (options_.surface_reads_in_search ||
-                                                      options_.degenerate_curvature_ratio > 0);
+  // made here when they score the search, else only when the flatness test
+  // at its optimum reads them.
+  const bool surface = options_.surface_reach > 0;
   const bool surface_search = surface && options_.surface_reads_in_search;
   const SurfacePoints surfaced =
-      surface ? surfacePoints(points, kept, reference.resolution()) : SurfacePoints();
+      surface_search ? surfacePoints(points, kept, reference.resolution()) : SurfacePoints();
   auto sharpScore = [&](const Pose2D& p) {
     return surface_search ? overlapScore(surfaced, window, p) : overlapScore(scored, window, p);
   };
@@ -524,9 +539,13 @@ RegistrationResult ScanRegistration::registerScan(const std::vector<WeightedPoin
   cov = 0.5 * (cov + cov.transpose()).eval();  // V D V^T is symmetric only to rounding
   for (int i = 0; i < 3; ++i)
     for (int k = 0; k < 3; ++k) res.cov[i * 3 + k] = cov(i, k);
-  const bool surfaces_enough =
-      surfaced.read_along >= options_.flatness_min_surface_share * static_cast<double>(pts.size());
-  if (options_.degenerate_curvature_ratio > 0 && surfaces_enough) {
+  auto surfacesEnough = [&] {
+    const size_t along = surface_search ? surfaced.read_along
+                         : surface      ? surfaceReadCount(points, kept, reference.resolution())
+                                        : 0;
+    return along >= options_.flatness_min_surface_share * static_cast<double>(pts.size());
+  };
+  if (options_.degenerate_curvature_ratio > 0 && surfacesEnough()) {
     // A direction of translation the score hardly curves along says nothing
     // of the motion there: keep the prediction's component along it. Read
     // point by point, the hit blobs of a wall seen at grazing incidence curve
@@ -534,9 +553,10 @@ RegistrationResult ScanRegistration::registerScan(const std::vector<WeightedPoin
     // they do not.
     Eigen::Matrix2d Ht = H.topLeftCorner<2, 2>();
     if (surface && !surface_search) {
+      const SurfacePoints along = surfacePoints(points, kept, reference.resolution());
       auto surfaceCost = [&](const std::vector<double>& t) {
         ++res.evaluations;
-        return 1.0 - overlapScore(surfaced, window, poseOf(t)) + prior(t);
+        return 1.0 - overlapScore(along, window, poseOf(t)) + prior(t);
       };
       Ht = curvature(surfaceCost, best, surfaceCost(best), h, 2).topLeftCorner<2, 2>();
     }
