@@ -13,7 +13,10 @@ of wall time); at the end `dynamic_map` is called once. Per run it records:
   longest hold of the lock, with what that hold did (diagnostics "mapping");
 - the wall time from a scan reaching this script to its pose coming back (/pose): median,
   99th percentile and largest (that includes the scan's own mapping);
-- the `map` messages received and the `dynamic_map` call's wall time.
+- the `map` messages received and the `dynamic_map` call's wall time;
+- with `--save-state-at F`: `~save_state` called once while the bag plays, F of the way through
+  it (the scans waiting meanwhile show in the longest wait and latency), its wall time and the
+  state file's size.
 
 Run from a built workspace (scripts/build.sh); it starts its own roscore on --port:
 
@@ -133,7 +136,21 @@ def wait_service(env, name, timeout):
     raise RuntimeError('no service %s after %d s' % (name, timeout))
 
 
-def run_one(env, rec, bag, scans_in_bag, rate, queue, out_dir, case, play_rate):
+def save_state_later(delay, path, result):
+    """Calls ~save_state `delay` s of wall time from now; its wall time goes into `result`."""
+    import rospy
+    from fuzzy_slam.srv import SaveState
+    time.sleep(delay)
+    rospy.wait_for_service('/fuzzy_slam/save_state', timeout=30)
+    t0 = time.time()
+    answer = rospy.ServiceProxy('/fuzzy_slam/save_state', SaveState)(path)
+    result['save_state_s'] = time.time() - t0
+    result['save_state_ok'] = answer.success
+    result['state_mb'] = os.path.getsize(path) / 1e6 if answer.success else float('nan')
+
+
+def run_one(env, rec, bag, scans_in_bag, rate, queue, out_dir, case, play_rate, bag_s,
+            save_at):
     import rospy
     from nav_msgs.srv import GetMap
     subprocess.run(['rosparam', 'delete', '/fuzzy_slam'], env=env, capture_output=True)
@@ -153,8 +170,17 @@ def run_one(env, rec, bag, scans_in_bag, rate, queue, out_dir, case, play_rate):
     try:
         wait_service(env, '/fuzzy_slam/pause', 60)
         rec.reset()
+        saved = {}
+        saver = None
+        if save_at:
+            path = os.path.join(out_dir, '%s_r%g.fzs' % (case, rate))
+            saver = threading.Thread(target=save_state_later,
+                                     args=(2.0 + save_at * bag_s / play_rate, path, saved))
+            saver.start()
         subprocess.run(['rosbag', 'play', '--clock', '-q', '-d', '2', '-r', str(play_rate), bag],
                        env=env, check=True, stdout=subprocess.DEVNULL)
+        if saver:
+            saver.join()
         # Mapping catches up, then diagnostics (1 Hz) carry the counts.
         while time.time() - max(rec.last_pose_wall, 0) < 3.0:
             time.sleep(0.5)
@@ -187,6 +213,8 @@ def run_one(env, rec, bag, scans_in_bag, rate, queue, out_dir, case, play_rate):
         'hold_service': mapping.get('longest hold of the mapper by an output', 'n/a'),
         'lat50': pct(0.5), 'lat99': pct(0.99), 'latmax': lat[-1] * 1e3 if lat else float('nan'),
         'maps': maps, 'dynamic_map_s': dynamic_map_s,
+        'save_state_s': saved.get('save_state_s', float('nan')) if save_at else None,
+        'state_mb': saved.get('state_mb', float('nan')),
     }
 
 
@@ -201,6 +229,8 @@ def main():
                     'the bag is played at -r RATE, where a scan queued 10 s / RATE of wall time '
                     'finds its odometry gone from tf\'s buffer')
     ap.add_argument('--queue', type=int, default=0, help='scan_queue_size (0: the default)')
+    ap.add_argument('--save-state-at', type=float, default=0.0,
+                    help='call ~save_state once, this fraction of the way through the bag (0: not)')
     ap.add_argument('--label', default='', help='the section heading\'s label (e.g. before)')
     ap.add_argument('--code', default='', help='what the code line says (default: the commit '
                     'of this checkout; set it when FUZZY_SLAM_WS is another build)')
@@ -215,6 +245,9 @@ def main():
     os.makedirs(args.out, exist_ok=True)
     env['ROS_HOME'] = os.path.join(args.out, 'ros_home')
     os.environ.update(env)
+    for p in reversed(env.get('PYTHONPATH', '').split(':')):  # the package's services (SaveState)
+        if p and p not in sys.path:
+            sys.path.insert(0, p)
     core = subprocess.Popen(['roscore', '-p', str(args.port)], env=env, stdout=subprocess.DEVNULL,
                             stderr=subprocess.STDOUT, start_new_session=True)
     rows = []
@@ -233,14 +266,16 @@ def main():
                                stdout=subprocess.DEVNULL)
             with rosbag.Bag(bag) as b:
                 n = b.get_message_count('/scan')
-                hz = n / max(1e-9, b.get_end_time() - b.get_start_time())
+                bag_s = max(1e-9, b.get_end_time() - b.get_start_time())
+                hz = n / bag_s
             for rate in [float(r) for r in args.rates.split(',')]:
                 played, play_rate = bag, rate
                 if args.compress:
                     played, play_rate = os.path.join(args.out, '%s_x%g.bag' % (case, rate)), 1.0
                     if not os.path.exists(played):
                         faster_bag(bag, played, rate)
-                r = run_one(env, rec, played, n, rate, args.queue, args.out, case, play_rate)
+                r = run_one(env, rec, played, n, rate, args.queue, args.out, case, play_rate,
+                            bag_s / (rate if args.compress else 1.0), args.save_state_at)
                 r['case'], r['scan_hz'] = case, hz * rate
                 print(r, flush=True)
                 rows.append(r)
@@ -258,14 +293,20 @@ def main():
                  '%s / %s' % (r['proc_max'], r['callback_max']), r['hold'],
                  '%s / %s / %s' % (f(r['lat50']), f(r['lat99']), f(r['latmax'])), str(r['maps']),
                  '%s; %s' % (f(r['dynamic_map_s']), r['hold_service'])]
+        if args.save_state_at:
+            cells.append('%s; %s' % (f(r['save_state_s']), f(r['state_mb'])))
         lines.append('| %s |' % ' | '.join(str(c) for c in cells))
+    if args.save_state_at:
+        lines[0] += ' ~save_state at %g of the bag: call (s); file (MB) |' % args.save_state_at
+        lines[1] += '---|'
     heading = '## Nodelet latency: %s' % (args.label or 'run')
     if args.compress:
         lines = [l.replace(' (-r ', ' (stamps / ') for l in lines]
     ws = 'FUZZY_SLAM_WS=%s ' % os.environ['FUZZY_SLAM_WS'] if 'FUZZY_SLAM_WS' in os.environ else ''
-    cmd = ws + 'python3 bench/run_nodelet_latency.py --cases %s --rates %s%s%s --label "%s"' % (
+    cmd = ws + 'python3 bench/run_nodelet_latency.py --cases %s --rates %s%s%s%s --label "%s"' % (
         args.cases, args.rates, ' --queue %d' % args.queue if args.queue else '',
-        ' --compress' if args.compress else '', args.label)
+        ' --compress' if args.compress else '',
+        ' --save-state-at %g' % args.save_state_at if args.save_state_at else '', args.label)
     section = '\n'.join([heading, '', '- Machine: %s; date %s; commit %s' % (
         bench_common.machine(), time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime()),
         args.code or bench_common.code_version()), '- Command: `%s`' % cmd, ''] + lines) + '\n'

@@ -159,6 +159,34 @@ TEST(StateMapper, SavedHalfwayAndContinuedIsTheUninterruptedRun) {
   EXPECT_LT(std::hypot(end.x - truth.x, end.y - truth.y), 0.1);
 }
 
+TEST(StateMapper, AStateTakenWithoutSettlingLoadsAsASettledOne) {
+  // The nodelet's ~save_state takes the sections under its lock without
+  // settle() (the map is not in the file: a load draws it whole from the kept
+  // scans), also with parts of the live map stale after a loop correction:
+  // loaded, it must be the mapper a settled save gives, and go on alike.
+  const Drive d = officeDrive(2);
+  ScratchDir dir;
+  for (const bool loops : {true, false}) {
+    Mapper m(loops ? loopOptions() : scanToMapOptions());
+    const size_t at = d.scans.size() * 3 / 4;
+    feed(m, d, 0, at);
+    if (loops) {
+      ASSERT_GT(m.submapGraph().poseGraph().loopEdgeCount(), 0u) << "saved after loops closed";
+      ASSERT_GT(m.submapGraph().staleness(), 0.0) << "a submap drawn away from the graph's pose";
+    }
+    const std::string live = dir.file("live.fzs"), settled = dir.file("settled.fzs");
+    io::writeStateFile(live, io::mapperSections(m));
+    io::saveMapperState(settled, m);
+    std::unique_ptr<Mapper> a = io::loadMapperState(live), b = io::loadMapperState(settled);
+    expectSameRun(*a, *b);
+    feed(*a, d, at, d.scans.size());
+    feed(*b, d, at, d.scans.size());
+    a->finish();
+    b->finish();
+    expectSameRun(*a, *b);
+  }
+}
+
 TEST(StateMapper, TheOpenSubmapsRegistrationsComeBackForItsSequentialEdge) {
   // Sequential edges weighted by the registrations: the open submap's
   // accumulated covariances are saved, so the edge that closes it after the

@@ -786,19 +786,22 @@ bool FuzzySlamNodelet::saveStateService(fuzzy_slam::SaveState::Request& req,
   const std::string path = req.path.empty() ? options_.state_file : req.path;
   try {
     if (path.empty()) throw std::invalid_argument("no path given and ~state_file is not set");
+    std::vector<io::StateSection> sections;
     {
-      // The whole state at one moment: under the lock (saving draws the map whole).
+      // The whole state at one moment: its sections are copied under the
+      // lock, without settling the live map (the file holds no map: a load
+      // draws it from the kept scans), and written outside it.
       LockHold hold;
       hold.by = "save_state";
       std::lock_guard<std::mutex> lock(mapper_mutex_);
       const ros::WallTime t0 = ros::WallTime::now();
-      io::saveMapperState(path, *mapper_);
+      sections = io::mapperSections(*mapper_);
       res.message = "saved " + std::to_string(mapper_->trajectory().size()) + " poses, " +
                     std::to_string(mapper_->submapGraph().submaps().size()) + " submaps to " + path;
-      hold.total_ms = msSince(t0);
+      hold.total_ms = hold.copy_ms = msSince(t0);
       noteHold(hold);
     }
-    publishMaps(true, "save_state");
+    io::writeStateFile(path, sections);
     res.success = true;
     NODELET_INFO("fuzzy_slam: %s", res.message.c_str());
   } catch (const std::exception& e) {

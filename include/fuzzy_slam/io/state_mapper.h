@@ -32,10 +32,13 @@
 namespace fuzzy_slam {
 namespace io {
 
-// The sections of `mapper` as it is (settle() it first: saveMapperState).
+// The sections of `mapper` as it is. The map is not among them (a load draws
+// it whole from the kept scans), so they load into the same mapper with or
+// without settle() first (the nodelet's ~save_state takes them unsettled).
 std::vector<StateSection> mapperSections(const Mapper& mapper);
-// Settles `mapper` (Mapper::settle: the map drawn whole) and writes it to
-// `path`. Throws StateFileError.
+// Settles `mapper` (Mapper::settle: the map drawn whole, so that it goes on
+// as the loaded one will, bit for bit) and writes it to `path`. Throws
+// StateFileError.
 void saveMapperState(const std::string& path, Mapper& mapper);
 
 // A mapper with the file's options and state; given the run's options,
