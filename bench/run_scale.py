@@ -220,6 +220,7 @@ def measure(case, out, summary):
              wall=tv['wall_s'], rss=tv['max_rss_mb'], mem=summary['map_memory_mb'],
              global_mem=summary.get('global_map_memory_mb'), known=known_cells(os.path.join(out, 'map.pgm')),
              failures=summary['registration_failures'], submaps=summary['submaps'],
+             slowest=summary.get('ms_per_scan_max'), slowest_at=summary.get('slowest_scan'),
              candidates=summary['loop_candidates'], accepted=summary['loops_accepted'], loops=None, sc=None)
     traj = score.load(os.path.join(out, 'trajectory.tum'))
     if case['ref']:
@@ -365,8 +366,10 @@ def main():
                 if not m:
                     continue
                 lo = m['loops']
-                detail.append('| %s | %d | %d | %d | %.2f | %.2f | %.1f | %.0f | %.1f | %s | %d | %d | %d | %d | %s | %s |'
-                              % (key, seed, m['fed'], m['failures'], m['cpu'], m['process_cpu'], m['wall'], m['rss'],
+                detail.append('| %s | %d | %d | %d | %.2f | %.2f | %s | %.1f | %.0f | %.1f | %s | %d | %d | %d | %d | %s | %s |'
+                              % (key, seed, m['fed'], m['failures'], m['cpu'], m['process_cpu'],
+                                 '%.0f (%d)' % (m['slowest'], m['slowest_at']) if m['slowest'] is not None else '-',
+                                 m['wall'], m['rss'],
                                  m['mem'], fmt(m['global_mem'], 1), m['known'], m['submaps'], m['candidates'],
                                  m['accepted'], '%d / %d' % (lo[1], lo[4]) if lo else '-',
                                  fmt(m['sc']['ate_rmse']) if m['sc'] else '-'))
@@ -417,10 +420,11 @@ def main():
               'bench/out/scale/infinite_corridor/seed1/loops.png.' % (LAPS, PASSES),
               '', 'Per run (CPU: summary.json / the whole process by `/usr/bin/time -v`; a repeated log\'s first '
               'pass alone is NAME_pass1):', '',
-              '| run | seed | scans | registration failures | CPU ms/scan | process CPU ms/scan | wall s | peak RSS MB '
+              '| run | seed | scans | registration failures | CPU ms/scan | process CPU ms/scan | slowest scan ms (its '
+              'index) | wall s | peak RSS MB '
               '| map memory MB | global map MB | known cells | submaps | loop candidates | accepted | wrong by '
               'anchors / content | ATE m |',
-              '|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|'] + detail + ['']
+              '|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|'] + detail + ['']
     section = '\n'.join(lines) + '\n'
     replace_section(a.results, a.section, section)
     print(section)

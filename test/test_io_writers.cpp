@@ -209,10 +209,14 @@ TEST(RunSummary, JsonAndPercentiles) {
   s.input = "a \"quoted\" path";
   s.scans_read = 12;
   s.ms_per_scan_p95 = 1.5;
+  s.ms_per_scan_max = 40.25;
+  s.slowest_scan = 7;
   writeSummaryJson(dir.file("s.json"), s);
   const std::string j = slurp(dir.file("s.json"));
   EXPECT_NE(j.find("\"scans_read\": 12,"), std::string::npos) << j;
   EXPECT_NE(j.find("\"ms_per_scan_p95\": 1.5,"), std::string::npos) << j;
+  EXPECT_NE(j.find("\"ms_per_scan_max\": 40.25,"), std::string::npos) << j;
+  EXPECT_NE(j.find("\"slowest_scan\": 7,"), std::string::npos) << j;
   EXPECT_NE(j.find("a \\\"quoted\\\" path"), std::string::npos) << j;
 }
 

@@ -89,6 +89,8 @@ void writeSummaryJson(const std::string& path, const RunSummary& s) {
     << "  \"scans_integrated\": " << s.scans_integrated << ",\n"
     << "  \"ms_per_scan_median\": " << number(s.ms_per_scan_median) << ",\n"
     << "  \"ms_per_scan_p95\": " << number(s.ms_per_scan_p95) << ",\n"
+    << "  \"ms_per_scan_max\": " << number(s.ms_per_scan_max) << ",\n"
+    << "  \"slowest_scan\": " << s.slowest_scan << ",\n"
     << "  \"cpu_ms_per_scan\": " << number(s.cpu_ms_per_scan) << ",\n"
     << "  \"total_seconds\": " << number(s.total_seconds) << ",\n"
     << "  \"peak_memory_mb\": " << number(s.peak_memory_mb) << ",\n"

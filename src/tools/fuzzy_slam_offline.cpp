@@ -11,6 +11,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -413,6 +414,11 @@ int main(int argc, char** argv) {
   summary.scans_integrated = mapper.scansIntegrated();
   summary.ms_per_scan_median = io::percentile(ms, 50);
   summary.ms_per_scan_p95 = io::percentile(ms, 95);
+  if (!ms.empty()) {
+    const auto slowest = std::max_element(ms.begin(), ms.end());
+    summary.ms_per_scan_max = *slowest;
+    summary.slowest_scan = static_cast<size_t>(slowest - ms.begin());
+  }
   const SubmapGraph& graph = mapper.submapGraph();
   summary.global_map_memory_mb = mapper.map().memoryBytes() / (1024.0 * 1024.0);
   summary.map_memory_mb =

@@ -27,6 +27,8 @@ struct RunSummary {
   size_t scans_integrated = 0;
   double ms_per_scan_median = 0.0;
   double ms_per_scan_p95 = 0.0;
+  double ms_per_scan_max = 0.0;  // the slowest scan's mapping (a loop search, a redraw)
+  size_t slowest_scan = 0;       // its index among the scans given to the mapper
   // Process CPU from the first scan to after Mapper::finish() (the last loops, the final
   // optimization and map rebuild; not the output files) / scans given to the mapper.
   double cpu_ms_per_scan = 0.0;
