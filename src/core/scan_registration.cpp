@@ -26,13 +26,7 @@ constexpr double kSurfaceGapPerRange = 0.2;
 // ... nor when the middle one lies farther than this many sample steps (cells)
 // off the chord of the other two: a corner, an edge, clutter.
 constexpr double kSurfaceStraightness = 0.5;
-}  // namespace
 
-std::vector<WeightedPoint> uniformSubsample(const std::vector<WeightedPoint>& points, size_t n) {
-  return evenlySpaced(points, n);
-}
-
-namespace {
 // The points at `indices`, in their order.
 std::vector<WeightedPoint> gather(const std::vector<WeightedPoint>& points,
                                   const std::vector<size_t>& indices) {
@@ -41,18 +35,12 @@ std::vector<WeightedPoint> gather(const std::vector<WeightedPoint>& points,
   for (const size_t k : indices) out.push_back(points[k]);
   return out;
 }
-}  // namespace
 
-namespace {
 constexpr double kMaxRefineTurn = 1.0 * M_PI / 180.0;  // rad
 // The refined pose may lose this fraction of the search's fuzzy overlap: the
 // sub-cell optimum of the hits sits within the plateau of the registration layer.
 constexpr double kRefineScoreSlack = 0.05;
-}  // namespace
 
-ScanRegistration::ScanRegistration(RegistrationOptions options) : options_(options) {}
-
-namespace {
 // Finite-difference Hessian of `cost` at `at` (cost(at) = `at_cost`, steps
 // `h`) over its first `n` coordinates; the rest of the matrix is zero.
 template <typename Cost>
@@ -80,9 +68,7 @@ Eigen::Matrix3d curvature(Cost&& cost, const std::vector<double>& at, double at_
     }
   return H;
 }
-}  // namespace
 
-namespace {
 // Normalized fuzzy overlap: sum_k w_k * M_ref(T p_k) / sum_k w_k, in [0, 1]
 // (w_k is the new scan's occupied confidence at its point). T p = (tx + c x -
 // s y, ty + s x + c y), in whatever units `sample` reads.
@@ -96,7 +82,43 @@ double overlapWith(const std::vector<WeightedPoint>& points, double c, double s,
   }
   return den > 0 ? num / den : 0.0;
 }
+
+// Separable Gaussian blur of a dense layer (sigma in cells), in place.
+void gaussianBlur(DenseLayer& d, double sigma) {
+  if (sigma <= 0 || d.width == 0 || d.height == 0) return;
+  const int r = std::max(1, static_cast<int>(std::ceil(2.5 * sigma)));
+  std::vector<float> k(2 * r + 1);
+  float sum = 0.f;
+  for (int i = -r; i <= r; ++i) sum += k[i + r] = std::exp(-0.5 * i * i / (sigma * sigma));
+  for (auto& v : k) v /= sum;
+  std::vector<float> tmp(d.data.size());
+  const int w = d.width, h = d.height;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      float acc = 0.f;
+      for (int i = -r; i <= r; ++i) {
+        const int xx = std::clamp(x + i, 0, w - 1);
+        acc += k[i + r] * d.data[static_cast<size_t>(y) * w + xx];
+      }
+      tmp[static_cast<size_t>(y) * w + x] = acc;
+    }
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      float acc = 0.f;
+      for (int i = -r; i <= r; ++i) {
+        const int yy = std::clamp(y + i, 0, h - 1);
+        acc += k[i + r] * tmp[static_cast<size_t>(yy) * w + x];
+      }
+      d.data[static_cast<size_t>(y) * w + x] = acc;
+    }
+}
 }  // namespace
+
+std::vector<WeightedPoint> uniformSubsample(const std::vector<WeightedPoint>& points, size_t n) {
+  return evenlySpaced(points, n);
+}
+
+ScanRegistration::ScanRegistration(RegistrationOptions options) : options_(options) {}
 
 double ScanRegistration::overlapScore(const std::vector<WeightedPoint>& points,
                                       const DenseLayer& layer, const Pose2D& pose) {
@@ -198,40 +220,6 @@ GridWindow ScanRegistration::referenceWindow(const std::vector<WeightedPoint>& p
   footprint(points, reference, predicted, x0, y0, x1, y1);
   return GridWindow(reference, x0, y0, x1, y1, options_.match_layer);
 }
-
-namespace {
-
-// Separable Gaussian blur of a dense layer (sigma in cells), in place.
-void gaussianBlur(DenseLayer& d, double sigma) {
-  if (sigma <= 0 || d.width == 0 || d.height == 0) return;
-  const int r = std::max(1, static_cast<int>(std::ceil(2.5 * sigma)));
-  std::vector<float> k(2 * r + 1);
-  float sum = 0.f;
-  for (int i = -r; i <= r; ++i) sum += k[i + r] = std::exp(-0.5 * i * i / (sigma * sigma));
-  for (auto& v : k) v /= sum;
-  std::vector<float> tmp(d.data.size());
-  const int w = d.width, h = d.height;
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) {
-      float acc = 0.f;
-      for (int i = -r; i <= r; ++i) {
-        const int xx = std::clamp(x + i, 0, w - 1);
-        acc += k[i + r] * d.data[static_cast<size_t>(y) * w + xx];
-      }
-      tmp[static_cast<size_t>(y) * w + x] = acc;
-    }
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) {
-      float acc = 0.f;
-      for (int i = -r; i <= r; ++i) {
-        const int yy = std::clamp(y + i, 0, h - 1);
-        acc += k[i + r] * tmp[static_cast<size_t>(yy) * w + x];
-      }
-      d.data[static_cast<size_t>(y) * w + x] = acc;
-    }
-}
-
-}  // namespace
 
 void ScanRegistration::footprint(const std::vector<WeightedPoint>& points,
                                  const FuzzyGrid& reference, const Pose2D& predicted, int& ix0,
