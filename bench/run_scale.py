@@ -62,12 +62,16 @@ LOGS = {
                        why='scripts/fuzzy_slam_sim\'s SICK LMS on the campus: 361 beams, PARAM '
                            'laser_front_laser_resolution 0.5 and fov 180; no-return 81.91 m; PARAM '
                            'robot_frontlaser_offset 0.2'),
+    'sim_corridors': dict(sensor='sick_lms', args=[],
+                          why='scripts/fuzzy_slam_sim\'s SICK LMS as on infinite-corridor: 180 beams, PARAM '
+                              'laser_front_laser_resolution 1 and fov 179, robot_front_laser_max 50.86; no-return '
+                              '51.1 m: found by the runner in the first scans'),
 }
 
 SHARED = ['intel', 'infinite_corridor', 'belgioioso', 'freiburg_101', 'orebro', 'seattle', 'urg', 'simul']
 # The cases whose loop-closure-off twin runs by default: every one but the repeated log (the
 # evidence for loop closure on by default).
-OFF_TWINS = SHARED + ['ic_half', 'ic_odom2', 'sim_loop', 'sim_campus']
+OFF_TWINS = SHARED + ['ic_half', 'ic_odom2', 'sim_loop', 'sim_campus', 'sim_corridors']
 LAPS, PASSES = 10, 5
 
 
@@ -162,6 +166,10 @@ def cases(data, derived):
     add('sim_campus', 'simulated outdoor campus, SICK LMS 80 m, 1.6 km', 'sim_campus', campus + '.log.gz',
         campus + '.gt.tum', campus + '.odom.tum', targets=[t_ate_median(0.3), t_rss(300), t_cpu(1.5), T_NO_WRONG_LOOP],
         make=(['sim_campus.py', campus, '--seed', '1'], sim_sources, ['.log.gz', '.gt.tum', '.odom.tum']))
+    corridors = derived + '/sim_corridors'
+    add('sim_corridors', 'simulated infinite-corridor (exact truth), 1.9 km', 'sim_corridors', corridors + '.log.gz',
+        corridors + '.gt.tum', corridors + '.odom.tum', targets=[t_ate_median(0.3), T_NO_WRONG_LOOP],
+        make=(['sim_corridors.py', corridors, '--seed', '1'], sim_sources, ['.log.gz', '.gt.tum', '.odom.tum']))
     x5 = derived + '/intel_x%d' % PASSES
     add('intel_x5', 'intel played %d times in a row' % PASSES, 'intel', x5 + '.log.gz', x5 + '.gt.tum',
         x5 + '.odom.tum', targets=[t_memory_ratio(1.3), T_NO_WRONG_LOOP],
@@ -412,6 +420,7 @@ def main():
               '(`--keep-every 2`); the odometry error doubled (`bench/double_odometry_error.py`); %d laps of the '
               'simulated corridor loop with twice the simulator\'s odometry error (`bench/sim_long_loop.py`); '
               'a 1.6 km figure-of-eight drive on a simulated outdoor campus seen by a SICK LMS (`bench/sim_campus.py`); '
+              '1.9 km round a simulated corridor like infinite-corridor\'s, with exact truth (`bench/sim_corridors.py`); '
               'intel played %d times in a row (`bench/repeat_log.py`: the same scans, the odometry carried on '
               'across the joins). The accepted edges on the map: loops.png in each run\'s directory, e.g. '
               'bench/out/scale/infinite_corridor/seed1/loops.png.' % (LAPS, PASSES),

@@ -38,20 +38,6 @@ def campus_params(seed, odometry_error=1.0, beams=361, scan_hz=5.0):
                      sick=SickSpec(beams=beams))
 
 
-def param_lines(spec: SickSpec):
-    """The PARAM lines a CARMEN log of a SICK on a robot carries (laser and robot modules)."""
-    params = [('laser_front_laser_dev', '/dev/ttyUSB0'), ('laser_front_laser_type', 'LMS'),
-              ('laser_front_laser_baud', '500000'),
-              ('laser_front_laser_resolution', '%g' % (spec.fov_deg / (spec.beams - 1))),
-              ('laser_front_laser_fov', '%g' % spec.fov_deg), ('laser_front_laser_flipped', '0'),
-              ('laser_front_laser_use_remission', 'none'), ('laser_rear_laser_dev', 'none'),
-              ('robot_frontlaser_offset', '%g' % LASER_MOUNT[0]), ('robot_rearlaser_offset', '0.0'),
-              ('robot_front_laser_max', '80.99'), ('robot_use_laser', 'on'), ('robot_use_sonar', 'off'),
-              ('robot_max_t_vel', '%g' % ROUTE.cruise_speed), ('robot_acceleration', '%g' % ROUTE.accel),
-              ('logger_laser', 'on'), ('logger_odometry', 'on')]
-    return ''.join('PARAM %s %s nohost 0\n' % p for p in params)
-
-
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument('out_prefix')
@@ -61,19 +47,11 @@ def main():
     ap.add_argument('--scan-hz', type=float, default=5.0)
     a = ap.parse_args()
     sim = Simulation(campus_params(a.seed, a.odometry_error, a.beams, a.scan_hz))
-    n = 0
     with gzip.open(a.out_prefix + '.log.gz', 'wt') as f:
         f.write('# simulated campus (scripts/fuzzy_slam_sim campus world), SICK LMS %d beams, %g Hz, '
                 'odometry error x%g, seed %d\n' % (a.beams, a.scan_hz, a.odometry_error, a.seed))
-        f.write(param_lines(sim.params.sick))
-        for t, state, ranges, laser_odom in sim_log.sweeps(sim, a.out_prefix):
-            odom = state.odom_pose
-            f.write('ODOM %.6f %.6f %.6f %.6f %.6f 0 %.6f sim %.6f\n'
-                    % (odom[0], odom[1], odom[2], state.odom_velocity[0], state.odom_velocity[1], t, t))
-            f.write('FLASER %d %s %.6f %.6f %.6f %.6f %.6f %.6f %.6f sim %.6f\n'
-                    % (len(ranges), ' '.join('%.3f' % r for r in ranges), laser_odom[0], laser_odom[1],
-                       laser_odom[2], odom[0], odom[1], odom[2], t, t))
-            n += 1
+        f.write(sim_log.param_lines(sim.params.sick, LASER_MOUNT, ROUTE, 80.99))
+        n = sim_log.write_carmen_sick(sim, a.out_prefix, f)
     print('%s: %d scans, route %.1f m' % (a.out_prefix, n, sim.route.length))
 
 

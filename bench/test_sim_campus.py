@@ -3,13 +3,10 @@
 route) and of bench/sim_campus.py's log, and that the corridor worlds the tests and rostests use
 are unchanged (run: /usr/bin/python3 bench/test_sim_campus.py; test/test_bench_scorer.cpp runs it
 in the gtest suite)."""
-import gzip
 import hashlib
 import math
 import os
-import subprocess
 import sys
-import tempfile
 import unittest
 
 import numpy as np
@@ -19,6 +16,7 @@ sys.path.insert(0, BENCH)
 sys.path.insert(0, os.path.join(BENCH, '..', 'scripts'))
 import score  # noqa: E402
 import sim_campus  # noqa: E402
+import sim_log  # noqa: E402
 from fuzzy_slam_sim.laser_model import SickSpec, render_sick_sweep, sick_beam_angles  # noqa: E402
 from fuzzy_slam_sim.simulation import SimParams, Simulation  # noqa: E402
 from fuzzy_slam_sim.world import CAMPUS_PAVILION, CAMPUS_ROADS_X, CAMPUS_ROADS_Y, WORLDS, campus_world  # noqa: E402
@@ -126,19 +124,12 @@ class CampusRouteTest(unittest.TestCase):
 
 class CampusLogTest(unittest.TestCase):
     def test_log_header_lines_poses_and_seed(self):
-        with tempfile.TemporaryDirectory() as d:
-            prefix = os.path.join(d, 'c')
-            subprocess.run([sys.executable, os.path.join(BENCH, 'sim_campus.py'), prefix, '--seed', '2',
-                            '--beams', '181'], check=True, stdout=subprocess.DEVNULL)
-            with gzip.open(prefix + '.log.gz', 'rt') as f:
-                lines = f.read().splitlines()
-            params = {ln.split()[1]: ln.split()[2] for ln in lines if ln.startswith('PARAM')}
+        with sim_log.written_log('sim_campus.py', ['--seed', '2', '--beams', '181']) as log:
+            prefix, params, flaser, odom_lines = log
             self.assertEqual(params['laser_front_laser_resolution'], '1')
             self.assertEqual(params['laser_front_laser_fov'], '180')
             self.assertEqual(params['robot_frontlaser_offset'], '0.2')
-            flaser = [ln.split() for ln in lines if ln.startswith('FLASER')]
-            odom = [ln for ln in lines if ln.startswith('ODOM')]
-            self.assertEqual(len(flaser), len(odom))
+            self.assertEqual(len(flaser), odom_lines)
             self.assertGreater(len(flaser), 2000)
             self.assertLess(len(flaser), 4000)
             ranges = np.array([[float(v) for v in t[2:2 + 181]] for t in flaser[::50]])

@@ -1,6 +1,7 @@
 // Runs the unit tests of bench/score.py (self-check against itself and a
 // rigidly moved copy, known errors), of bench/repeat_log.py and of the
-// simulated campus (bench/test_sim_campus.py) inside the gtest suite, and
+// simulated campus and infinite-corridor (bench/test_sim_campus.py,
+// bench/test_sim_corridors.py) inside the gtest suite, and
 // the scorer's own --self-check on the intel reference when the data is there.
 #include <gtest/gtest.h>
 
@@ -27,6 +28,10 @@ TEST(BenchScorer, RepeatLogUnitTests) {
 
 TEST(BenchScorer, SimCampusUnitTests) {
   EXPECT_EQ(run("/usr/bin/python3 " + kSource + "/bench/test_sim_campus.py"), 0);
+}
+
+TEST(BenchScorer, SimCorridorsUnitTests) {
+  EXPECT_EQ(run("/usr/bin/python3 " + kSource + "/bench/test_sim_corridors.py"), 0);
 }
 
 TEST(BenchScorer, SelfCheckOnIntelReference) {

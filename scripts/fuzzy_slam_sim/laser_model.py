@@ -67,6 +67,9 @@ class SickSpec:
     far_dropout_at_max: float = 0.3  # the dropout probability at max_range
     grazing_cos: float = 0.1  # below this |cos(incidence)| (~84 deg) echoes get weak
     grazing_dropout_probability: float = 0.5
+    range_step: float = 0.0  # m: > 0 reports ranges on this grid (rounded down when floor_ranges)
+    floor_ranges: bool = False
+    range_bias: float = 0.0  # m added to every reported range (a calibration offset)
 
 
 def sick_beam_angles(spec: SickSpec = SickSpec()):
@@ -83,6 +86,10 @@ def render_sick_sweep(world, laser_pose, rng, spec: SickSpec = SickSpec()):
     hit = np.isfinite(r)
     r = np.where(hit, r, 0.0)
     measured = r + rng.normal(0.0, spec.sigma, size=r.shape)
+    if spec.range_step > 0.0:
+        grid = np.floor if spec.floor_ranges else np.rint
+        measured = grid(measured / spec.range_step) * spec.range_step
+    measured = measured + spec.range_bias
     far = np.clip((r - spec.far_dropout_start) / (spec.max_range - spec.far_dropout_start), 0.0, 1.0)
     p_drop = spec.dropout_probability + far * spec.far_dropout_at_max
     p_drop = np.where(cos_inc < spec.grazing_cos, spec.grazing_dropout_probability, p_drop)

@@ -24,6 +24,7 @@ from .world import WORLDS
 @dataclass
 class SimParams:
     world: str = "corridor_loop"
+    world_options: dict = field(default_factory=dict)  # keyword arguments of the world's maker
     seed: int = 1
     physics_hz: float = 50.0
     scan_hz: float = 10.0  # in simulated time: 10 Hz like the real sensor
@@ -62,7 +63,7 @@ class Simulation:
             raise ValueError("unknown world %r (known: %s)" % (params.world, ", ".join(WORLDS)))
         self.params = params
         self.spec = UrgSpec()
-        self.world = WORLDS[params.world]()
+        self.world = WORLDS[params.world](**params.world_options)
         self.route = Route(self.world.route_waypoints, self.world.route_start, params.route)
         self.driver = RouteDriver(self.route)
         self.true_pose = self.route.pose_at(0.0)

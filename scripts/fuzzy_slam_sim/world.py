@@ -1,7 +1,8 @@
 """The simulated worlds. The building: a closed rectangular passage (a corridor loop) with
 boxes, cabinets, pillars and door recesses along its walls, like the corridor with obstacles
 and the closed passage of the paper's experiments (its Figures 11-13). The campus: an outdoor
-site of buildings, fences, trees and open squares for a long-range laser (campus_world).
+site of buildings, fences, trees and open squares for a long-range laser (campus_world). The
+corridor building: a long, feature-poor corridor round a large building (corridor_building_world).
 
 Geometry is a set of wall segments plus circular pillars; `cast` intersects many rays at
 once (numpy) and returns the range and the incidence cosine of each hit.
@@ -237,5 +238,76 @@ def campus_world():
                  "campus", route_start=(20.0, 0.0))
 
 
+def _notched_wall(start, end, outward, notches):
+    """The polyline of a straight wall from `start` to `end` with rectangular notches cut
+    into it (away from the corridor, along `outward`): `notches` holds (distance from start,
+    width, depth) in order."""
+    a, b, m = np.asarray(start, float), np.asarray(end, float), np.asarray(outward, float)
+    d = (b - a) / np.linalg.norm(b - a)
+    points = [tuple(a)]
+    for t, width, depth in notches:
+        p, q = a + d * t, a + d * (t + width)
+        points += [tuple(p), tuple(p + m * depth), tuple(q + m * depth), tuple(q)]
+    return points
+
+
+def _wall_notches(rng, length, margin, recess_spacing, stub_spacing):
+    """Door recesses (about every `recess_spacing` m, 0.9-1.2 m wide, 0.2-0.4 m deep) and
+    side corridors (dead ends 2 m wide, 6-12 m deep, about every `stub_spacing` m) along a
+    wall of `length` m, none within `margin` of its ends; 0 spacing: none of that kind."""
+    notches, t = [], margin
+    gaps = [(recess_spacing, 'recess')] if recess_spacing > 0 else []
+    gaps += [(stub_spacing, 'stub')] if stub_spacing > 0 else []
+    next_at = {kind: margin + rng.uniform(0.2, 1.0) * gap for gap, kind in gaps}
+    while next_at:
+        kind = min(next_at, key=next_at.get)
+        t = next_at[kind]
+        gap = recess_spacing if kind == 'recess' else stub_spacing
+        width, depth = (rng.uniform(0.9, 1.2), rng.uniform(0.2, 0.4)) if kind == 'recess' else \
+            (2.0, rng.uniform(6.0, 12.0))
+        if t + width > length - margin:
+            break
+        if not notches or t > notches[-1][0] + notches[-1][1] + 0.5:
+            notches.append((t, width, depth))
+        next_at[kind] = t + width + rng.uniform(0.5, 1.5) * gap
+    return notches
+
+
+def corridor_building_world(width=2.4, size=(240.0, 160.0), recess_spacing=15.0, stub_spacing=60.0,
+                            pillar_spacing=0.0, seed=20):
+    """A long corridor of `width` m running round a building: its centre line a rectangle of
+    `size` (x, y) m from the origin, the robot starting at (10, 0) facing +x and driving
+    counter-clockwise. The walls are straight but for door recesses, dead-end side corridors
+    and (pillar_spacing > 0) pillars standing at the walls: feature-poor corridors like
+    infinite-corridor's. The layout depends on `seed` only (not on the run's seed), each wall's
+    on its own draws: another width moves no recess."""
+    sx, sy = size
+    corners = [np.array(c, float) for c in ((0.0, 0.0), (sx, 0.0), (sx, sy), (0.0, sy))]
+    h = 0.5 * width
+    outer, inner, circles = [], [], []
+    for k in range(4):
+        p0, p1 = corners[k], corners[(k + 1) % 4]
+        d = (p1 - p0) / np.linalg.norm(p1 - p0)
+        left = np.array([-d[1], d[0]])  # towards the building's core
+        length = float(np.linalg.norm(p1 - p0))
+        # The outer wall runs from corner to corner beyond the centre line's ends, the inner
+        # one short of them; each (but its first point) is one leg of its polygon.
+        o0, o1 = p0 - left * h - d * h, p1 - left * h + d * h
+        i0, i1 = p0 + left * h + d * h, p1 + left * h - d * h
+        # Notches placed along the centre line (the walls start h before and after p0).
+        for i, (wall, a, b, outward, shift) in enumerate(((outer, o0, o1, -left, h), (inner, i0, i1, left, -h))):
+            notches = _wall_notches(np.random.default_rng((seed, k, i)), length, 4.0, recess_spacing, stub_spacing)
+            wall += _notched_wall(a, b, outward, [(t + shift, w, dep) for t, w, dep in notches])[:-1]
+        if pillar_spacing > 0:
+            rng = np.random.default_rng((seed, k, 2))
+            for t in np.arange(rng.uniform(3.0, 3.0 + pillar_spacing), length - 3.0, pillar_spacing):
+                side = left if rng.random() < 0.5 else -left
+                c = p0 + d * t + side * (h - 0.2)
+                circles.append((c[0], c[1], 0.15))
+    segments = _polygon_segments(outer) + _polygon_segments(inner)
+    return World(np.array(segments, dtype=float), np.array(circles, dtype=float).reshape(-1, 3),
+                 [tuple(c) for c in corners], "corridor_building", route_start=(10.0, 0.0))
+
+
 WORLDS = {"corridor_loop": corridor_loop_world, "corridor_bay": lambda: corridor_loop_world(bay=True),
-          "campus": campus_world}
+          "campus": campus_world, "corridor_building": corridor_building_world}
