@@ -60,26 +60,37 @@ void writeSubmapsCsv(const std::string& path, const Mapper& mapper) {
   if (!f) throw std::runtime_error(path + ": write failed");
 }
 
-void writeLoopsPng(const std::string& path, const Mapper& mapper) {
+LoopDrawing loopDrawing(const Mapper& mapper) {
+  LoopDrawing d;
+  d.path.reserve(mapper.trajectory().size());
+  for (const TrajectoryEntry& t : mapper.trajectory()) d.path.push_back(t.base_pose);
+  const SubmapGraph& graph = mapper.submapGraph();
+  const auto& submaps = graph.submaps();
+  for (const LoopCandidate& c : graph.loopCandidates())
+    if (!c.accepted && c.query_submap < submaps.size() && c.target_submap < submaps.size())
+      d.rejected.emplace_back(submaps[c.query_submap].node, submaps[c.target_submap].node);
+  d.nodes = graph.poseGraph().nodes();
+  d.edges = graph.poseGraph().edges();
+  return d;
+}
+
+void writeLoopsPng(const std::string& path, const FuzzyGrid& map, const LoopDrawing& drawing) {
   // The occupied layer, dark on white.
   int ix0, iy0;
-  cv::Mat img = layerImage(mapper.map(), Layer::Occupied, ix0, iy0, {true, true});
-  const double res = mapper.map().resolution();
+  cv::Mat img = layerImage(map, Layer::Occupied, ix0, iy0, {true, true});
+  const double res = map.resolution();
   auto px = [&](const Pose2D& p) {
     return cv::Point(static_cast<int>(std::lround(p.x / res - 0.5 - ix0)),
                      img.rows - 1 - static_cast<int>(std::lround(p.y / res - 0.5 - iy0)));
   };
-  const auto& traj = mapper.trajectory();
-  for (size_t i = 1; i < traj.size(); ++i)
-    cv::line(img, px(traj[i - 1].base_pose), px(traj[i].base_pose), cv::Scalar(170, 170, 170), 1,
+  const std::vector<Pose2D>& path_poses = drawing.path;
+  for (size_t i = 1; i < path_poses.size(); ++i)
+    cv::line(img, px(path_poses[i - 1]), px(path_poses[i]), cv::Scalar(170, 170, 170), 1,
              cv::LINE_AA);
-  const auto& submaps = mapper.submapGraph().submaps();
-  const auto& nodes = mapper.submapGraph().poseGraph().nodes();
-  for (const LoopCandidate& c : mapper.submapGraph().loopCandidates())
-    if (!c.accepted && c.query_submap < submaps.size() && c.target_submap < submaps.size())
-      cv::line(img, px(nodes[submaps[c.query_submap].node]),
-               px(nodes[submaps[c.target_submap].node]), cv::Scalar(80, 80, 255), 1, cv::LINE_AA);
-  for (const PoseGraphEdge& e : mapper.submapGraph().poseGraph().edges())
+  const std::vector<Pose2D>& nodes = drawing.nodes;
+  for (const auto& [from, to] : drawing.rejected)
+    cv::line(img, px(nodes[from]), px(nodes[to]), cv::Scalar(80, 80, 255), 1, cv::LINE_AA);
+  for (const PoseGraphEdge& e : drawing.edges)
     cv::line(img, px(nodes[e.from]), px(nodes[e.to]),
              e.kind == EdgeKind::Loop ? cv::Scalar(0, 170, 0) : cv::Scalar(200, 120, 0),
              e.kind == EdgeKind::Loop ? 2 : 1, cv::LINE_AA);

@@ -7,6 +7,7 @@
 //
 // Exit codes: 0 done, 1 bad input log (message names file and line),
 // 2 usage error or output not writable.
+#include <malloc.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -215,6 +216,15 @@ double peakMemoryMb() {
   rusage u;
   getrusage(RUSAGE_SELF, &u);
   return u.ru_maxrss / 1024.0;  // KiB on Linux
+}
+
+// Gives the pages of freed heap memory back to the system: the allocator keeps
+// them, still resident, for small allocations, while a full-size image is a
+// new mapping of its own.
+void releaseFreedMemory() {
+#ifdef __GLIBC__
+  malloc_trim(0);
+#endif
 }
 
 }  // namespace
@@ -446,15 +456,24 @@ int main(int argc, char** argv) {
       laser.push_back({t.stamp, t.laser_pose});
     io::writeTum(args.output + "/trajectory.tum", laser);
     if (!odometry.empty()) io::writeTum(args.output + "/odometry.tum", odometry);
-    io::writeMapServer(args.output + "/map.yaml", io::occupancyFrom(mapper));
-    io::writeLayerPng(args.output + "/occupied.png", mapper.map(), Layer::Occupied);
-    io::writeLayerPng(args.output + "/space.png", mapper.map(), Layer::Space);
-    io::writeLayerPng(args.output + "/combined.png", mapper.map(), Layer::Combined);
-    if (options.loop_closure.enabled) {
+    const bool loops = options.loop_closure.enabled;
+    if (loops) {
       io::writeLoopsCsv(args.output + "/loops.csv", mapper);
-      io::writeLoopsPng(args.output + "/loops.png", mapper);
       io::writeSubmapsCsv(args.output + "/submaps.csv", mapper);
     }
+    // The images need only the map and the graph's poses: the mapper (its
+    // kept scans, matching layers and working buffers) goes first, so that
+    // the full-size images do not come on top of it.
+    const FuzzyGrid map = mapper.map().copy();  // shares the tiles
+    const OccupancyRule rule = options.occupancy;
+    const io::LoopDrawing drawing = loops ? io::loopDrawing(mapper) : io::LoopDrawing();
+    owned.reset();
+    releaseFreedMemory();
+    io::writeMapServer(args.output + "/map.yaml", io::occupancyFrom(map, rule));
+    io::writeLayerPng(args.output + "/occupied.png", map, Layer::Occupied);
+    io::writeLayerPng(args.output + "/space.png", map, Layer::Space);
+    io::writeLayerPng(args.output + "/combined.png", map, Layer::Combined);
+    if (loops) io::writeLoopsPng(args.output + "/loops.png", map, drawing);
     summary.peak_memory_mb = peakMemoryMb();
     io::writeSummaryJson(args.output + "/summary.json", summary);
   } catch (const std::exception& e) {
