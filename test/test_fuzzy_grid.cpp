@@ -84,6 +84,42 @@ TEST(FuzzyGrid, RepeatedUnionOfTheSameEvidenceIsIdempotent) {
   EXPECT_FLOAT_EQ(g.space(5, 4), 0.6f);
 }
 
+TEST(SpaceCodes, PeakAndEvidenceCodesHoldTheirValuesToAStep) {
+  // Every code reads back as itself; values come back to half a step.
+  for (int q = 0; q <= 65535; ++q) {
+    ASSERT_EQ(spacePeakCode(spacePeak(static_cast<uint16_t>(q))), q);
+    ASSERT_EQ(spaceEvidenceCode(spaceEvidence(static_cast<uint16_t>(q))), q);
+  }
+  for (float v = 0.f; v <= 1.f; v += 0.0137f) {
+    EXPECT_NEAR(spacePeak(spacePeakCode(v)), v, 0.5f / 65535.f + 1e-7f);
+    EXPECT_LE(spacePeakCode(v), spacePeakCode(v + 0.0137f));  // the max-union keeps its order
+  }
+  for (float v = std::ldexp(1.f, -15); v < 1e5f; v *= 1.37f)
+    EXPECT_NEAR(spaceEvidence(spaceEvidenceCode(v)), v, v * std::ldexp(1.f, -12)) << v;
+  EXPECT_EQ(spaceEvidenceCode(0.f), 0);
+  EXPECT_EQ(spaceEvidence(spaceEvidenceCode(1e-9f)), std::ldexp(1.f, -15));  // seen stays seen
+  EXPECT_EQ(spaceEvidenceCode(1e9f), 65535);
+}
+
+TEST(FuzzyGrid, SpaceEvidenceOfManyEqualViewsKeepsItsSum) {
+  // 20000 views of M_s = 1 and of 0.3 from different poses: a sum rounded to
+  // the nearest code stalls once a view is below half a step (here at 8192
+  // and 2048); rounded without bias it stays within a few percent of the sum.
+  FuzzyGrid g;
+  LocalFuzzyMap a = oneCell(3, 4, 0.f, 1.f), b = oneCell(9, 4, 0.f, 0.3f);
+  for (int i = 0; i < 20000; ++i) {
+    a.sensor_pose.x = b.sensor_pose.x = 0.01 * i;
+    g.integrate(a), g.integrate(b);
+  }
+  EXPECT_NEAR(g.cell(3, 4)->space_evidence, 20000.f, 600.f);
+  EXPECT_NEAR(g.cell(9, 4)->space_evidence, 6000.f, 180.f);
+  EXPECT_FLOAT_EQ(g.space(3, 4), 1.f);
+  // With obstacle evidence the ratio E_o / (E_o + E_s) still reads right.
+  for (int i = 0; i < 20000; ++i) g.integrate(oneCell(3, 4, 0.8f, 0.f));
+  EXPECT_NEAR(g.occupied(3, 4), 0.8f * 0.5f, 0.005f);
+  EXPECT_NEAR(g.space(3, 4), 0.5f, 0.005f);
+}
+
 TEST(FuzzyGrid, WallSeenOftenSurvivesGrazingRays) {
   FuzzyGrid g;
   for (int i = 0; i < 50; ++i) g.integrate(oneCell(0, 0, 0.9f, 0.f));

@@ -20,6 +20,7 @@
 #include "fuzzy_slam/local_fuzzy_map.h"
 #include "fuzzy_slam/occupancy_rule.h"
 #include "fuzzy_slam/pose2d.h"
+#include "fuzzy_slam/space_codes.h"
 
 namespace fuzzy_slam {
 
@@ -144,7 +145,8 @@ class FuzzyGrid {
   void setCell(int ix, int iy, const Cell& c) {
     Tile* t = tileFor(ix, iy, true);
     const int k = cellOf(ix, iy);
-    t->space_peak[k] = c.space_peak, t->space_evidence[k] = c.space_evidence;
+    t->space_peak[k] = spacePeakCode(c.space_peak);
+    t->space_evidence[k] = spaceEvidenceCode(c.space_evidence);
     t->pass_count[k] = c.passes;
     if (t->obstacle_fields || !Tile::zeroBits(c.occ_peak) || !Tile::zeroBits(c.occ_evidence) ||
         !Tile::zeroBits(c.occ_count) || !Tile::zeroBits(c.occ_mean) || c.hits) {
@@ -228,7 +230,8 @@ class FuzzyGrid {
       uint8_t hit_count[kCells] = {};  // the ternary map's hits
     };
     static const ObstacleFields kNoObstacle;
-    float space_peak[kCells] = {}, space_evidence[kCells] = {};
+    // In 16 bits each (space_codes.h): spacePeak(), spaceEvidence() read them.
+    uint16_t space_peak[kCells] = {}, space_evidence[kCells] = {};
     uint8_t pass_count[kCells] = {};                  // the ternary map's passes
     std::unique_ptr<ObstacleFields> obstacle_fields;  // made by the first non-zero write
     std::unique_ptr<HitSums> hits;                    // only in a grid that keeps hit positions
@@ -244,8 +247,9 @@ class FuzzyGrid {
     static bool zeroBits(float v) { return v == 0.f && !std::signbit(v); }
     Cell get(int k) const {
       const ObstacleFields& o = obstacle();
-      Cell c{o.occ_peak[k],     space_peak[k],  o.occ_evidence[k],
-             space_evidence[k], o.occ_count[k], o.occ_mean[k]};
+      Cell c{o.occ_peak[k],     spacePeak(space_peak[k]),
+             o.occ_evidence[k], spaceEvidence(space_evidence[k]),
+             o.occ_count[k],    o.occ_mean[k]};
       if (hits) c.hit_w = hits->w[k], c.hit_x = hits->x[k], c.hit_y = hits->y[k];
       c.hits = o.hit_count[k], c.passes = pass_count[k];
       return c;
@@ -269,16 +273,19 @@ class FuzzyGrid {
         addReadings(none, pass_count[k], 0, p);
       }
     }
-    bool known(int k) const { return obstacle().occ_evidence[k] + space_evidence[k] > 0.f; }
+    bool known(int k) const {
+      return obstacle().occ_evidence[k] + spaceEvidence(space_evidence[k]) > 0.f;
+    }
     // mu_o, mu_s (the integration's formulas above) and the layers of cell k.
     float occupied(int k) const {
       const ObstacleFields& o = obstacle();
-      const float e = o.occ_evidence[k] + space_evidence[k];
+      const float e = o.occ_evidence[k] + spaceEvidence(space_evidence[k]);
       return e > 0.f ? o.occ_peak[k] * o.occ_evidence[k] / e : 0.f;
     }
     float space(int k) const {
-      const float e = obstacle().occ_evidence[k] + space_evidence[k];
-      return e > 0.f ? space_peak[k] * space_evidence[k] / e : 0.f;
+      const float es = spaceEvidence(space_evidence[k]);
+      const float e = obstacle().occ_evidence[k] + es;
+      return e > 0.f ? spacePeak(space_peak[k]) * es / e : 0.f;
     }
     float value(Layer layer, int k, double unknown) const {
       switch (layer) {
@@ -465,6 +472,8 @@ void FuzzyGrid::integrateInto(const LocalFuzzyMap& local, Write& write) {
   // A local tile is a block of whole tiles, or lies in one.
   constexpr int B = L < kTileSize ? L : kTileSize;
   static_assert(L % B == 0 && kTileSize % B == 0, "local and global tiles nest");
+  const uint32_t rounding =
+      spaceViewRounding(local.sensor_pose.x, local.sensor_pose.y, local.sensor_pose.theta);
   local.forEachTile([&](int tx, int ty, const LocalCell* cells) {
     for (int by = 0; by < L; by += B)
       for (int bx = 0; bx < L; bx += B) {
@@ -493,8 +502,8 @@ void FuzzyGrid::integrateInto(const LocalFuzzyMap& local, Write& write) {
             } else {
               t->addPasses(k, l.passes);
             }
-            t->space_peak[k] = std::max(t->space_peak[k], l.space);
-            t->space_evidence[k] += l.space;
+            t->space_peak[k] = std::max(t->space_peak[k], spacePeakCode(l.space));
+            t->space_evidence[k] = addSpaceEvidence(t->space_evidence[k], l.space, rounding);
           }
         }
       }
