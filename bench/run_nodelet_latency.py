@@ -145,7 +145,6 @@ def save_state_later(delay, path, result):
     t0 = time.time()
     answer = rospy.ServiceProxy('/fuzzy_slam/save_state', SaveState)(path)
     result['save_state_s'] = time.time() - t0
-    result['save_state_ok'] = answer.success
     result['state_mb'] = os.path.getsize(path) / 1e6 if answer.success else float('nan')
 
 

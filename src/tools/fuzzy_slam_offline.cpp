@@ -471,7 +471,7 @@ int main(int argc, char** argv) {
     // kept scans, matching layers and working buffers) goes first, so that
     // the full-size images do not come on top of it.
     const FuzzyGrid map = mapper.map().copy();  // shares the tiles
-    const OccupancyRule rule = options.occupancy;
+    const OccupancyRule rule = mapper.options().occupancy;
     const io::LoopDrawing drawing = loops ? io::loopDrawing(mapper) : io::LoopDrawing();
     owned.reset();
     releaseFreedMemory();
