@@ -160,10 +160,10 @@ TEST(StateMapper, SavedHalfwayAndContinuedIsTheUninterruptedRun) {
 }
 
 TEST(StateMapper, AStateTakenWithoutSettlingLoadsAsASettledOne) {
-  // The nodelet's ~save_state takes the sections under its lock without
-  // settle() (the map is not in the file: a load draws it whole from the kept
-  // scans), also with parts of the live map stale after a loop correction:
-  // loaded, it must be the mapper a settled save gives, and go on alike.
+  // The sections do not hold the map (a load draws it whole from the kept
+  // scans): taken without settle(), also with parts of the live map stale
+  // after a loop correction, they load into the mapper a settled save gives,
+  // which goes on alike.
   const Drive d = officeDrive(2);
   ScratchDir dir;
   for (const bool loops : {true, false}) {

@@ -788,13 +788,15 @@ bool FuzzySlamNodelet::saveStateService(fuzzy_slam::SaveState::Request& req,
     if (path.empty()) throw std::invalid_argument("no path given and ~state_file is not set");
     std::vector<io::StateSection> sections;
     {
-      // The whole state at one moment: its sections are copied under the
-      // lock, without settling the live map (the file holds no map: a load
-      // draws it from the kept scans), and written outside it.
+      // The whole state at one moment: the live map settled (drawn whole, as
+      // a load draws it, so the map published now is the one a load of the
+      // file publishes) and the sections copied under the lock; the file is
+      // written outside it.
       LockHold hold;
       hold.by = "save_state";
       std::lock_guard<std::mutex> lock(mapper_mutex_);
       const ros::WallTime t0 = ros::WallTime::now();
+      mapper_->settle();
       sections = io::mapperSections(*mapper_);
       res.message = "saved " + std::to_string(mapper_->trajectory().size()) + " poses, " +
                     std::to_string(mapper_->submapGraph().submaps().size()) + " submaps to " + path;
@@ -802,6 +804,7 @@ bool FuzzySlamNodelet::saveStateService(fuzzy_slam::SaveState::Request& req,
       noteHold(hold);
     }
     io::writeStateFile(path, sections);
+    publishMaps(true, "save_state");
     res.success = true;
     NODELET_INFO("fuzzy_slam: %s", res.message.c_str());
   } catch (const std::exception& e) {

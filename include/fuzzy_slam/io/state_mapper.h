@@ -34,7 +34,7 @@ namespace io {
 
 // The sections of `mapper` as it is. The map is not among them (a load draws
 // it whole from the kept scans), so they load into the same mapper with or
-// without settle() first (the nodelet's ~save_state takes them unsettled).
+// without settle() first.
 std::vector<StateSection> mapperSections(const Mapper& mapper);
 // Settles `mapper` (Mapper::settle: the map drawn whole, so that it goes on
 // as the loaded one will, bit for bit) and writes it to `path`. Throws
