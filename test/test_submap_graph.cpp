@@ -7,7 +7,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <limits>
+#include <optional>
 #include <stdexcept>
+#include <utility>
 
 #include "fuzzy_slam/mapper.h"
 #include "fuzzy_slam/matching_accumulator.h"
@@ -273,9 +277,6 @@ MapperOptions twoLapOptions(double redraw_shift) {
   o.local_map.space_max_range = 2.0;
   o.loop_closure.rebuild_shift = 0.0;
   o.loop_closure.redraw_shift = redraw_shift;
-  // The office is a few scan reaches wide: a first part would stand for all
-  // of it, and the parts are what these tests draw.
-  o.loop_closure.redraw_all_fraction = 1.0;
   return o;
 }
 // The two laps with odometry drift, `after` called after each scan.
@@ -442,6 +443,96 @@ TEST(SubmapGraph, ARebuildDrawnInSquaresIsTheRebuildDrawnAtOnce) {
   expectSamePath(between_path, whole_path);
   // And the map is every scan drawn at the optimized poses.
   expectEveryScanAtItsPose(between, o);
+}
+
+namespace {
+// Whether `a` and `b` differ in a cell of FuzzyGrid tile (tx, ty).
+bool tileDiffers(const FuzzyGrid& a, const FuzzyGrid& b, int tx, int ty) {
+  const int n = FuzzyGrid::kTileSize;
+  for (int iy = ty * n; iy < (ty + 1) * n; ++iy)
+    for (int ix = tx * n; ix < (tx + 1) * n; ++ix) {
+      if (a.known(ix, iy) != b.known(ix, iy)) return true;
+      if (!a.known(ix, iy)) continue;
+      const auto p = *a.cell(ix, iy), q = *b.cell(ix, iy);
+      if (p.occ_peak != q.occ_peak || p.space_peak != q.space_peak ||
+          p.occ_evidence != q.occ_evidence || p.space_evidence != q.space_evidence)
+        return true;
+    }
+  return false;
+}
+// A box (m) inside tile (tx, ty), a cell off its borders.
+Box insideTile(int tx, int ty, double res) {
+  const int n = FuzzyGrid::kTileSize;
+  Box b;
+  b.add((tx * n + 1) * res, (ty * n + 1) * res);
+  b.add(((tx + 1) * n - 1) * res, ((ty + 1) * n - 1) * res);
+  return b;
+}
+}  // namespace
+
+TEST(SubmapGraph, ALiveRebuildDrawsTheTilesAskedForAndNoMore) {
+  // After a correction renderNear() draws the tiles of the box a scan needs
+  // as the whole rebuild draws them, and no margin around them: a stale tile
+  // two tiles away stays stale. A box that parts drawn since the correction
+  // hold together is not drawn again. The mapping is the same bit for bit.
+  const MapperOptions o = twoLapOptions(0.0);
+  const double res = o.local_map.resolution;
+  // The reference: all that is stale drawn after each scan; the map at the
+  // first scan that leaves parts stale.
+  Mapper whole(o);
+  size_t scans = 0, first_stale = 0;
+  std::optional<FuzzyGrid> drawn;
+  driveTwoLaps(whole, [&] {
+    ++scans;
+    if (!drawn && whole.submapGraph().stale()) {
+      first_stale = scans;
+      whole.drawStale();
+      drawn = whole.map().copy();
+    }
+    whole.drawStale();
+  });
+  ASSERT_TRUE(drawn) << "no correction left a part stale";
+  Mapper live(o);
+  bool checked = false;
+  scans = 0;
+  driveTwoLaps(live, [&] {
+    if (++scans != first_stale) return;
+    ASSERT_TRUE(live.submapGraph().stale());
+    // A stale tile T, and the nearest stale tile U two or more tiles from it.
+    std::vector<std::pair<int, int>> stale;
+    live.map().forEachTile([&](int tx, int ty) {
+      if (tileDiffers(live.map(), *drawn, tx, ty)) stale.emplace_back(tx, ty);
+    });
+    std::sort(stale.begin(), stale.end());
+    std::optional<std::pair<std::pair<int, int>, std::pair<int, int>>> tu;
+    int nearest = std::numeric_limits<int>::max();
+    for (const auto& a : stale)
+      for (const auto& b : stale) {
+        const int d = std::max(std::abs(a.first - b.first), std::abs(a.second - b.second));
+        if (d >= 2 && d < nearest) nearest = d, tu = {a, b};
+      }
+    std::printf("%zu stale tiles, T and U %d tiles apart\n", stale.size(), nearest);
+    ASSERT_TRUE(tu) << "no two stale tiles apart";
+    const auto [t, u] = *tu;
+    auto& graph = const_cast<SubmapGraph&>(live.submapGraph());
+    auto& map = const_cast<FuzzyGrid&>(live.map());
+    EXPECT_TRUE(graph.renderNear(map, insideTile(t.first, t.second, res)));
+    EXPECT_FALSE(tileDiffers(map, *drawn, t.first, t.second)) << "T drawn as the whole rebuild";
+    EXPECT_TRUE(tileDiffers(map, *drawn, u.first, u.second)) << "U left stale: no margin";
+    EXPECT_FALSE(graph.renderNear(map, insideTile(t.first, t.second, res))) << "T is drawn";
+    // T and its right neighbour V, each drawn alone, hold a box over both.
+    graph.renderNear(map, insideTile(t.first + 1, t.second, res));
+    Box tv = insideTile(t.first, t.second, res);
+    tv.add(insideTile(t.first + 1, t.second, res));
+    EXPECT_FALSE(graph.renderNear(map, tv)) << "two parts hold T and V";
+    EXPECT_FALSE(tileDiffers(map, *drawn, t.first + 1, t.second)) << "V drawn";
+    checked = true;
+  });
+  ASSERT_TRUE(checked);
+  live.refreshMap();
+  whole.refreshMap();
+  expectSamePath(live.trajectory(), whole.trajectory());
+  expectSameMap(live.map(), whole.map());
 }
 
 TEST(FuzzyGrid, ACopyHoldsEveryCellOfTheOriginal) {

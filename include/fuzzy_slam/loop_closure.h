@@ -136,12 +136,6 @@ struct LoopClosureOptions {
   // anywhere (half a cell by default), and the tiles they cover: the others
   // stay drawn where they were (Decisions: redraw only what moved).
   double redraw_shift = 0.025;
-  // A part of a rebuild drawn around the robot that alone would draw more
-  // than this fraction of the scans all that is stale needs draws all of it
-  // at once instead (a map a few scan reaches wide: the rest is read soon);
-  // 1: only the parts' sum, one whole rebuild, bounds them (Decisions:
-  // rebuild in parts).
-  double redraw_all_fraction = 0.5;
   // A closed submap keeps no matching layer (it is no loop target) when at
   // least this fraction of the cells it saw lie in tiles that older submaps'
   // layers already cover, where the graph now puts them: a robot driving the

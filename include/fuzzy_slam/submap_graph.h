@@ -100,13 +100,11 @@ class SubmapGraph {
   // the new poses; the other submaps stay drawn where they were, also where
   // they reach a stale tile: a redraw touches only what moved);
   // renderNear() draws the stale part of the box `need` (m: what the next
-  // registration reads or integration writes), with a margin, so that the
-  // next scans find it drawn, unless a part drawn since the mark holds it;
-  // the rest stays stale until a scan needs it or an output does (a later
-  // mark may make it stale again meanwhile); renderStale() draws all of it
-  // (output: save, finish); the parts renderNear draws after one mark cost
-  // at most one whole render, beyond that (or for a part above half of one)
-  // it draws all that is stale at once (long-range scans reach many parts).
+  // registration reads or integration writes), the tiles of it no part drawn
+  // since the mark holds and no more, so that no one scan draws much more
+  // than it reads or writes; the rest stays stale until a scan needs it or
+  // an output does (a later mark may make it stale again meanwhile);
+  // renderStale() draws all of it (output: save, finish).
   // A part is drawn from every scan that reaches its stale
   // tiles and every moved submap's scan no part drawn since it moved holds,
   // in order: once all is drawn the map is the one render() gives with each
@@ -224,6 +222,8 @@ class SubmapGraph {
   size_t renderRegion(FuzzyGrid& map, const TileRange* region);
   // Whether a part drawn since the last mark holds all of `b` (m).
   bool drawnSinceMark(const Box& b) const;
+  // No part drawn since the last mark (parts_ and drawn_ cleared).
+  void forgetParts();
   // The scans (submap, index) that drawing `region` (all for nullptr) needs,
   // in order: those that reach one of its stale tiles, and those of moved
   // submaps that reach it where no part drawn since they moved holds them.
@@ -262,13 +262,13 @@ class SubmapGraph {
   std::unordered_set<int64_t> stale_;
   bool pending_ = false;
   double reach_ = 0.0;
-  size_t built_since_mark_ = 0;  // scans drawn by renderNear since the mark
-  size_t whole_at_mark_ = 0;     // scans drawing all that is stale took then
   // Marks so far, and the parts drawn while something is stale, each with the
   // marks before it: a moved submap's scan is drawn again only where no part
   // drawn after its mark holds all of it there.
   size_t marks_ = 0;
   std::vector<std::pair<Box, size_t>> parts_;
+  // The tiles of the parts drawn since the last mark (FuzzyGrid::tileKey).
+  std::unordered_set<int64_t> drawn_;
   uint64_t version_ = 0;
   // Scratch space of the loop matches and the rendering; target_ holds the
   // layer of submap target_holder_ (SIZE_MAX: none), expanded once for the

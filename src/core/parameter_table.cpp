@@ -658,9 +658,6 @@ std::vector<Parameter<LoopClosureOptions>> buildLoopClosure() {
          "Lever arm that turns a submap's rotation into a shift for rebuild_shift");
   t.real("loop_closure/redraw_shift", "m", atLeast(0), &O::redraw_shift,
          "A rebuild draws again only the submaps whose scans moved more than this");
-  t.real("loop_closure/redraw_all_fraction", "", openClosed(0, 1), &O::redraw_all_fraction,
-         "A part of a rebuild around the robot that would draw more than this fraction of "
-         "what is stale draws all of it at once");
   t.real("loop_closure/layer_coverage", "", openClosed(0, 1), &O::layer_coverage,
          "A closed submap keeps no matching layer when this fraction of what it saw is "
          "covered by older submaps' layers (1: every submap keeps one)");

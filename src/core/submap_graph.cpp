@@ -42,8 +42,8 @@ void SubmapGraph::clear() {
   stale_.clear();
   pending_ = false;
   reach_ = 0.0;
-  built_since_mark_ = whole_at_mark_ = marks_ = 0;
-  parts_.clear();
+  marks_ = 0;
+  forgetParts();
   ++version_;
 }
 
@@ -385,10 +385,10 @@ void SubmapGraph::render(FuzzyGrid& map) {
   map.clear();
   stale_.clear();
   for (Submap& s : submaps_) s.rendered_correction = s.correction, s.redraw = true;
-  parts_.clear();
+  forgetParts();
   renderRegion(map, nullptr);
   for (Submap& s : submaps_) s.redraw = false;
-  parts_.clear();
+  forgetParts();
   pending_ = false;
 }
 
@@ -412,6 +412,7 @@ void SubmapGraph::markMoved(const FuzzyGrid& map, double min_shift) {
   std::vector<Box> boxes;  // where moved submaps were drawn and are now
   Box all;
   ++marks_;
+  drawn_.clear();  // a tile drawn before the mark may need drawing again
   for (Submap& s : submaps_) {
     if (drawnOffset(s) <= min_shift) continue;
     for (const Pose2D& c : {s.rendered_correction, s.correction}) {
@@ -436,8 +437,11 @@ void SubmapGraph::markMoved(const FuzzyGrid& map, double min_shift) {
       }
   });
   pending_ = true;
-  built_since_mark_ = 0;
-  whole_at_mark_ = scansToDraw(nullptr, map.resolution()).size();
+}
+
+void SubmapGraph::forgetParts() {
+  parts_.clear();
+  drawn_.clear();
 }
 
 bool SubmapGraph::drawnSinceMark(const Box& b) const {
@@ -448,23 +452,22 @@ bool SubmapGraph::drawnSinceMark(const Box& b) const {
 
 bool SubmapGraph::renderNear(FuzzyGrid& map, const Box& need) {
   if (!pending_ || need.empty()) return false;
-  if (drawnSinceMark(need)) return false;
-  // Half a reach of margin each side: the next scans find it drawn.
-  const double tile = FuzzyGrid::kTileSize * map.resolution(), m = 0.5 * reach_;
-  const TileRange region{static_cast<int>(std::floor((need.x0 - m) / tile)),
-                         static_cast<int>(std::floor((need.y0 - m) / tile)),
-                         static_cast<int>(std::floor((need.x1 + m) / tile)),
-                         static_cast<int>(std::floor((need.y1 + m) / tile))};
-  // The parts drawn since the mark cost at most one whole render: beyond
-  // that the rest is drawn at once (long-range scans reach many parts), as
-  // it is when one part alone would cost redraw_all_fraction of it.
-  const size_t part = scansToDraw(&region, map.resolution()).size();
-  if (built_since_mark_ + part > whole_at_mark_ ||
-      static_cast<double>(part) > options_.redraw_all_fraction * whole_at_mark_) {
-    renderStale(map);
-    return true;
-  }
-  built_since_mark_ += renderRegion(map, &region);
+  // The tiles of `need` no part drawn since the mark holds (such a tile
+  // holds every scan that reaches it), no more: what lies around is drawn
+  // when a scan needs it, so no scan draws much beyond what it reads or
+  // writes (a margin or all at once made the scan after a big correction
+  // draw most of the map).
+  const double tile = FuzzyGrid::kTileSize * map.resolution();
+  auto tileOf = [tile](double v) { return static_cast<int>(std::floor(v / tile)); };
+  TileRange left{std::numeric_limits<int>::max(), std::numeric_limits<int>::max(),
+                 std::numeric_limits<int>::min(), std::numeric_limits<int>::min()};
+  for (int ty = tileOf(need.y0); ty <= tileOf(need.y1); ++ty)
+    for (int tx = tileOf(need.x0); tx <= tileOf(need.x1); ++tx)
+      if (!drawn_.count(FuzzyGrid::tileKey(tx, ty)))
+        left = {std::min(left.tx0, tx), std::min(left.ty0, ty), std::max(left.tx1, tx),
+                std::max(left.ty1, ty)};
+  if (left.tx0 > left.tx1) return false;
+  renderRegion(map, &left);
   return true;
 }
 
@@ -472,7 +475,7 @@ bool SubmapGraph::renderStale(FuzzyGrid& map) {
   if (!pending_) return false;
   renderRegion(map, nullptr);
   for (Submap& s : submaps_) s.redraw = false;
-  parts_.clear();
+  forgetParts();
   pending_ = false;
   return true;
 }
@@ -520,7 +523,7 @@ bool SubmapGraph::renderStalePart(FuzzyGrid& map, int part_tiles) {
   }
   // Every square drawn: what renderStale() would still draw writes nothing.
   for (Submap& s : submaps_) s.redraw = false;
-  parts_.clear();
+  forgetParts();
   pending_ = false;
   return false;
 }
@@ -663,7 +666,11 @@ size_t SubmapGraph::renderRegion(FuzzyGrid& map, const TileRange* region) {
                   scan_, local_, clip ? &*clip : nullptr);
     map.integrate(local_, write);
   }
-  if (region) parts_.emplace_back(region->box(map.resolution()), marks_);
+  if (region) {
+    parts_.emplace_back(region->box(map.resolution()), marks_);
+    for (int ty = region->ty0; ty <= region->ty1; ++ty)
+      for (int tx = region->tx0; tx <= region->tx1; ++tx) drawn_.insert(FuzzyGrid::tileKey(tx, ty));
+  }
   ++renders_;
   scans_rendered_ += todo.size();
   return todo.size();
@@ -729,8 +736,8 @@ void SubmapGraph::restore(State s, FuzzyGrid& map) {
   reach_ = s.reach;
   stale_.clear();
   pending_ = false;
-  built_since_mark_ = whole_at_mark_ = marks_ = 0;
-  parts_.clear();
+  marks_ = 0;
+  forgetParts();
   for (Submap& m : submaps_) m.redraw_mark = 0;
   ++version_;
   render(map);
@@ -766,8 +773,9 @@ size_t SubmapGraph::memoryBytes() const {
              loop_log_.capacity() * sizeof(LoopCandidate) +
              grid_frame_base_.capacity() * sizeof(Pose2D) +
              entry_submap_.capacity() * sizeof(size_t);
-  n +=
-      stale_.size() * (sizeof(int64_t) + 2 * sizeof(void*)) + stale_.bucket_count() * sizeof(void*);
+  for (const auto* tiles : {&stale_, &drawn_})
+    n += tiles->size() * (sizeof(int64_t) + 2 * sizeof(void*)) +
+         tiles->bucket_count() * sizeof(void*);
   // The reasons' text beyond what a string holds in place.
   const size_t in_place = std::string().capacity();
   auto text = [&](const std::string& t) { return t.capacity() > in_place ? t.capacity() + 1 : 0; };
