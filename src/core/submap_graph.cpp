@@ -628,9 +628,15 @@ size_t SubmapGraph::renderRegion(FuzzyGrid& map, const TileRange* region) {
     if (inside(static_cast<int>(k >> 32), static_cast<int32_t>(k & 0xffffffff))) gone.push_back(k);
   map.eraseTiles(gone);
   for (const int64_t k : gone) stale_.erase(k);
+  // The tiles there are (of a region, those in it: it writes nowhere else).
+  std::vector<std::pair<int, int>> drawn;
+  drawn.reserve(region ? 0 : map.tileCount());
+  map.forEachTile([&](int tx, int ty) {
+    if (inside(tx, ty)) drawn.emplace_back(tx, ty);
+  });
   std::unordered_set<int64_t> fresh;
-  fresh.reserve(map.tileCount());
-  map.forEachTile([&](int tx, int ty) { fresh.insert(FuzzyGrid::tileKey(tx, ty)); });
+  fresh.reserve(drawn.size());
+  for (const auto& [tx, ty] : drawn) fresh.insert(FuzzyGrid::tileKey(tx, ty));
   auto write = [&](int tx, int ty) {
     return inside(tx, ty) && !fresh.count(FuzzyGrid::tileKey(tx, ty));
   };
@@ -655,9 +661,6 @@ size_t SubmapGraph::renderRegion(FuzzyGrid& map, const TileRange* region) {
                static_cast<int>(std::floor(feet.x1 / tile)) + 1,
                static_cast<int>(std::floor(feet.y1 / tile)) + 1};
     }
-    std::vector<std::pair<int, int>> drawn;
-    drawn.reserve(map.tileCount());
-    map.forEachTile([&](int tx, int ty) { drawn.emplace_back(tx, ty); });
     clip.emplace(FuzzyGrid::kTileBits, box.tx0, box.ty0, box.tx1, box.ty1, drawn);
   }
   for (const auto& [i, k] : todo) {
