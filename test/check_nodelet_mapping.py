@@ -192,7 +192,10 @@ class NodeletMapping(unittest.TestCase):
         self.assertTrue(r.success, r.message)
         self.assertIn(path, r.message)
         self.assertGreater(os.path.getsize(path), 0)
-        saved = self.get_map().map
+        # /map as the save published it (latched; paused, nothing after): the map a load of
+        # the file draws.
+        saved = rospy.wait_for_message("/map", OccupancyGrid, timeout=30)
+        self.assertGreater(known_cells(saved), 0)
         self.reset()
         self.assertEqual(known_cells(self.get_map().map), 0)
         r = self.load_state(path, False, Pose2D())
@@ -201,7 +204,7 @@ class NodeletMapping(unittest.TestCase):
         loaded = self.get_map().map
         self.assertEqual((loaded.info.width, loaded.info.height),
                          (saved.info.width, saved.info.height))
-        self.assertEqual(loaded.data, saved.data, "the loaded map is not the saved one")
+        self.assertEqual(loaded.data, saved.data, "the loaded map is not the one the save published")
         # A file that is not a state, or none: refused, and the map stays.
         junk = os.path.join(self.tmp, "junk.fzs")
         with open(junk, "wb") as f:

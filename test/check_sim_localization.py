@@ -26,7 +26,6 @@ import tf2_ros
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import Pose2D, PoseWithCovarianceStamped
 from nav_msgs.msg import OccupancyGrid
-from nav_msgs.srv import GetMap
 from std_srvs.srv import SetBool
 
 sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
@@ -159,7 +158,9 @@ class SimLocalization(unittest.TestCase):
             self.assertTrue(r.success, r.message)
             r = rospy.ServiceProxy("/fuzzy_slam/save_state", SaveState)(self.state)
             self.assertTrue(r.success, r.message)
-            saved = rospy.ServiceProxy("/dynamic_map", GetMap)().map
+            # /map as the save published it (latched; paused, nothing after): the map a load
+            # of the file draws, what phase 2's /map must be.
+            saved = rospy.wait_for_message("/map", OccupancyGrid, timeout=30)
             type(self).saved_known = known_cells(saved)
             self.assertGreater(self.saved_known, 1000)
             # The map frame in the world: the last mapped pose against its truth.

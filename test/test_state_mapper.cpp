@@ -187,6 +187,33 @@ TEST(StateMapper, AStateTakenWithoutSettlingLoadsAsASettledOne) {
   }
 }
 
+TEST(StateMapper, AStateTakenAndDrawnApartLeavesTheLiveRunAsItWas) {
+  // What ~save_state does: the sections taken from the live mapper (not
+  // settled), the map a load of them draws drawn by a load of its own; the
+  // live run then goes on exactly as one that was never saved, and the map
+  // drawn apart is the one a load of the written file draws.
+  const Drive d = officeDrive(2);
+  ScratchDir dir;
+  for (const bool loops : {true, false}) {
+    const MapperOptions o = loops ? loopOptions() : scanToMapOptions();
+    Mapper saved(o), never(o);
+    const size_t at = d.scans.size() * 3 / 4;
+    feed(saved, d, 0, at);
+    feed(never, d, 0, at);
+    io::StateFile state;
+    state.sections = io::mapperSections(saved);
+    const std::unique_ptr<Mapper> drawn = io::mapperFromState(state);
+    const std::string path = dir.file("state.fzs");
+    io::writeStateFile(path, state.sections);
+    expectSameMap(drawn->map(), io::loadMapperState(path)->map());
+    feed(saved, d, at, d.scans.size());
+    feed(never, d, at, d.scans.size());
+    saved.finish();
+    never.finish();
+    expectSameRun(saved, never);
+  }
+}
+
 TEST(StateMapper, TheOpenSubmapsRegistrationsComeBackForItsSequentialEdge) {
   // Sequential edges weighted by the registrations: the open submap's
   // accumulated covariances are saved, so the edge that closes it after the

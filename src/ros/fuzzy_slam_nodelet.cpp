@@ -665,12 +665,13 @@ void FuzzySlamNodelet::drawStaleInParts(const char* by, bool refresh) {
   }
 }
 
-void FuzzySlamNodelet::publishMaps(bool force, const char* by) {
+void FuzzySlamNodelet::publishMaps(bool force, const char* by, const FuzzyGrid* drawn) {
   // One output at a time: what goes out goes out in order.
   std::lock_guard<std::mutex> output_lock(output_mutex_);
   // What goes out shows every submap where the graph puts it: the parts a
   // loop correction left away from the robot are drawn first (in parts), then
-  // what goes out is copied under the lock and converted outside it.
+  // what goes out is copied under the lock and converted outside it. (Also
+  // with `drawn`: the live map is then up to date with what went out.)
   drawStaleInParts(by, false);
   LockHold hold;
   hold.by = by;
@@ -693,7 +694,8 @@ void FuzzySlamNodelet::publishMaps(bool force, const char* by) {
     if (layer_due[k]) fuzzy_sent_[k] = version;
   }
   std::optional<FuzzyGrid> grid;
-  if (changed || layer_due[0] || layer_due[1] || layer_due[2]) grid = mapper_->map().copy();
+  if (changed || layer_due[0] || layer_due[1] || layer_due[2])
+    grid = drawn ? drawn->copy() : mapper_->map().copy();
   const OccupancyRule rule = mapper_->options().occupancy;
   hold.copy_ms = msSince(t);
   t = ros::WallTime::now();
@@ -786,25 +788,28 @@ bool FuzzySlamNodelet::saveStateService(fuzzy_slam::SaveState::Request& req,
   const std::string path = req.path.empty() ? options_.state_file : req.path;
   try {
     if (path.empty()) throw std::invalid_argument("no path given and ~state_file is not set");
-    std::vector<io::StateSection> sections;
+    io::StateFile state;
+    state.path = path;
     {
-      // The whole state at one moment: the live map settled (drawn whole, as
-      // a load draws it, so the map published now is the one a load of the
-      // file publishes) and the sections copied under the lock; the file is
-      // written outside it.
+      // The whole state at one moment: the sections copied under the lock,
+      // the live mapper left as it is (not settled: the sections load alike
+      // either way).
       LockHold hold;
       hold.by = "save_state";
       std::lock_guard<std::mutex> lock(mapper_mutex_);
       const ros::WallTime t0 = ros::WallTime::now();
-      mapper_->settle();
-      sections = io::mapperSections(*mapper_);
+      state.sections = io::mapperSections(*mapper_);
       res.message = "saved " + std::to_string(mapper_->trajectory().size()) + " poses, " +
                     std::to_string(mapper_->submapGraph().submaps().size()) + " submaps to " + path;
       hold.total_ms = hold.copy_ms = msSince(t0);
       noteHold(hold);
     }
-    io::writeStateFile(path, sections);
-    publishMaps(true, "save_state");
+    io::writeStateFile(path, state.sections);
+    // Outside the lock: the map a load of the file draws (drawn whole from
+    // the kept scans, by the load itself), published as the saved map.
+    const std::unique_ptr<Mapper> loaded = io::mapperFromState(state, &options_.mapper);
+    state.sections.clear();
+    publishMaps(true, "save_state", &loaded->map());
     res.success = true;
     NODELET_INFO("fuzzy_slam: %s", res.message.c_str());
   } catch (const std::exception& e) {

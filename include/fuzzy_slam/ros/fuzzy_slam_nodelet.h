@@ -106,8 +106,10 @@ class FuzzySlamNodelet : public nodelet::Nodelet {
   void drawStaleInParts(const char* by, bool refresh);
   // The maps, the path and the pose graph out (when changed, or all with
   // `force`): drawn in parts, copied under the lock, converted and published
-  // outside it. Takes the locks itself: call it without mapper_mutex_.
-  void publishMaps(bool force, const char* by);
+  // outside it; with `drawn`, that map goes out instead of the live one
+  // (~save_state: the map a load of the file draws). Takes the locks itself:
+  // call it without mapper_mutex_.
+  void publishMaps(bool force, const char* by, const FuzzyGrid* drawn = nullptr);
   // publishMaps on the output thread (outputLoop), soon: from the scan
   // callback and the map timer, which do not wait for it.
   void requestMaps(bool force, const char* by);
