@@ -807,9 +807,10 @@ bool FuzzySlamNodelet::saveStateService(fuzzy_slam::SaveState::Request& req,
     io::writeStateFile(path, state.sections);
     // Outside the lock: the map a load of the file draws (drawn whole from
     // the kept scans, by the load itself), published as the saved map.
-    const std::unique_ptr<Mapper> loaded = io::mapperFromState(state, &options_.mapper);
+    // Only its map is kept (the rest freed before the map is converted).
+    const FuzzyGrid drawn = io::mapperFromState(state, &options_.mapper)->map().copy();
     state.sections.clear();
-    publishMaps(true, "save_state", &loaded->map());
+    publishMaps(true, "save_state", &drawn);
     res.success = true;
     NODELET_INFO("fuzzy_slam: %s", res.message.c_str());
   } catch (const std::exception& e) {
